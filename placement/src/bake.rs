@@ -1,0 +1,359 @@
+//! The whole bake: mesh → surface → lens centres → lenses → hash → layout, with a report.
+
+use crate::hash::{HashOptions, LensHash};
+use crate::layout::{BakeParamsRaw, LayoutError, LayoutMesh, LensLayout, LensRaw, Method};
+use crate::lens::{build_lenses, RadiusMode};
+use crate::mesh::{Mesh, MeshError, Units};
+use crate::metrics::{measure_packing, Packing};
+use crate::sample::{eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError, PoissonOptions};
+use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfaceOptions, SurfacePoint};
+use glam::DVec3;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How many lenses to place.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Target {
+    /// Exactly this many.
+    Count(usize),
+    /// As many as a hexagonal lattice of this spacing needs on the surface: `2A / (sqrt(3) s^2)`.
+    Spacing(f64),
+}
+
+/// Where lens centres come from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Placement {
+    Poisson,
+    Hex,
+    /// Measured ommatidia from a CSV or CompoundRay `.eye` file, projected onto the mesh.
+    Import(PathBuf),
+}
+
+/// Everything a bake needs besides the mesh.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakeOptions {
+    /// Default value: [`Placement::Hex`].
+    pub placement: Placement,
+    /// Ignored by `Import`. Default value: `Target::Count(5000)`.
+    pub target: Target,
+    /// Default value: `1`.
+    pub seed: u64,
+    /// Place on the faces of this object, group or material only. Default value: `None` (all faces).
+    pub select: Option<String>,
+    /// Default value: [`RadiusMode::HalfNearest`].
+    pub radius: RadiusMode,
+    /// Override the mesh's units. Default value: `None` (glTF: metres; OBJ, STL: unspecified).
+    pub units: Option<Units>,
+    /// Counts above this are refused rather than attempted. Default value: `10_000_000`.
+    pub max_lenses: usize,
+    pub poisson: PoissonOptions,
+    pub hex: HexOptions,
+    pub surface: SurfaceOptions,
+    pub hash: HashOptions,
+}
+
+impl BakeOptions {
+    pub const DEFAULT: BakeOptions = BakeOptions {
+        placement: Placement::Hex,
+        target: Target::Count(5000),
+        seed: 1,
+        select: None,
+        radius: RadiusMode::HalfNearest,
+        units: None,
+        max_lenses: 10_000_000,
+        poisson: PoissonOptions::DEFAULT,
+        hex: HexOptions::DEFAULT,
+        surface: SurfaceOptions::DEFAULT,
+        hash: HashOptions::DEFAULT,
+    };
+
+    pub fn with_placement(mut self, placement: Placement) -> Self {
+        self.placement = placement;
+        self
+    }
+    pub fn with_target(mut self, target: Target) -> Self {
+        self.target = target;
+        self
+    }
+    pub fn with_count(self, count: usize) -> Self {
+        self.with_target(Target::Count(count))
+    }
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    pub fn with_select(mut self, select: Option<String>) -> Self {
+        self.select = select;
+        self
+    }
+    pub fn with_radius(mut self, radius: RadiusMode) -> Self {
+        self.radius = radius;
+        self
+    }
+    pub fn with_hex(mut self, hex: HexOptions) -> Self {
+        self.hex = hex;
+        self
+    }
+}
+
+impl Default for BakeOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// What went wrong in a bake; every message names the file concerned.
+#[derive(Debug, thiserror::Error)]
+pub enum BakeError {
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error(transparent)]
+    Import(#[from] ImportError),
+    #[error(transparent)]
+    Layout(#[from] LayoutError),
+    /// The options cannot be honoured for this mesh.
+    #[error("{path}: {detail}")]
+    Options { path: PathBuf, detail: String },
+}
+
+/// Progress of a long stage, for a progress bar.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Progress {
+    Stage(&'static str),
+    /// Iteration `iteration` of at most `max` ended with the largest move `last_move` (fraction of spacing).
+    Relax { iteration: usize, max: usize, last_move: f64 },
+}
+
+/// The result of a bake and how it went.
+#[derive(Clone, Debug)]
+pub struct Baked {
+    pub layout: LensLayout,
+    pub report: BakeReport,
+}
+
+/// Measurements of a bake (written with `--report`).
+#[derive(Clone, Debug, Default)]
+pub struct BakeReport {
+    pub method: &'static str,
+    pub seed: u64,
+    pub packing: Packing,
+    /// Wall time per stage.
+    pub seconds: Vec<(&'static str, f64)>,
+    pub hex: Option<HexStats>,
+    /// Repairs made to the mesh.
+    pub repairs: Vec<String>,
+    /// For imports: the largest distance a lens moved onto the mesh, over the spacing `a`.
+    pub import_max_projection: Option<f64>,
+    pub hash_mode: &'static str,
+    pub hash_slots: usize,
+    pub hash_max_cell: u32,
+}
+
+impl BakeReport {
+    pub fn to_json(&self) -> serde_json::Value {
+        let p = &self.packing;
+        let mut seconds = serde_json::Map::new();
+        for (stage, s) in &self.seconds {
+            seconds.insert(stage.to_string(), serde_json::json!(s));
+        }
+        serde_json::json!({
+            "lenses": p.lenses,
+            "interior_lenses": p.interior_lenses,
+            "spacing": p.spacing,
+            "rho": p.rho,
+            "nn_cv": p.nn_cv,
+            "coverage": p.coverage,
+            "valence6": p.valence6,
+            "valence5": p.valence5,
+            "valence7": p.valence7,
+            "seconds": seconds,
+            "method": self.method,
+            "seed": self.seed,
+            "hex_iterations": self.hex.map(|h| h.iterations),
+            "hex_last_move": self.hex.map(|h| h.last_move),
+            "hex_converged": self.hex.map(|h| h.converged),
+            "import_max_projection": self.import_max_projection,
+            "hash": { "mode": self.hash_mode, "slots": self.hash_slots, "max_cell_lenses": self.hash_max_cell },
+            "repairs": self.repairs,
+        })
+    }
+
+    /// A few lines for a terminal.
+    pub fn summary(&self) -> String {
+        let p = &self.packing;
+        let total: f64 = self.seconds.iter().map(|s| s.1).sum();
+        let mut s = format!(
+            "{} lenses ({}, seed {}), spacing a = {:.4e}\n  rho {:.3}  nn_cv {:.3}  coverage {:.3}  valence6 {:.3} (of {} interior)\n",
+            p.lenses, self.method, self.seed, p.spacing, p.rho, p.nn_cv, p.coverage, p.valence6, p.interior_lenses
+        );
+        if let Some(h) = self.hex {
+            s += &format!("  relaxation: {} iterations, last move {:.2e} a{}\n", h.iterations, h.last_move, if h.converged { "" } else { " (not converged)" });
+        }
+        s += &format!("  hash: {} with {} slots, at most {} lenses a cell; {:.2} s in all", self.hash_mode, self.hash_slots, self.hash_max_cell, total);
+        s
+    }
+}
+
+/// Loads `mesh_path` and bakes it.
+pub fn bake(mesh_path: &Path, options: &BakeOptions, progress: &mut dyn FnMut(Progress)) -> Result<Baked, BakeError> {
+    progress(Progress::Stage("loading mesh"));
+    let start = Instant::now();
+    let mesh = Mesh::load(mesh_path)?;
+    let load_seconds = start.elapsed().as_secs_f64();
+    let mut baked = bake_mesh(&mesh, options, progress)?;
+    baked.report.seconds.insert(0, ("load", load_seconds));
+    Ok(baked)
+}
+
+/// Bakes a mesh already in memory.
+pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Progress)) -> Result<Baked, BakeError> {
+    let mut seconds = Vec::new();
+    let mut clock = Instant::now();
+    let mut lap = |name: &'static str, seconds: &mut Vec<(&'static str, f64)>| {
+        seconds.push((name, clock.elapsed().as_secs_f64()));
+        clock = Instant::now();
+    };
+    let options_error = |detail: String| BakeError::Options { path: mesh.path.clone(), detail };
+    let selected;
+    let mesh = match &options.select {
+        Some(name) => {
+            selected = mesh.select(name)?;
+            &selected
+        }
+        None => mesh,
+    };
+    progress(Progress::Stage("welding"));
+    let surface = Surface::new(mesh, &options.surface)?;
+    lap("weld", &mut seconds);
+
+    let imported = match &options.placement {
+        Placement::Import(path) => Some(read_lenses(path)?),
+        _ => None,
+    };
+    let count = match (&imported, options.target) {
+        (Some(lenses), _) => lenses.len(),
+        (None, Target::Count(n)) => n,
+        (None, Target::Spacing(s)) if s.is_finite() && s > 0.0 => (2.0 * surface.total_area / (3f64.sqrt() * s * s)).round() as usize,
+        (None, Target::Spacing(s)) => return Err(options_error(format!("the spacing must be a positive number, not {s}"))),
+    };
+    if count == 0 {
+        return Err(options_error("the lens count must be at least 1".into()));
+    }
+    if count > options.max_lenses {
+        return Err(options_error(format!("{count} lenses is more than the limit of {} (raise max_lenses if you mean it)", options.max_lenses)));
+    }
+    if let RadiusMode::Fixed(r) = options.radius {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(options_error(format!("the radius must be a positive number, not {r}")));
+        }
+    }
+    let spacing = surface.hex_spacing(count);
+    let boundary = (!surface.boundary_edges.is_empty()).then(|| BoundaryIndex::new(&surface, 0.25 * spacing, 2.5 * spacing));
+    let boundary = boundary.as_ref();
+
+    let mut hex_stats = None;
+    let mut axes = None;
+    let mut radii = None;
+    let mut import_max_projection = None;
+    let points: Vec<SurfacePoint> = match &options.placement {
+        Placement::Poisson | Placement::Hex => {
+            progress(Progress::Stage("sampling"));
+            let closest = ClosestPoint::new(&surface);
+            lap("bvh", &mut seconds);
+            if options.placement == Placement::Poisson {
+                let points = eliminate(&surface, count, options.seed, &options.poisson);
+                lap("eliminate", &mut seconds);
+                let lloyd = HexOptions { tolerance: 0.0, max_iterations: options.poisson.lloyd_iterations, over_relaxation: 1.0, ..HexOptions::DEFAULT };
+                let (points, _) = relax_hex(&surface, &closest, boundary, points, &lloyd, &mut |_, _| {});
+                let points = spread(&surface, &closest, points, options.poisson.spread_radius, options.poisson.spread_iterations);
+                lap("settle", &mut seconds);
+                points
+            } else {
+                let points = grow_lattice(&surface, &closest, count, options.seed, options.hex.growth_separation);
+                lap("grow", &mut seconds);
+                let max = options.hex.max_iterations;
+                let (relaxed, stats) = relax_hex(&surface, &closest, boundary, points, &options.hex, &mut |iteration, last_move| {
+                    progress(Progress::Relax { iteration, max, last_move })
+                });
+                hex_stats = Some(stats);
+                let relaxed = spread(&surface, &closest, relaxed, options.hex.spread_radius, options.hex.spread_iterations);
+                lap("relax", &mut seconds);
+                relaxed
+            }
+        }
+        Placement::Import(_) => {
+            progress(Progress::Stage("projecting"));
+            let lenses = imported.as_deref().unwrap_or_default();
+            let closest = ClosestPoint::new(&surface);
+            let points: Vec<SurfacePoint> = lenses.iter().map(|l| closest.query(&surface, l.position, None)).collect();
+            import_max_projection = Some(points.iter().zip(lenses).map(|(p, l)| p.position.distance(l.position)).fold(0.0, f64::max) / spacing);
+            axes = Some(lenses.iter().map(|l| l.axis).collect::<Vec<_>>());
+            radii = Some(lenses.iter().map(|l| l.radius).collect::<Vec<_>>());
+            lap("project", &mut seconds);
+            points
+        }
+    };
+
+    progress(Progress::Stage("lenses"));
+    let lenses = build_lenses(&surface, boundary, &points, axes.as_deref(), radii.as_deref(), options.radius);
+    lap("lenses", &mut seconds);
+
+    progress(Progress::Stage("hash"));
+    let (lo, hi) = lenses.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), l| (lo.min(l.center), hi.max(l.center)));
+    let origin = (lo + hi) * 0.5;
+    let raw: Vec<LensRaw> = lenses.iter().map(|l| LensRaw::from_lens(l, origin)).collect();
+    let hash = LensHash::build(&raw, &options.hash);
+    lap("hash", &mut seconds);
+    hash.validate(&raw).map_err(|source| LayoutError::Hash { path: mesh.path.clone(), source })?;
+    lap("validate", &mut seconds);
+
+    progress(Progress::Stage("measuring"));
+    let packing = measure_packing(&surface, boundary, &points);
+    lap("metrics", &mut seconds);
+
+    let method = match options.placement {
+        Placement::Poisson => Method::Poisson,
+        Placement::Hex => Method::Hex,
+        Placement::Import(_) => Method::Import,
+    };
+    let render = &surface.render;
+    let to_local = |p: &DVec3| (*p - origin).as_vec3().to_array();
+    let layout = LensLayout {
+        origin,
+        units: options.units.unwrap_or(surface.units),
+        bake: BakeParamsRaw {
+            seed: options.seed,
+            spacing,
+            radius: if let RadiusMode::Fixed(r) = options.radius { r } else { 0.0 },
+            surface_area: surface.total_area,
+            oversampling: options.poisson.oversampling,
+            hex_tolerance: options.hex.tolerance,
+            weld_tolerance: options.surface.weld_tolerance,
+            method: method as u32,
+            radius_mode: options.radius.code(),
+            hex_iterations: hex_stats.map_or(0, |h| h.iterations as u32),
+            _pad: 0,
+        },
+        lenses: raw,
+        mesh: LayoutMesh {
+            positions: render.positions.iter().map(to_local).collect(),
+            normals: render.normals.iter().map(|n| n.as_vec3().to_array()).collect(),
+            uvs: render.uvs.clone(),
+            indices: render.indices.clone(),
+        },
+        hash,
+    };
+    let report = BakeReport {
+        method: method.name(),
+        seed: options.seed,
+        packing,
+        seconds,
+        hex: hex_stats,
+        repairs: surface.repairs.clone(),
+        import_max_projection,
+        hash_mode: ["dense", "sparse"][layout.hash.grid.mode as usize],
+        hash_slots: layout.hash.slots.len(),
+        hash_max_cell: layout.hash.grid.max_cell_count,
+    };
+    Ok(Baked { layout, report })
+}

@@ -1,0 +1,184 @@
+//! `bake`: place lenses on a mesh and write a `.lens` layout. A thin command line over
+//! [`placement::bake`].
+
+use anyhow::Context;
+use clap::{Parser, ValueEnum};
+use placement::{BakeError, BakeOptions, HexOptions, Placement, PoissonOptions, Progress, RadiusMode, Target, Units};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Place compound-eye lenses on a mesh from its geometry alone (never its UVs) and bake them,
+/// with a spatial hash and the mesh, into a .lens layout for the renderer.
+///
+/// Examples:
+///   bake assets/hemisphere.obj -o eye.lens                    (5000 lenses, hexagonal packing)
+///   bake assets/hemisphere.obj -o eye.lens --count 20000 --report eye.json
+///   bake head.glb --select left_eye -o left.lens --spacing 0.02
+///   bake LEye.stl -o fly.lens --count 750 --units m
+///   bake eye.obj -o measured.lens --method import --lenses ommatidia.csv
+#[derive(Parser, Debug)]
+#[command(name = "bake", version, verbatim_doc_comment)]
+struct Args {
+    /// The eye mesh: .obj, .gltf, .glb or .stl (binary or ASCII).
+    mesh: PathBuf,
+    /// The layout file to write.
+    #[arg(short, long, value_name = "OUT.lens")]
+    output: PathBuf,
+    /// How lens centres are made: `hex` relaxes a Poisson set into near-hexagonal packing like a real
+    /// eye; `poisson` is Poisson-disk sampling; `import` reads measured lenses from --lenses.
+    #[arg(long, value_enum, default_value_t = MethodArg::Hex)]
+    method: MethodArg,
+    /// Exactly this many lenses [default: 5000 unless --spacing is given].
+    #[arg(long, conflicts_with = "spacing")]
+    count: Option<usize>,
+    /// Lens spacing (hexagonal-lattice distance between neighbouring centres); the count follows
+    /// from the surface area.
+    #[arg(long)]
+    spacing: Option<f64>,
+    /// Random seed; the same inputs and seed give a byte-identical layout.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Place lenses only on the faces of this object, group, node or material.
+    #[arg(long, value_name = "NAME")]
+    select: Option<String>,
+    /// Measured lenses for --method import: CSV x,y,z[,nx,ny,nz[,r]] (header optional or named
+    /// columns) or a CompoundRay .eye file.
+    #[arg(long, value_name = "FILE", required_if_eq("method", "import"))]
+    lenses: Option<PathBuf>,
+    /// One radius for every lens [default: half the distance to the nearest neighbour, so that
+    /// neighbouring spheres touch].
+    #[arg(long, conflicts_with = "cover")]
+    radius: Option<f64>,
+    /// Grow each radius until every surface point lies under a sphere.
+    #[arg(long)]
+    cover: bool,
+    /// Length unit recorded in the layout [default: m for glTF, unspecified otherwise].
+    #[arg(long, value_parser = ["unspecified", "m", "mm", "um"])]
+    units: Option<String>,
+    /// Poisson candidates per lens.
+    #[arg(long, default_value_t = PoissonOptions::DEFAULT.oversampling)]
+    oversampling: f64,
+    /// Hex relaxation stops when no lens moves more than this fraction of the spacing.
+    #[arg(long, default_value_t = HexOptions::DEFAULT.tolerance)]
+    hex_tolerance: f64,
+    /// Hex relaxation stops after this many iterations regardless.
+    #[arg(long, default_value_t = HexOptions::DEFAULT.max_iterations)]
+    hex_iterations: usize,
+    /// Write the packing report (JSON) here.
+    #[arg(long, value_name = "JSON")]
+    report: Option<PathBuf>,
+    /// Write the lenses as CSV id,x,y,z,nx,ny,nz,r (world coordinates) here.
+    #[arg(long, value_name = "CSV")]
+    export_csv: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum MethodArg {
+    Poisson,
+    Hex,
+    Import,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            // Bad input is 2; anything else (an internal failure) is 1.
+            let input = error.downcast_ref::<BakeError>().is_some() || error.downcast_ref::<OutputError>().is_some();
+            ExitCode::from(if input { 2 } else { 1 })
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct OutputError(String);
+
+fn options(args: &Args) -> BakeOptions {
+    let placement = match args.method {
+        MethodArg::Poisson => Placement::Poisson,
+        MethodArg::Hex => Placement::Hex,
+        MethodArg::Import => Placement::Import(args.lenses.clone().unwrap_or_default()),
+    };
+    let target = match (args.count, args.spacing) {
+        (_, Some(s)) => Target::Spacing(s),
+        (Some(n), None) => Target::Count(n),
+        (None, None) => BakeOptions::DEFAULT.target,
+    };
+    let radius = match (args.radius, args.cover) {
+        (Some(r), _) => RadiusMode::Fixed(r),
+        (None, true) => RadiusMode::Cover,
+        (None, false) => RadiusMode::HalfNearest,
+    };
+    let mut options = BakeOptions::DEFAULT
+        .with_placement(placement)
+        .with_target(target)
+        .with_seed(args.seed)
+        .with_select(args.select.clone())
+        .with_radius(radius)
+        .with_hex(HexOptions::DEFAULT.with_tolerance(args.hex_tolerance).with_max_iterations(args.hex_iterations));
+    options.poisson = PoissonOptions::DEFAULT.with_oversampling(args.oversampling);
+    options.units = args.units.as_deref().and_then(Units::from_name);
+    options
+}
+
+/// Refuses an output path that cannot be written before spending time on the bake.
+fn check_writable(path: &PathBuf, what: &str) -> Result<(), OutputError> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    if path.is_dir() {
+        return Err(OutputError(format!("{}: the {what} path is a directory", path.display())));
+    }
+    if !dir.is_dir() {
+        return Err(OutputError(format!("{}: cannot write the {what}: directory {} does not exist", path.display(), dir.display())));
+    }
+    let probe = dir.join(format!(".bake-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| OutputError(format!("{}: cannot write the {what}: {e}", path.display())))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
+fn run(args: &Args) -> anyhow::Result<()> {
+    check_writable(&args.output, "layout")?;
+    for (path, what) in [(&args.report, "report"), (&args.export_csv, "CSV")] {
+        if let Some(path) = path {
+            check_writable(path, what)?;
+        }
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg} {wide_bar} {pos}/{len}").expect("valid template"));
+    let baked = placement::bake(&args.mesh, &options(args), &mut |p| match p {
+        Progress::Stage(stage) => {
+            bar.set_length(0);
+            bar.set_message(stage);
+            bar.tick();
+        }
+        Progress::Relax { iteration, max, last_move } => {
+            bar.set_length(max as u64);
+            bar.set_position(iteration as u64);
+            bar.set_message(format!("relaxing (move {last_move:.1e} a)"));
+        }
+    })?;
+    bar.finish_and_clear();
+    for repair in &baked.report.repairs {
+        eprintln!("warning: {}: {repair}", args.mesh.display());
+    }
+    baked.layout.write(&args.output).map_err(|e| OutputError(e.to_string()))?;
+    if let Some(path) = &args.report {
+        let text = serde_json::to_string_pretty(&baked.report.to_json()).context("serialising the report")?;
+        placement::write_atomically(path, text.as_bytes()).map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
+    }
+    if let Some(path) = &args.export_csv {
+        let layout = &baked.layout;
+        let mut csv = String::from("id,x,y,z,nx,ny,nz,r\n");
+        for (i, l) in layout.lenses.iter().enumerate() {
+            let c = layout.world_center(i);
+            csv += &format!("{i},{},{},{},{},{},{},{}\n", c.x, c.y, c.z, l.axis[0], l.axis[1], l.axis[2], l.radius);
+        }
+        placement::write_atomically(path, csv.as_bytes()).map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
+    }
+    eprintln!("{}", baked.report.summary());
+    eprintln!("wrote {}", args.output.display());
+    Ok(())
+}

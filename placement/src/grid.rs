@@ -1,0 +1,118 @@
+//! A uniform grid over points for radius queries on the CPU (sampling, relaxation, metrics).
+//! The GPU's lens hash is a different structure: see [`crate::LensHash`].
+
+use glam::DVec3;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Multiplicative hash for packed cell keys; SipHash would dominate the neighbour queries.
+#[derive(Default)]
+pub(crate) struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+    fn write_u64(&mut self, k: u64) {
+        let h = (k ^ (k >> 29)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        self.0 = h ^ (h >> 32);
+    }
+}
+
+pub(crate) type CellMap<V> = HashMap<u64, V, BuildHasherDefault<CellHasher>>;
+
+/// Points binned into cubic cells, sorted by cell.
+pub struct PointGrid {
+    cell: f64,
+    origin: DVec3,
+    order: Vec<u32>,
+    cells: CellMap<(u32, u32)>,
+}
+
+const KEY_BITS: u32 = 21;
+const KEY_MAX: i64 = (1 << KEY_BITS) - 1;
+
+impl PointGrid {
+    /// Bins `points` into cells of side `cell` (grown if the points would need more than 2^21 cells a side).
+    pub fn new(points: &[DVec3], cell: f64) -> PointGrid {
+        let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+        let origin = if points.is_empty() { DVec3::ZERO } else { lo };
+        let extent = if points.is_empty() { 0.0 } else { (hi - lo).max_element() };
+        let cell = cell.max(extent / (KEY_MAX - 2) as f64).max(f64::MIN_POSITIVE);
+        let mut grid = PointGrid { cell, origin, order: Vec::new(), cells: CellMap::default() };
+        let mut keyed: Vec<(u64, u32)> = points.iter().enumerate().map(|(i, p)| (grid.key_of(*p), i as u32)).collect();
+        keyed.sort_unstable();
+        let mut start = 0;
+        while start < keyed.len() {
+            let key = keyed[start].0;
+            let end = start + keyed[start..].iter().take_while(|k| k.0 == key).count();
+            grid.cells.insert(key, (start as u32, end as u32));
+            start = end;
+        }
+        grid.order = keyed.into_iter().map(|k| k.1).collect();
+        grid
+    }
+
+    fn coords(&self, p: DVec3) -> [i64; 3] {
+        ((p - self.origin) / self.cell).floor().as_i64vec3().to_array()
+    }
+
+    fn key_of(&self, p: DVec3) -> u64 {
+        pack(self.coords(p))
+    }
+
+    /// Calls `f(index)` for every point whose cell lies within `radius` of `p` (a superset of the
+    /// points within `radius`; the caller tests distance).
+    pub fn for_each_candidate(&self, p: DVec3, radius: f64, mut f: impl FnMut(u32)) {
+        let lo = self.coords(p - DVec3::splat(radius));
+        let hi = self.coords(p + DVec3::splat(radius));
+        for x in lo[0].max(0)..=hi[0].min(KEY_MAX) {
+            for y in lo[1].max(0)..=hi[1].min(KEY_MAX) {
+                for z in lo[2].max(0)..=hi[2].min(KEY_MAX) {
+                    if let Some(&(s, e)) = self.cells.get(&pack([x, y, z])) {
+                        self.order[s as usize..e as usize].iter().for_each(|&i| f(i));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Calls `f(index, distance)` for every point of `points` (the slice the grid was built on)
+    /// strictly within `radius` of `p`.
+    pub fn for_each_within(&self, points: &[DVec3], p: DVec3, radius: f64, mut f: impl FnMut(u32, f64)) {
+        let r2 = radius * radius;
+        self.for_each_candidate(p, radius, |i| {
+            let d2 = points[i as usize].distance_squared(p);
+            if d2 < r2 {
+                f(i, d2.sqrt());
+            }
+        });
+    }
+
+    /// The nearest point other than `exclude`, searching out to `max_radius`.
+    pub fn nearest(&self, points: &[DVec3], p: DVec3, exclude: Option<u32>, max_radius: f64) -> Option<(u32, f64)> {
+        let mut radius = self.cell;
+        loop {
+            let mut best: Option<(u32, f64)> = None;
+            self.for_each_within(points, p, radius, |i, d| {
+                if Some(i) != exclude && best.is_none_or(|(bi, bd)| d < bd || (d == bd && i < bi)) {
+                    best = Some((i, d));
+                }
+            });
+            if best.is_some() || radius >= max_radius {
+                return best;
+            }
+            radius = (radius * 2.0).min(max_radius);
+        }
+    }
+}
+
+fn pack(c: [i64; 3]) -> u64 {
+    let f = |v: i64| v.clamp(0, KEY_MAX) as u64;
+    f(c[0]) | f(c[1]) << KEY_BITS | f(c[2]) << (2 * KEY_BITS)
+}

@@ -1,0 +1,228 @@
+//! The `.lens` layout file: the only contract between placement and the renderer.
+//!
+//! Little-endian throughout. A fixed [`HeaderRaw`] (magic `CEYELENS`, format version, counts,
+//! units, world origin, bake parameters, CRC-32 of the whole file with the checksum field zeroed,
+//! and a table of sections), then the sections, each starting on a 16-byte boundary and laid out
+//! exactly as the GPU buffer it becomes:
+//!
+//! | section | element | GPU use |
+//! |---|---|---|
+//! | `Lenses` | [`LensRaw`] (32 B) | storage |
+//! | `Grid` | one [`GridRaw`] (48 B) | uniform |
+//! | `HashSlots` | [`CellSlot`] (12 B) | storage |
+//! | `HashIds` | `u32` lens id, ascending within a cell | storage |
+//! | `Positions` | `[f32; 3]` | vertex |
+//! | `Normals` | `[f32; 3]` | vertex |
+//! | `Uvs` | `[f32; 2]` (empty when the mesh has none) | vertex |
+//! | `Indices` | `[u32; 3]` | index |
+//!
+//! All positions are relative to `origin` (f64, world units), so an eye far from the world origin
+//! keeps full f32 precision. Files are written atomically (temporary file, then rename) and read
+//! behind header, size, checksum and consistency checks, so the shader only ever sees validated data.
+
+mod read;
+mod write;
+
+pub use read::LayoutError;
+pub use write::write_atomically;
+
+use crate::hash::{CellSlot, GridRaw, LensHash};
+use crate::mesh::Units;
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+
+/// First eight bytes of every layout file.
+pub const MAGIC: [u8; 8] = *b"CEYELENS";
+/// The format version this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+/// Sections start on multiples of this.
+pub const SECTION_ALIGN: u64 = 16;
+
+/// One lens as the GPU sees it (mirrored by `Lens` in WGSL).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LensRaw {
+    /// Sphere centre, relative to the layout origin.
+    pub center: [f32; 3],
+    pub radius: f32,
+    /// Unit outward optical axis.
+    pub axis: [f32; 3],
+    /// Local lens spacing (mean distance to the Voronoi neighbours).
+    pub spacing: f32,
+}
+
+/// The sections of a layout, in file order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Section {
+    Lenses = 0,
+    Grid = 1,
+    HashSlots = 2,
+    HashIds = 3,
+    Positions = 4,
+    Normals = 5,
+    Uvs = 6,
+    Indices = 7,
+}
+
+impl Section {
+    pub const ALL: [Section; SECTION_COUNT] = [
+        Section::Lenses,
+        Section::Grid,
+        Section::HashSlots,
+        Section::HashIds,
+        Section::Positions,
+        Section::Normals,
+        Section::Uvs,
+        Section::Indices,
+    ];
+
+    /// Bytes per element.
+    pub fn element_size(self) -> usize {
+        match self {
+            Section::Lenses => size_of::<LensRaw>(),
+            Section::Grid => size_of::<GridRaw>(),
+            Section::HashSlots => size_of::<CellSlot>(),
+            Section::HashIds => 4,
+            Section::Positions | Section::Normals | Section::Indices => 12,
+            Section::Uvs => 8,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        ["lenses", "grid", "hash slots", "hash ids", "positions", "normals", "uvs", "indices"][self as usize]
+    }
+}
+
+pub const SECTION_COUNT: usize = 8;
+
+/// Where a section lies in the file.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SectionRaw {
+    pub offset: u64,
+    pub size: u64,
+}
+
+/// How the lens centres were made.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    #[default]
+    Poisson = 0,
+    Hex = 1,
+    Import = 2,
+}
+
+impl Method {
+    pub fn from_code(code: u32) -> Option<Method> {
+        [Method::Poisson, Method::Hex, Method::Import].into_iter().find(|m| *m as u32 == code)
+    }
+
+    pub fn name(self) -> &'static str {
+        ["poisson", "hex", "import"][self as usize]
+    }
+}
+
+/// The parameters a layout was baked with, recorded in its header.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct BakeParamsRaw {
+    pub seed: u64,
+    /// Hexagonal lattice spacing `a` of the result.
+    pub spacing: f64,
+    /// The global radius for radius mode 1, else 0.
+    pub radius: f64,
+    pub surface_area: f64,
+    pub oversampling: f64,
+    pub hex_tolerance: f64,
+    pub weld_tolerance: f64,
+    /// [`Method`] code.
+    pub method: u32,
+    /// [`crate::RadiusMode`] code: 0 half nearest, 1 fixed, 2 cover.
+    pub radius_mode: u32,
+    pub hex_iterations: u32,
+    pub _pad: u32,
+}
+
+/// The fixed header at the start of a layout file.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct HeaderRaw {
+    pub magic: [u8; 8],
+    pub version: u32,
+    pub header_size: u32,
+    pub file_size: u64,
+    /// CRC-32 (IEEE) of the whole file with this field zeroed.
+    pub checksum: u32,
+    /// [`Units`] code.
+    pub units: u32,
+    pub lens_count: u32,
+    pub slot_count: u32,
+    pub id_count: u32,
+    pub vertex_count: u32,
+    pub triangle_count: u32,
+    /// Bit 0: the mesh has UVs.
+    pub flags: u32,
+    /// World position that all stored positions are relative to.
+    pub origin: [f64; 3],
+    pub bake: BakeParamsRaw,
+    pub sections: [SectionRaw; SECTION_COUNT],
+}
+
+pub const FLAG_HAS_UVS: u32 = 1;
+
+/// The eye mesh stored with a layout, relative to its origin.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LayoutMesh {
+    pub positions: Vec<[f32; 3]>,
+    pub normals: Vec<[f32; 3]>,
+    pub uvs: Option<Vec<[f32; 2]>>,
+    pub indices: Vec<[u32; 3]>,
+}
+
+/// A lens layout in memory: exactly what the file holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LensLayout {
+    pub origin: DVec3,
+    pub units: Units,
+    pub bake: BakeParamsRaw,
+    pub lenses: Vec<LensRaw>,
+    pub hash: LensHash,
+    pub mesh: LayoutMesh,
+}
+
+impl LensRaw {
+    /// The GPU form of a lens, relative to `origin`.
+    pub fn from_lens(lens: &crate::Lens, origin: DVec3) -> LensRaw {
+        LensRaw {
+            center: (lens.center - origin).as_vec3().to_array(),
+            radius: lens.radius as f32,
+            axis: lens.axis.as_vec3().normalize_or_zero().to_array(),
+            spacing: lens.spacing as f32,
+        }
+    }
+}
+
+impl LensLayout {
+    /// The bytes of one section, exactly as stored and uploaded.
+    pub fn section_bytes(&self, section: Section) -> &[u8] {
+        use bytemuck::{bytes_of, cast_slice};
+        match section {
+            Section::Lenses => cast_slice(&self.lenses),
+            Section::Grid => bytes_of(&self.hash.grid),
+            Section::HashSlots => cast_slice(&self.hash.slots),
+            Section::HashIds => cast_slice(&self.hash.lens_ids),
+            Section::Positions => cast_slice(&self.mesh.positions),
+            Section::Normals => cast_slice(&self.mesh.normals),
+            Section::Uvs => self.mesh.uvs.as_deref().map(cast_slice).unwrap_or(&[]),
+            Section::Indices => cast_slice(&self.mesh.indices),
+        }
+    }
+
+    /// World-space centre of lens `i`.
+    pub fn world_center(&self, i: usize) -> DVec3 {
+        self.origin + glam::Vec3::from(self.lenses[i].center).as_dvec3()
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,55 @@
+//! # placement
+//!
+//! Places the lenses of a compound eye on any triangle mesh from its geometry alone — never from
+//! its UVs — and bakes them, with a spatial hash and the eye mesh, into a `.lens` layout file whose
+//! sections are exactly the renderer's GPU buffers.
+//!
+//! The pipeline, one module a stage:
+//!
+//! 1. [`Mesh::load`]: OBJ (tobj), glTF/GLB (gltf) or STL, triangulated; [`Mesh::select`] keeps one
+//!    named part.
+//! 2. [`Surface::new`]: welded by position (UV/normal seams do not split it), zero-area faces
+//!    dropped, angle-weighted smooth normals, outward orientation, boundary edges.
+//! 3. Lens centres: [`eliminate`] (Poisson-disk by weighted sample elimination, exact count),
+//!    [`relax_hex`] (Lloyd relaxation to a near-hexagonal packing), or [`read_lenses`] (measured
+//!    ommatidia, projected onto the mesh).
+//! 4. [`build_lenses`]: outward axis, radius ([`RadiusMode`]) and local spacing per lens.
+//! 5. [`measure_packing`]: the packing metrics (see [`Packing`] and the `metrics` module docs below).
+//! 6. [`LensHash`]: the uniform-grid hash the shader walks; [`LensHash::validate`] proves it.
+//! 7. [`LensLayout`]: the file format, written atomically and read behind full validation.
+//!
+//! [`bake`] runs them all; the `bake` binary is a thin command line over it.
+//!
+//! ## Packing metrics
+//!
+#![doc = include_str!("../METRICS.md")]
+//!
+//! ## Naming
+//!
+//! World-space quantities are `f64` ([`glam::DVec3`]); anything headed for the GPU is `f32`, relative
+//! to the layout's origin, in a `*Raw` `#[repr(C)]` struct.
+
+mod bake;
+mod grid;
+mod hash;
+mod layout;
+mod lens;
+mod mesh;
+mod metrics;
+pub mod procedural;
+mod sample;
+mod surface;
+mod voronoi;
+
+pub use bake::{bake, bake_mesh, BakeError, BakeOptions, BakeReport, Baked, Placement, Progress, Target};
+pub use grid::PointGrid;
+pub use hash::{cell_hash, CellSlot, GridRaw, HashError, HashMode, HashOptions, LensHash, EMPTY_KEY};
+pub use layout::{
+    write_atomically, BakeParamsRaw, HeaderRaw, LayoutError, LayoutMesh, LensLayout, LensRaw, Method, Section, SectionRaw,
+    FLAG_HAS_UVS, FORMAT_VERSION, MAGIC, SECTION_ALIGN, SECTION_COUNT,
+};
+pub use lens::{build_lenses, Lens, RadiusMode};
+pub use mesh::{Mesh, MeshError, Part, Units};
+pub use metrics::{measure_packing, Packing};
+pub use sample::{eliminate, grow_lattice, spread, read_lenses, relax_hex, HexOptions, HexStats, ImportError, ImportedLens, PoissonOptions};
+pub use surface::{BoundaryIndex, ClosestPoint, RenderMesh, Surface, SurfaceOptions, SurfacePoint};

@@ -1,0 +1,97 @@
+//! Packing metrics: how close a lens set is to the hexagonal lattice of real compound eyes.
+//!
+#![doc = include_str!("../METRICS.md")]
+
+use crate::grid::PointGrid;
+use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
+use crate::voronoi::{tangent_basis, tangent_cell, to_tangent};
+use glam::DVec3;
+use rayon::prelude::*;
+use spade::{DelaunayTriangulation, Point2, Triangulation};
+
+/// The packing figures of a lens set; see the module docs for each.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Packing {
+    pub lenses: usize,
+    pub interior_lenses: usize,
+    pub spacing: f64,
+    pub rho: f64,
+    pub nn_cv: f64,
+    pub coverage: f64,
+    pub valence6: f64,
+    /// Fractions of interior lenses with 5 and 7 Delaunay neighbours (the usual defects).
+    pub valence5: f64,
+    pub valence7: f64,
+}
+
+/// Measures the packing of lens centres `points` on `surface`.
+pub fn measure_packing(surface: &Surface, boundary: Option<&BoundaryIndex>, points: &[SurfacePoint]) -> Packing {
+    let n = points.len();
+    let a = surface.hex_spacing(n);
+    if n < 2 {
+        return Packing { lenses: n, spacing: a, ..Packing::default() };
+    }
+    let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
+    let search = 2.5 * a;
+    let grid = PointGrid::new(&sites, search);
+    let extent = {
+        let (lo, hi) = surface.bounds();
+        (hi - lo).length().max(search)
+    };
+    struct Each {
+        nearest: f64,
+        interior: bool,
+        cell_radius: f64,
+        valence: usize,
+    }
+    let each: Vec<Each> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let p = sites[i];
+            let nearest = grid.nearest(&sites, p, Some(i as u32), extent).map_or(0.0, |(_, d)| d);
+            let interior = boundary.is_none_or(|b| b.distance_within(p, 2.0 * a).is_none());
+            if !interior {
+                return Each { nearest, interior, cell_radius: 0.0, valence: 0 };
+            }
+            let normal = surface.normal_at(points[i].face as usize, points[i].bary);
+            let cell = tangent_cell(i as u32, &sites, normal, &grid, boundary, search, extent);
+            let valence = delaunay_valence(&sites, i, normal, &grid, search);
+            Each { nearest, interior, cell_radius: cell.radius(), valence }
+        })
+        .collect();
+    let nn: Vec<f64> = each.iter().map(|e| e.nearest).collect();
+    let mean = nn.iter().sum::<f64>() / n as f64;
+    let var = nn.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64;
+    let interior: Vec<&Each> = each.iter().filter(|e| e.interior).collect();
+    let fraction = |v: usize| interior.iter().filter(|e| e.valence == v).count() as f64 / interior.len().max(1) as f64;
+    Packing {
+        lenses: n,
+        interior_lenses: interior.len(),
+        spacing: a,
+        rho: nn.iter().copied().fold(f64::INFINITY, f64::min) / a,
+        nn_cv: var.sqrt() / mean,
+        coverage: interior.iter().map(|e| e.cell_radius).fold(0.0, f64::max) / a,
+        valence6: fraction(6),
+        valence5: fraction(5),
+        valence7: fraction(7),
+    }
+}
+
+/// Number of Delaunay neighbours of site `i` among its neighbours mapped into its tangent plane.
+fn delaunay_valence(sites: &[DVec3], i: usize, normal: DVec3, grid: &PointGrid, search: f64) -> usize {
+    let p = sites[i];
+    let (t1, t2) = tangent_basis(normal);
+    let mut triangulation: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::new();
+    let Ok(centre) = triangulation.insert(Point2::new(0.0, 0.0)) else { return 0 };
+    let mut ok = true;
+    grid.for_each_within(sites, p, search, |j, d| {
+        if j as usize != i && d > 0.0 {
+            let q = to_tangent(sites[j as usize] - p, t1, t2);
+            ok &= triangulation.insert(Point2::new(q.x, q.y)).is_ok();
+        }
+    });
+    if !ok {
+        return 0;
+    }
+    triangulation.vertex(centre).out_edges().count()
+}

@@ -1,0 +1,11 @@
+//! Lens-centre samplers. All are UV-independent and deterministic for a seed.
+
+mod grow;
+mod hex;
+mod import;
+mod poisson;
+
+pub use hex::{relax_hex, HexOptions, HexStats};
+pub use import::{read_lenses, ImportError, ImportedLens};
+pub use grow::grow_lattice;
+pub use poisson::{eliminate, spread, PoissonOptions};

@@ -1,0 +1,230 @@
+//! Poisson-disk sampling by weighted sample elimination (Yuksel 2015, "Sample Elimination for
+//! Generating Poisson Disk Sample Sets"): draw `oversampling × N` area-uniform candidates, weight each
+//! by its crowding, and repeatedly remove the most crowded until exactly N remain. The `poisson`
+//! method follows this with a few Lloyd steps and soft-disk [`spread`]ing (see [`PoissonOptions`]).
+
+use crate::grid::PointGrid;
+use crate::surface::{ClosestPoint, Surface, SurfacePoint};
+use glam::DVec3;
+use rand::SeedableRng;
+use rayon::prelude::*;
+
+/// Parameters of weighted sample elimination; defaults are the paper's for a 2-D domain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoissonOptions {
+    /// Candidates drawn per output point.
+    ///
+    /// Default value: `5.0`.
+    pub oversampling: f64,
+    /// Exponent of the weight function `(1 - d / d_max)^alpha`.
+    ///
+    /// Default value: `8.0`.
+    pub alpha: f64,
+    /// Weight limiting: distances below `2 r_min`, `r_min = r_max (1 - (N/M)^gamma) beta`, count as `2 r_min`.
+    ///
+    /// Default value: `0.65`.
+    pub beta: f64,
+    /// See `beta`.
+    ///
+    /// Default value: `1.5`.
+    pub gamma: f64,
+    /// Soft-disk spreading after elimination: pairs closer than this fraction of the lattice spacing
+    /// `a` push each other apart (each by half the overlap), and points are projected back onto the
+    /// surface. Elimination alone leaves a random disk packing whose minimum distance is capped near
+    /// 0.70 a (random sequential packings jam at 0.78 a); spreading lifts the minimum to this value
+    /// and closes the largest holes, yet the set stays an irregular (jammed, not crystalline)
+    /// Poisson-disk set.
+    ///
+    /// Default value: `0.86`.
+    pub spread_radius: f64,
+    /// Iterations of spreading at most (it stops early once no pair is closer than `spread_radius`).
+    ///
+    /// Default value: `40`.
+    pub spread_iterations: usize,
+    /// Lloyd steps between elimination and spreading: they move points into the largest holes
+    /// (which spreading alone does not fill). Too many would make the set crystalline.
+    ///
+    /// Default value: `3`.
+    pub lloyd_iterations: usize,
+}
+
+impl PoissonOptions {
+    pub const DEFAULT: PoissonOptions = PoissonOptions { oversampling: 5.0, alpha: 8.0, beta: 0.65, gamma: 1.5, spread_radius: 0.86, spread_iterations: 40, lloyd_iterations: 3 };
+
+    pub fn with_oversampling(mut self, oversampling: f64) -> Self {
+        self.oversampling = oversampling;
+        self
+    }
+
+    pub fn with_spread_iterations(mut self, iterations: usize) -> Self {
+        self.spread_iterations = iterations;
+        self
+    }
+
+    pub fn with_lloyd_iterations(mut self, iterations: usize) -> Self {
+        self.lloyd_iterations = iterations;
+        self
+    }
+
+    /// Plain weighted sample elimination, with no Lloyd steps or spreading afterwards.
+    pub fn elimination_only(self) -> Self {
+        self.with_lloyd_iterations(0).with_spread_iterations(0)
+    }
+}
+
+impl Default for PoissonOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Exactly `count` points by weighted sample elimination on `surface`, deterministic for `seed`.
+pub fn eliminate(surface: &Surface, count: usize, seed: u64, options: &PoissonOptions) -> Vec<SurfacePoint> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let candidates_wanted = ((count as f64 * options.oversampling.max(1.0)).ceil() as usize).max(count);
+    let candidates = surface.sample_uniform(candidates_wanted, &mut rng);
+    if candidates.len() <= count {
+        return candidates;
+    }
+    let positions: Vec<DVec3> = candidates.iter().map(|c| c.position).collect();
+    // r_max: the disk radius of the densest (hexagonal) packing of N points on area A, in 2-D.
+    let r_max = (surface.total_area / (2.0 * 3f64.sqrt() * count as f64)).sqrt();
+    let d_max = 2.0 * r_max;
+    let ratio = count as f64 / candidates.len() as f64;
+    let r_min = r_max * (1.0 - ratio.powf(options.gamma)) * options.beta;
+    let weight = |d: f64| (1.0 - d.max(2.0 * r_min) / d_max).powf(options.alpha);
+
+    let grid = PointGrid::new(&positions, d_max);
+    let neighbours: Vec<Vec<(u32, f64)>> = (0..positions.len() as u32)
+        .into_par_iter()
+        .map(|i| {
+            let mut list = Vec::new();
+            grid.for_each_within(&positions, positions[i as usize], d_max, |j, d| {
+                if j != i {
+                    list.push((j, weight(d)));
+                }
+            });
+            list.sort_unstable_by_key(|e| e.0);
+            list
+        })
+        .collect();
+    let weights: Vec<f64> = neighbours.iter().map(|l| l.iter().map(|e| e.1).sum()).collect();
+
+    let mut heap = MaxHeap::new(weights);
+    let mut alive = candidates.len();
+    while alive > count {
+        let i = heap.pop();
+        alive -= 1;
+        for &(j, w) in &neighbours[i as usize] {
+            if heap.contains(j) {
+                heap.decrease(j, w);
+            }
+        }
+    }
+    (0..candidates.len() as u32).filter(|&i| heap.contains(i)).map(|i| candidates[i as usize]).collect()
+}
+
+/// Soft-disk spreading (see [`PoissonOptions::spread_radius`]): pairs closer than `radius` times the
+/// lattice spacing push apart, for at most `iterations` rounds. The last step of both methods. Jacobi updates in parallel, so the
+/// result does not depend on the thread count.
+pub fn spread(surface: &Surface, closest: &ClosestPoint, mut points: Vec<SurfacePoint>, radius: f64, iterations: usize) -> Vec<SurfacePoint> {
+    let target = radius * surface.hex_spacing(points.len());
+    for _ in 0..iterations {
+        let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
+        let grid = PointGrid::new(&sites, target);
+        let pushes: Vec<Option<DVec3>> = (0..sites.len() as u32)
+            .into_par_iter()
+            .map(|i| {
+                let p = sites[i as usize];
+                let mut push = DVec3::ZERO;
+                grid.for_each_within(&sites, p, target, |j, d| {
+                    if j != i && d > 0.0 {
+                        push += (p - sites[j as usize]) / d * (0.5 * (target - d));
+                    }
+                });
+                (push != DVec3::ZERO).then_some(push)
+            })
+            .collect();
+        if pushes.iter().all(Option::is_none) {
+            break;
+        }
+        points = points
+            .par_iter()
+            .zip(&pushes)
+            .map(|(p, push)| match push {
+                Some(push) => closest.query(surface, p.position + *push, Some(p.face)),
+                None => *p,
+            })
+            .collect();
+    }
+    points
+}
+
+/// A binary max-heap over item weights with decrease-key; ties break toward the lower index so that
+/// elimination order never depends on anything but the inputs.
+struct MaxHeap {
+    weights: Vec<f64>,
+    heap: Vec<u32>,
+    slot: Vec<u32>,
+}
+
+const REMOVED: u32 = u32::MAX;
+
+impl MaxHeap {
+    fn new(weights: Vec<f64>) -> MaxHeap {
+        let n = weights.len();
+        let mut h = MaxHeap { weights, heap: (0..n as u32).collect(), slot: (0..n as u32).collect() };
+        for k in (0..n / 2).rev() {
+            h.sift_down(k);
+        }
+        h
+    }
+
+    fn above(&self, a: u32, b: u32) -> bool {
+        let (wa, wb) = (self.weights[a as usize], self.weights[b as usize]);
+        wa > wb || (wa == wb && a < b)
+    }
+
+    fn contains(&self, i: u32) -> bool {
+        self.slot[i as usize] != REMOVED
+    }
+
+    fn pop(&mut self) -> u32 {
+        let top = self.heap[0];
+        let last = self.heap.pop().expect("pop from an empty heap");
+        self.slot[top as usize] = REMOVED;
+        if !self.heap.is_empty() {
+            self.heap[0] = last;
+            self.slot[last as usize] = 0;
+            self.sift_down(0);
+        }
+        top
+    }
+
+    fn decrease(&mut self, i: u32, by: f64) {
+        self.weights[i as usize] -= by;
+        self.sift_down(self.slot[i as usize] as usize);
+    }
+
+    fn sift_down(&mut self, mut k: usize) {
+        let n = self.heap.len();
+        loop {
+            let (l, r) = (2 * k + 1, 2 * k + 2);
+            let mut top = k;
+            if l < n && self.above(self.heap[l], self.heap[top]) {
+                top = l;
+            }
+            if r < n && self.above(self.heap[r], self.heap[top]) {
+                top = r;
+            }
+            if top == k {
+                return;
+            }
+            self.heap.swap(k, top);
+            self.slot[self.heap[k] as usize] = k as u32;
+            self.slot[self.heap[top] as usize] = top as u32;
+            k = top;
+        }
+    }
+}
+

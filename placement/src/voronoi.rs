@@ -1,0 +1,154 @@
+//! Restricted Voronoi cells, approximated in each site's tangent plane.
+//!
+//! Neighbours are mapped into the plane by projecting and rescaling to their true 3D distance (a
+//! first-order log map), the cell is the square around the site clipped by every bisector and by
+//! the surface boundary. On a surface whose curvature radius is large against the lens spacing this
+//! is the restricted cell to second order, and unlike a cell estimated from surface samples it has
+//! no sampling noise, so relaxation can converge to a tolerance.
+
+use crate::grid::PointGrid;
+use crate::surface::BoundaryIndex;
+use glam::{DVec2, DVec3};
+
+/// What cut an edge of a cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum EdgeSource {
+    /// The bisector with this site.
+    Site(u32),
+    /// The surface boundary.
+    Boundary,
+    /// The initial search square: the cell was not closed by anything within the search radius.
+    Open,
+}
+
+/// A site's cell in its tangent frame.
+pub(crate) struct TangentCell {
+    /// Tangent basis at the site.
+    pub t1: DVec3,
+    pub t2: DVec3,
+    /// Counter-clockwise cell polygon, relative to the site; edge k runs from vertex k to k+1.
+    pub vertices: Vec<DVec2>,
+    pub edges: Vec<EdgeSource>,
+}
+
+impl TangentCell {
+    pub fn centroid(&self) -> DVec2 {
+        let (mut area, mut c) = (0.0, DVec2::ZERO);
+        for k in 0..self.vertices.len() {
+            let (p, q) = (self.vertices[k], self.vertices[(k + 1) % self.vertices.len()]);
+            let cross = p.perp_dot(q);
+            area += cross;
+            c += (p + q) * cross;
+        }
+        if area.abs() < 1e-300 { DVec2::ZERO } else { c / (3.0 * area) }
+    }
+
+    /// Farthest distance from the site to its cell: the largest gap this site must cover.
+    pub fn radius(&self) -> f64 {
+        self.vertices.iter().map(|v| v.length()).fold(0.0, f64::max)
+    }
+
+    pub fn neighbours(&self) -> impl Iterator<Item = u32> + '_ {
+        self.edges.iter().filter_map(|e| if let EdgeSource::Site(j) = e { Some(*j) } else { None })
+    }
+}
+
+/// An orthonormal tangent basis for unit normal `n`.
+pub(crate) fn tangent_basis(n: DVec3) -> (DVec3, DVec3) {
+    let t1 = n.any_orthonormal_vector();
+    (t1, n.cross(t1))
+}
+
+/// Maps `d` (an offset from the site) into the tangent plane, keeping its 3D length.
+pub(crate) fn to_tangent(d: DVec3, t1: DVec3, t2: DVec3) -> DVec2 {
+    let flat = DVec2::new(d.dot(t1), d.dot(t2));
+    let len = flat.length();
+    if len > 0.0 { flat * (d.length() / len) } else { flat }
+}
+
+/// The cell of site `i`. `search` is the initial neighbour radius; it doubles until the cell is
+/// provably complete (every vertex within half the radius) or the radius exceeds `max_search`.
+pub(crate) fn tangent_cell(
+    i: u32,
+    sites: &[DVec3],
+    normal: DVec3,
+    grid: &PointGrid,
+    boundary: Option<&BoundaryIndex>,
+    search: f64,
+    max_search: f64,
+) -> TangentCell {
+    let p = sites[i as usize];
+    let (t1, t2) = tangent_basis(normal);
+    let mut radius = search;
+    loop {
+        let mut neighbours: Vec<(f64, u32, DVec2)> = Vec::new();
+        grid.for_each_within(sites, p, radius, |j, d| {
+            if j != i && d > 0.0 {
+                neighbours.push((d, j, to_tangent(sites[j as usize] - p, t1, t2)));
+            }
+        });
+        neighbours.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let r = radius;
+        let mut vertices = vec![DVec2::new(-r, -r), DVec2::new(r, -r), DVec2::new(r, r), DVec2::new(-r, r)];
+        let mut edges = vec![EdgeSource::Open; 4];
+        for &(d, j, q) in &neighbours {
+            // A bisector farther than the farthest vertex cannot cut the cell.
+            let reach = vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
+            if 0.5 * d > reach {
+                break;
+            }
+            clip(&mut vertices, &mut edges, q, 0.5 * q.length_squared(), EdgeSource::Site(j));
+        }
+        if let Some(boundary) = boundary {
+            for [a, b, inner] in boundary.edges_near(p, radius) {
+                let (a2, b2, c2) = ((a - p), (b - p), (inner - p));
+                let (a2, b2, c2) = (DVec2::new(a2.dot(t1), a2.dot(t2)), DVec2::new(b2.dot(t1), b2.dot(t2)), DVec2::new(c2.dot(t1), c2.dot(t2)));
+                let dir = b2 - a2;
+                if dir.length_squared() < 1e-24 * radius * radius {
+                    continue;
+                }
+                // Keep the side of the edge's own face: outward normal is away from `inner`.
+                let mut n = dir.perp();
+                if n.dot(c2 - a2) > 0.0 {
+                    n = -n;
+                }
+                clip(&mut vertices, &mut edges, n, n.dot(a2), EdgeSource::Boundary);
+            }
+        }
+        let complete = vertices.iter().all(|v| v.length() <= 0.5 * radius);
+        if complete || radius >= max_search {
+            return TangentCell { t1, t2, vertices, edges };
+        }
+        radius *= 2.0;
+    }
+}
+
+/// Clips a convex polygon to the half-plane `dot(n, x) <= offset`; the new edge gets `source`.
+fn clip(vertices: &mut Vec<DVec2>, edges: &mut Vec<EdgeSource>, n: DVec2, offset: f64, source: EdgeSource) {
+    let count = vertices.len();
+    if count == 0 {
+        return;
+    }
+    let side: Vec<f64> = vertices.iter().map(|v| n.dot(*v) - offset).collect();
+    if side.iter().all(|&s| s <= 0.0) {
+        return;
+    }
+    let mut out_v = Vec::with_capacity(count + 1);
+    let mut out_e = Vec::with_capacity(count + 1);
+    for k in 0..count {
+        let k1 = (k + 1) % count;
+        let (p, q, sp, sq) = (vertices[k], vertices[k1], side[k], side[k1]);
+        if sp <= 0.0 {
+            out_v.push(p);
+            out_e.push(edges[k]);
+        }
+        if (sp <= 0.0) != (sq <= 0.0) {
+            let t = sp / (sp - sq);
+            out_v.push(p + (q - p) * t);
+            // Entering the kept side: the old edge continues; leaving it: the clip line starts.
+            out_e.push(if sp <= 0.0 { source } else { edges[k] });
+        }
+    }
+    *vertices = out_v;
+    *edges = out_e;
+}
