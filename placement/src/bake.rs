@@ -40,6 +40,9 @@ pub struct BakeOptions {
     pub seed: u64,
     /// Place on the faces of this object, group or material only. Default value: `None` (all faces).
     pub select: Option<String>,
+    /// Keep only faces whose normal is within `acos(cos)` of this direction, as `(direction, cos)`.
+    /// Default value: `None` (all faces).
+    pub facing: Option<(DVec3, f64)>,
     /// Default value: [`RadiusMode::HalfNearest`].
     pub radius: RadiusMode,
     /// Override the mesh's units. Default value: `None` (glTF: metres; OBJ, STL: unspecified).
@@ -58,6 +61,7 @@ impl BakeOptions {
         target: Target::Count(5000),
         seed: 1,
         select: None,
+        facing: None,
         radius: RadiusMode::HalfNearest,
         units: None,
         max_lenses: 10_000_000,
@@ -166,6 +170,7 @@ impl BakeReport {
             "valence6": p.valence6,
             "valence5": p.valence5,
             "valence7": p.valence7,
+            "open_cells": p.open_cells,
             "seconds": seconds,
             "method": self.method,
             "seed": self.seed,
@@ -219,6 +224,14 @@ pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Pr
         Some(name) => {
             selected = mesh.select(name)?;
             &selected
+        }
+        None => mesh,
+    };
+    let facing_mesh;
+    let mesh = match options.facing {
+        Some((direction, min_cos)) => {
+            facing_mesh = mesh.facing(direction, min_cos)?;
+            &facing_mesh
         }
         None => mesh,
     };

@@ -32,6 +32,8 @@ pub struct PointGrid {
     origin: DVec3,
     order: Vec<u32>,
     cells: CellMap<(u32, u32)>,
+    /// Unit normals of the points, when facing queries are wanted.
+    normals: Option<Vec<DVec3>>,
 }
 
 const KEY_BITS: u32 = 21;
@@ -44,7 +46,7 @@ impl PointGrid {
         let origin = if points.is_empty() { DVec3::ZERO } else { lo };
         let extent = if points.is_empty() { 0.0 } else { (hi - lo).max_element() };
         let cell = cell.max(extent / (KEY_MAX - 2) as f64).max(f64::MIN_POSITIVE);
-        let mut grid = PointGrid { cell, origin, order: Vec::new(), cells: CellMap::default() };
+        let mut grid = PointGrid { cell, origin, order: Vec::new(), cells: CellMap::default(), normals: None };
         let mut keyed: Vec<(u64, u32)> = points.iter().enumerate().map(|(i, p)| (grid.key_of(*p), i as u32)).collect();
         keyed.sort_unstable();
         let mut start = 0;
@@ -56,6 +58,25 @@ impl PointGrid {
         }
         grid.order = keyed.into_iter().map(|k| k.1).collect();
         grid
+    }
+
+    /// Gives the points normals, so that facing queries skip points on the far side of a thin
+    /// shell: two sheets of a surface closer than the lens spacing face opposite ways.
+    pub fn with_normals(mut self, normals: Vec<DVec3>) -> PointGrid {
+        self.normals = Some(normals);
+        self
+    }
+
+    /// Like [`PointGrid::for_each_within`], skipping points whose normal faces away from `normal`.
+    pub fn for_each_facing(&self, points: &[DVec3], p: DVec3, normal: DVec3, radius: f64, mut f: impl FnMut(u32, f64)) {
+        match &self.normals {
+            Some(normals) => self.for_each_within(points, p, radius, |i, d| {
+                if normals[i as usize].dot(normal) > 0.0 {
+                    f(i, d)
+                }
+            }),
+            None => self.for_each_within(points, p, radius, f),
+        }
     }
 
     fn coords(&self, p: DVec3) -> [i64; 3] {
@@ -94,12 +115,17 @@ impl PointGrid {
         });
     }
 
-    /// The nearest point other than `exclude`, searching out to `max_radius`.
-    pub fn nearest(&self, points: &[DVec3], p: DVec3, exclude: Option<u32>, max_radius: f64) -> Option<(u32, f64)> {
+    /// The nearest point other than `exclude` (facing `normal`, if given), searching out to `max_radius`.
+    pub fn nearest(&self, points: &[DVec3], p: DVec3, normal: Option<DVec3>, exclude: Option<u32>, max_radius: f64) -> Option<(u32, f64)> {
         let mut radius = self.cell;
         loop {
             let mut best: Option<(u32, f64)> = None;
+            let normal = normal.filter(|_| self.normals.is_some());
+            let facing = |i: u32| normal.is_none_or(|n| self.normals.as_ref().is_none_or(|ns| ns[i as usize].dot(n) > 0.0));
             self.for_each_within(points, p, radius, |i, d| {
+                if !facing(i) {
+                    return;
+                }
                 if Some(i) != exclude && best.is_none_or(|(bi, bd)| d < bd || (d == bd && i < bi)) {
                     best = Some((i, d));
                 }

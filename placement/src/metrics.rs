@@ -22,6 +22,8 @@ pub struct Packing {
     /// Fractions of interior lenses with 5 and 7 Delaunay neighbours (the usual defects).
     pub valence5: f64,
     pub valence7: f64,
+    /// Interior lenses whose cell no neighbour closed (at a sharp fold); left out of `coverage`.
+    pub open_cells: usize,
 }
 
 /// Measures the packing of lens centres `points` on `surface`.
@@ -33,7 +35,8 @@ pub fn measure_packing(surface: &Surface, boundary: Option<&BoundaryIndex>, poin
     }
     let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
     let search = 2.5 * a;
-    let grid = PointGrid::new(&sites, search);
+    let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+    let grid = PointGrid::new(&sites, search).with_normals(normals.clone());
     let extent = {
         let (lo, hi) = surface.bounds();
         (hi - lo).length().max(search)
@@ -41,22 +44,22 @@ pub fn measure_packing(surface: &Surface, boundary: Option<&BoundaryIndex>, poin
     struct Each {
         nearest: f64,
         interior: bool,
-        cell_radius: f64,
+        cell_radius: Option<f64>,
         valence: usize,
     }
     let each: Vec<Each> = (0..n)
         .into_par_iter()
         .map(|i| {
             let p = sites[i];
-            let nearest = grid.nearest(&sites, p, Some(i as u32), extent).map_or(0.0, |(_, d)| d);
+            let normal = normals[i];
+            let nearest = grid.nearest(&sites, p, Some(normal), Some(i as u32), extent).map_or(0.0, |(_, d)| d);
             let interior = boundary.is_none_or(|b| b.distance_within(p, 2.0 * a).is_none());
             if !interior {
-                return Each { nearest, interior, cell_radius: 0.0, valence: 0 };
+                return Each { nearest, interior, cell_radius: None, valence: 0 };
             }
-            let normal = surface.normal_at(points[i].face as usize, points[i].bary);
-            let cell = tangent_cell(i as u32, &sites, normal, &grid, boundary, search, extent);
+            let cell = tangent_cell(i as u32, &sites, normal, &grid, boundary, search, 4.0 * search);
             let valence = delaunay_valence(&sites, i, normal, &grid, search);
-            Each { nearest, interior, cell_radius: cell.radius(), valence }
+            Each { nearest, interior, cell_radius: cell.is_closed().then(|| cell.radius()), valence }
         })
         .collect();
     let nn: Vec<f64> = each.iter().map(|e| e.nearest).collect();
@@ -70,10 +73,11 @@ pub fn measure_packing(surface: &Surface, boundary: Option<&BoundaryIndex>, poin
         spacing: a,
         rho: nn.iter().copied().fold(f64::INFINITY, f64::min) / a,
         nn_cv: var.sqrt() / mean,
-        coverage: interior.iter().map(|e| e.cell_radius).fold(0.0, f64::max) / a,
+        coverage: interior.iter().filter_map(|e| e.cell_radius).fold(0.0, f64::max) / a,
         valence6: fraction(6),
         valence5: fraction(5),
         valence7: fraction(7),
+        open_cells: interior.iter().filter(|e| e.cell_radius.is_none()).count(),
     }
 }
 
@@ -84,7 +88,7 @@ fn delaunay_valence(sites: &[DVec3], i: usize, normal: DVec3, grid: &PointGrid, 
     let mut triangulation: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::new();
     let Ok(centre) = triangulation.insert(Point2::new(0.0, 0.0)) else { return 0 };
     let mut ok = true;
-    grid.for_each_within(sites, p, search, |j, d| {
+    grid.for_each_facing(sites, p, normal, search, |j, d| {
         if j as usize != i && d > 0.0 {
             let q = to_tangent(sites[j as usize] - p, t1, t2);
             ok &= triangulation.insert(Point2::new(q.x, q.y)).is_ok();
@@ -94,4 +98,37 @@ fn delaunay_valence(sites: &[DVec3], i: usize, normal: DVec3, grid: &PointGrid, 
         return 0;
     }
     triangulation.vertex(centre).out_edges().count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Mesh;
+    use crate::surface::{ClosestPoint, SurfaceOptions};
+
+    #[test]
+    fn perfect_hexagonal_lattice_scores_the_documented_ideal() {
+        // A lattice whose points each own one hexagonal cell of area sqrt(3)/2 a²: a square of side L
+        // holding N points has hex spacing a exactly when N = 2 L² / (sqrt(3) a²).
+        let a = 0.05;
+        let (nx, ny) = (40, 46);
+        let (w, h) = (nx as f64 * a, ny as f64 * a * 3f64.sqrt() / 2.0);
+        let mut mesh = Mesh::default();
+        mesh.positions = vec![DVec3::new(0.0, 0.0, 0.0), DVec3::new(w, 0.0, 0.0), DVec3::new(w, h, 0.0), DVec3::new(0.0, h, 0.0)];
+        mesh.indices = vec![[0, 1, 2], [0, 2, 3]];
+        let surface = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
+        let closest = ClosestPoint::new(&surface);
+        let points: Vec<SurfacePoint> = (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| DVec3::new((i as f64 + 0.25 + 0.5 * (j & 1) as f64) * a, (j as f64 + 0.5) * a * 3f64.sqrt() / 2.0, 0.0)))
+            .map(|p| closest.query(&surface, p, None))
+            .collect();
+        let boundary = BoundaryIndex::new(&surface, 0.25 * a, 2.5 * a);
+        let p = measure_packing(&surface, Some(&boundary), &points);
+        assert!((p.spacing - a).abs() < 1e-12, "spacing {}", p.spacing);
+        assert!((p.rho - 1.0).abs() < 1e-9, "rho {}", p.rho);
+        assert!(p.nn_cv < 1e-9, "nn_cv {}", p.nn_cv);
+        assert!((p.coverage - 1.0 / 3f64.sqrt()).abs() < 1e-9, "coverage {}", p.coverage);
+        assert_eq!(p.valence6, 1.0);
+        assert!(p.interior_lenses > 0 && p.interior_lenses < points.len());
+    }
 }

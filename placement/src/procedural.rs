@@ -23,9 +23,11 @@ fn parametric(nu: usize, nv: usize, f: impl Fn(f64, f64) -> DVec3, uv: impl Fn(f
     for j in 0..nv {
         for i in 0..nu {
             let (a, b, c, d) = (j * row + i, j * row + i + 1, (j + 1) * row + i + 1, (j + 1) * row + i);
-            for tri in [[a, b, c], [a, c, d]] {
+            // (u, v) runs azimuth then away from the pole, so this order faces outward.
+            for tri in [[a, c, b], [a, d, c]] {
                 let [p, q, r] = tri.map(|k| mesh.positions[k]);
-                if p != q && q != r && p != r {
+                // sin(pi) is not quite 0: compare with a tolerance, not exactly.
+                if p.distance(q) > 1e-12 && q.distance(r) > 1e-12 && p.distance(r) > 1e-12 {
                     mesh.indices.push(tri.map(|k| k as u32));
                 }
             }
@@ -90,17 +92,42 @@ pub fn insect_head(rings: usize, segments: usize) -> Mesh {
             rings / 2,
             |u, v| {
                 // Local cap around +z, then turned so that +z points along ±y.
-                let p = sphere_point(DVec3::new(eye_radii.x, eye_radii.y, eye_radii.z), v * cap, u * TAU);
+                let p = sphere_point(eye_radii, v * cap, u * TAU);
                 centre + DVec3::new(p.x, side * p.z, -side * p.y)
             },
             |u, v| [u as f32, v as f32],
         );
-        let mut indices = eye.indices;
-        if side < 0.0 {
-            // The mirror turn reverses the winding; keep faces facing outward.
-            indices.iter_mut().for_each(|t| t.swap(1, 2));
-        }
-        mesh.append(eye.positions, None, eye.uvs, indices, &[name.to_string()]);
+        // Both turns are rotations (determinant +1), so the winding stays outward.
+        mesh.append(eye.positions, None, eye.uvs, eye.indices, &[name.to_string()]);
     }
     mesh
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::surface::{Surface, SurfaceOptions};
+
+    #[test]
+    fn every_shape_and_part_is_wound_outward_as_generated() {
+        let head = insect_head(8, 16);
+        let mut meshes = vec![hemisphere(1.0, 8, 16), uv_sphere(1.0, 8, 16), ellipsoid_cap(DVec3::new(1.0, 0.7, 0.5), 8, 16)];
+        meshes.extend(head.part_names().iter().map(|name| head.select(name).unwrap()));
+        for mesh in meshes {
+            let surface = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
+            assert!(surface.repairs.is_empty(), "{:?}: {:?}", mesh.parts[0].name, surface.repairs);
+        }
+    }
+
+    #[test]
+    fn ellipsoid_cap_uv_islands_are_disjoint_quadrants() {
+        let cap = ellipsoid_cap(DVec3::new(1.0, 0.7, 0.5), 8, 16);
+        let uvs = cap.uvs.as_ref().unwrap();
+        for t in &cap.indices {
+            let island = |v: u32| ((uvs[v as usize][0] > 0.5) as u8, (uvs[v as usize][1] > 0.5) as u8);
+            assert!(t.iter().all(|&v| island(v) == island(t[0])), "a face spans two islands");
+        }
+        let surface = Surface::new(&cap, &SurfaceOptions::DEFAULT).unwrap();
+        assert_eq!(surface.boundary_edges.len(), 16, "welded, the islands form one cap with one rim");
+    }
 }

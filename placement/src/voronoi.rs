@@ -29,6 +29,8 @@ pub(crate) struct TangentCell {
     /// Counter-clockwise cell polygon, relative to the site; edge k runs from vertex k to k+1.
     pub vertices: Vec<DVec2>,
     pub edges: Vec<EdgeSource>,
+    /// Every vertex lies within half the final search radius, so no unseen site could cut it.
+    complete: bool,
 }
 
 impl TangentCell {
@@ -46,6 +48,12 @@ impl TangentCell {
     /// Farthest distance from the site to its cell: the largest gap this site must cover.
     pub fn radius(&self) -> f64 {
         self.vertices.iter().map(|v| v.length()).fold(0.0, f64::max)
+    }
+
+    /// Whether something closed every side: a cell left open lies at a fold the tangent plane
+    /// cannot see past (the sharp rim of a thin shell), and its centroid means nothing.
+    pub fn is_closed(&self) -> bool {
+        self.complete
     }
 
     pub fn neighbours(&self) -> impl Iterator<Item = u32> + '_ {
@@ -82,7 +90,7 @@ pub(crate) fn tangent_cell(
     let mut radius = search;
     loop {
         let mut neighbours: Vec<(f64, u32, DVec2)> = Vec::new();
-        grid.for_each_within(sites, p, radius, |j, d| {
+        grid.for_each_facing(sites, p, normal, radius, |j, d| {
             if j != i && d > 0.0 {
                 neighbours.push((d, j, to_tangent(sites[j as usize] - p, t1, t2)));
             }
@@ -117,7 +125,7 @@ pub(crate) fn tangent_cell(
         }
         let complete = vertices.iter().all(|v| v.length() <= 0.5 * radius);
         if complete || radius >= max_search {
-            return TangentCell { t1, t2, vertices, edges };
+            return TangentCell { t1, t2, vertices, edges, complete };
         }
         radius *= 2.0;
     }
@@ -151,4 +159,48 @@ fn clip(vertices: &mut Vec<DVec2>, edges: &mut Vec<EdgeSource>, n: DVec2, offset
     }
     *vertices = out_v;
     *edges = out_e;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A patch of a perfect hexagonal lattice of spacing `a` in the plane z = 0.
+    pub(crate) fn hex_patch(a: f64, rows: i32) -> Vec<DVec3> {
+        let mut points = Vec::new();
+        for j in -rows..=rows {
+            for i in -rows..=rows {
+                points.push(DVec3::new((i as f64 + 0.5 * (j & 1) as f64) * a, j as f64 * a * 3f64.sqrt() / 2.0, 0.0));
+            }
+        }
+        points
+    }
+
+    #[test]
+    fn cell_of_a_hexagonal_lattice_site_is_the_regular_hexagon() {
+        let a = 0.1;
+        let sites = hex_patch(a, 4);
+        let centre = sites.iter().position(|p| p.length() < 1e-12).unwrap() as u32;
+        let grid = PointGrid::new(&sites, 2.5 * a);
+        let cell = tangent_cell(centre, &sites, DVec3::Z, &grid, None, 1.6 * a, 10.0);
+        assert_eq!(cell.vertices.len(), 6);
+        assert_eq!(cell.neighbours().count(), 6);
+        assert!(cell.centroid().length() < 1e-12);
+        assert!((cell.radius() - a / 3f64.sqrt()).abs() < 1e-12);
+        let area: f64 = (0..6).map(|k| cell.vertices[k].perp_dot(cell.vertices[(k + 1) % 6])).sum::<f64>() / 2.0;
+        assert!((area - a * a * 3f64.sqrt() / 2.0).abs() < 1e-12, "the cell has the lattice's area per site");
+    }
+
+    #[test]
+    fn off_centre_site_moves_toward_its_centroid() {
+        let a = 0.1;
+        let mut sites = hex_patch(a, 3);
+        let centre = sites.iter().position(|p| p.length() < 1e-12).unwrap();
+        sites[centre] = DVec3::new(0.2 * a, 0.0, 0.0);
+        let grid = PointGrid::new(&sites, 2.5 * a);
+        let cell = tangent_cell(centre as u32, &sites, DVec3::Z, &grid, None, 1.6 * a, 10.0);
+        let c = cell.centroid();
+        let step = cell.t1 * c.x + cell.t2 * c.y;
+        assert!(step.x < 0.0 && step.x > -0.2 * a, "Lloyd moves it back toward the lattice site: {step}");
+    }
 }

@@ -41,6 +41,10 @@ struct Args {
     /// Place lenses only on the faces of this object, group, node or material.
     #[arg(long, value_name = "NAME")]
     select: Option<String>,
+    /// Keep only the faces that face this way (within 90 degrees, or acos(COS) with a fourth value):
+    /// the outer side of a closed eye mesh, where the facets are. Example: --facing 0,1,0
+    #[arg(long, value_name = "X,Y,Z[,COS]", value_parser = parse_facing)]
+    facing: Option<(glam::DVec3, f64)>,
     /// Measured lenses for --method import: CSV x,y,z[,nx,ny,nz[,r]] (header optional or named
     /// columns) or a CompoundRay .eye file.
     #[arg(long, value_name = "FILE", required_if_eq("method", "import"))]
@@ -70,6 +74,15 @@ struct Args {
     /// Write the lenses as CSV id,x,y,z,nx,ny,nz,r (world coordinates) here.
     #[arg(long, value_name = "CSV")]
     export_csv: Option<PathBuf>,
+}
+
+fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
+    let v: Vec<f64> = text.split(',').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| format!("'{text}': {e}"))?;
+    match v[..] {
+        [x, y, z] => Ok((glam::DVec3::new(x, y, z), 0.0)),
+        [x, y, z, c] if (-1.0..=1.0).contains(&c) => Ok((glam::DVec3::new(x, y, z), c)),
+        _ => Err(format!("'{text}': expected X,Y,Z or X,Y,Z,COS with COS in [-1, 1]")),
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -120,6 +133,7 @@ fn options(args: &Args) -> BakeOptions {
         .with_radius(radius)
         .with_hex(HexOptions::DEFAULT.with_tolerance(args.hex_tolerance).with_max_iterations(args.hex_iterations));
     options.poisson = PoissonOptions::DEFAULT.with_oversampling(args.oversampling);
+    options.facing = args.facing;
     options.units = args.units.as_deref().and_then(Units::from_name);
     options
 }
@@ -163,6 +177,14 @@ fn run(args: &Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     for repair in &baked.report.repairs {
         eprintln!("warning: {}: {repair}", args.mesh.display());
+    }
+    let open = baked.report.packing.open_cells;
+    if open > 0 {
+        eprintln!(
+            "warning: {}: {open} lens(es) sit at a fold sharper than the lens spacing (the rim of a thin closed shell?); \
+             for a closed eye mesh, --facing X,Y,Z keeps only its outer side",
+            args.mesh.display()
+        );
     }
     baked.layout.write(&args.output).map_err(|e| OutputError(e.to_string()))?;
     if let Some(path) = &args.report {

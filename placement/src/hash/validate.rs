@@ -75,8 +75,14 @@ impl LensHash {
             return Err(HashError::Grid(format!("slots cover {covered} of {} ids", self.lens_ids.len())));
         }
         let origin = Vec3::from(g.origin);
+        let grid_hi = origin + dims.as_vec3() * g.cell_size;
         for (id, l) in lenses.iter().enumerate() {
             let c = Vec3::from(l.center);
+            // A sphere reaching outside the grid would be missed by lookups there.
+            let slack = g.cell_size * 1e-3;
+            if (c - l.radius).cmplt(origin - slack).any() || (c + l.radius).cmpgt(grid_hi + slack).any() {
+                return Err(HashError::Grid(format!("lens {id} reaches outside the grid")));
+            }
             let first = ((c - l.radius - origin) / g.cell_size).floor().max(Vec3::ZERO).as_uvec3().min(dims - 1);
             let last = ((c + l.radius - origin) / g.cell_size).floor().max(Vec3::ZERO).as_uvec3().min(dims - 1);
             for z in first.z..=last.z {

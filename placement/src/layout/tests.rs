@@ -1,1 +1,130 @@
+use super::*;
+use crate::hash::HashOptions;
+use proptest::prelude::*;
+use std::path::Path;
 
+fn small_layout(n: usize, uvs: bool) -> LensLayout {
+    let lenses: Vec<LensRaw> = (0..n)
+        .map(|i| LensRaw { center: [i as f32 * 0.1, (i % 3) as f32 * 0.1, 0.0], radius: 0.05, axis: [0.0, 0.0, 1.0], spacing: 0.1 })
+        .collect();
+    let hash = LensHash::build(&lenses, &HashOptions::DEFAULT);
+    LensLayout {
+        origin: DVec3::new(1e4, -2.5, 3.0),
+        units: Units::Millimetre,
+        bake: BakeParamsRaw { seed: 42, spacing: 0.1, method: Method::Hex as u32, ..BakeParamsRaw::default() },
+        lenses,
+        hash,
+        mesh: LayoutMesh {
+            positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            normals: vec![[0.0, 0.0, 1.0]; 3],
+            uvs: uvs.then(|| vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]),
+            indices: vec![[0, 1, 2]],
+        },
+    }
+}
+
+#[test]
+fn header_is_the_documented_size_and_sections_are_aligned() {
+    assert_eq!(size_of::<HeaderRaw>(), 280);
+    assert_eq!(size_of::<LensRaw>(), 32);
+    assert_eq!(size_of::<GridRaw>(), 48);
+    assert_eq!(size_of::<CellSlot>(), 12);
+    let bytes = small_layout(5, true).to_bytes();
+    let header: HeaderRaw = bytemuck::pod_read_unaligned(&bytes[..size_of::<HeaderRaw>()]);
+    assert_eq!(&header.magic, b"CEYELENS");
+    assert!(header.sections.iter().all(|s| s.offset % SECTION_ALIGN == 0));
+    assert_eq!(header.file_size, bytes.len() as u64);
+}
+
+#[test]
+fn write_then_read_is_identical_through_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("eye.lens");
+    let layout = small_layout(9, true);
+    layout.write(&path).unwrap();
+    let back = LensLayout::read(&path).unwrap();
+    assert_eq!(back, layout);
+    assert_eq!(back.to_bytes(), std::fs::read(&path).unwrap());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file is left behind");
+}
+
+#[test]
+fn every_truncation_is_rejected_without_panicking() {
+    let bytes = small_layout(4, false).to_bytes();
+    for len in 0..bytes.len() {
+        let err = LensLayout::from_bytes(&bytes[..len], Path::new("cut.lens")).unwrap_err();
+        assert!(err.to_string().starts_with("cut.lens: "), "{err}");
+    }
+}
+
+#[test]
+fn every_flipped_byte_is_rejected() {
+    let bytes = small_layout(4, true).to_bytes();
+    for at in 0..bytes.len() {
+        let mut bad = bytes.clone();
+        bad[at] ^= 0x40;
+        assert!(LensLayout::from_bytes(&bad, Path::new("bad.lens")).is_err(), "flip at {at} accepted");
+    }
+}
+
+#[test]
+fn wrong_version_says_which_versions() {
+    let mut bytes = small_layout(2, false).to_bytes();
+    bytes[8..12].copy_from_slice(&7u32.to_le_bytes());
+    let err = LensLayout::from_bytes(&bytes, Path::new("old.lens")).unwrap_err();
+    assert_eq!(err.to_string(), format!("old.lens: written by a build using layout format version 7; this build reads version {FORMAT_VERSION}"));
+}
+
+#[test]
+fn checksum_mismatch_is_reported_as_corruption() {
+    let mut bytes = small_layout(3, false).to_bytes();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 1;
+    let err = LensLayout::from_bytes(&bytes, Path::new("c.lens")).unwrap_err();
+    assert!(matches!(err, LayoutError::Checksum { .. }), "{err}");
+}
+
+#[test]
+fn inconsistent_content_with_a_valid_checksum_is_still_rejected() {
+    let mut layout = small_layout(6, false);
+    layout.mesh.indices[0] = [0, 1, 3];
+    assert!(LensLayout::from_bytes(&layout.to_bytes(), Path::new("i.lens")).unwrap_err().to_string().contains("out of range"));
+    let mut layout = small_layout(6, false);
+    layout.lenses[2].center[0] += 5.0;
+    let err = LensLayout::from_bytes(&layout.to_bytes(), Path::new("h.lens")).unwrap_err();
+    assert!(matches!(err, LayoutError::Hash { .. }), "a hash that no longer matches its lenses: {err}");
+    let mut layout = small_layout(6, false);
+    layout.lenses[1].radius = f32::NAN;
+    assert!(LensLayout::from_bytes(&layout.to_bytes(), Path::new("n.lens")).is_err());
+}
+
+#[test]
+fn unaligned_buffers_are_read_by_copying() {
+    let bytes = small_layout(5, true).to_bytes();
+    let mut shifted = vec![0u8; bytes.len() + 1];
+    shifted[1..].copy_from_slice(&bytes);
+    assert_eq!(LensLayout::from_bytes(&shifted[1..], Path::new("u.lens")).unwrap(), small_layout(5, true));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn round_trip_of_random_layouts(
+        centers in prop::collection::vec(prop::array::uniform3(-100.0f32..100.0), 1..50),
+        radius in 0.01f32..5.0,
+        origin in prop::array::uniform3(-1e6f64..1e6),
+        seed in any::<u64>(),
+        uvs in any::<bool>(),
+    ) {
+        let mut layout = small_layout(1, uvs);
+        layout.lenses = centers.iter().map(|&c| LensRaw { center: c, radius, axis: [0.0, 1.0, 0.0], spacing: radius }).collect();
+        layout.hash = LensHash::build(&layout.lenses, &HashOptions::DEFAULT);
+        layout.origin = DVec3::from_array(origin);
+        layout.bake.seed = seed;
+        let bytes = layout.to_bytes();
+        let back = LensLayout::from_bytes(&bytes, Path::new("p.lens")).unwrap();
+        prop_assert_eq!(&back, &layout);
+        prop_assert_eq!(back.to_bytes(), bytes);
+    }
+}

@@ -161,6 +161,11 @@ impl Mesh {
             let available = if names.is_empty() { "no named parts".to_string() } else { names.join(", ") };
             return Err(MeshError::NoSuchPart { path: self.path.clone(), name: name.into(), available });
         }
+        Ok(self.filtered(&keep, name))
+    }
+
+    /// The faces flagged in `keep`, vertices compacted, as one part called `name`.
+    fn filtered(&self, keep: &[bool], name: &str) -> Mesh {
         let mut remap = vec![u32::MAX; self.positions.len()];
         let mut out = Mesh {
             path: self.path.clone(),
@@ -169,7 +174,7 @@ impl Mesh {
             units: self.units,
             ..Mesh::default()
         };
-        for (face, _) in self.indices.iter().zip(&keep).filter(|(_, k)| **k) {
+        for (face, _) in self.indices.iter().zip(keep).filter(|(_, k)| **k) {
             let tri = face.map(|v| {
                 let v = v as usize;
                 if remap[v] == u32::MAX {
@@ -187,7 +192,25 @@ impl Mesh {
             out.indices.push(tri);
         }
         out.parts.push(Part { name: name.into(), faces: 0..out.indices.len() });
-        Ok(out)
+        out
+    }
+
+    /// Keeps only the faces whose normal (by winding) lies within `acos(min_cos)` of `direction`:
+    /// the outward side of a closed eye mesh, where the facets are.
+    pub fn facing(&self, direction: DVec3, min_cos: f64) -> Result<Mesh, MeshError> {
+        let dir = direction.normalize_or_zero();
+        let keep: Vec<bool> = self
+            .indices
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| self.positions[v as usize]);
+                (b - a).cross(c - a).normalize_or_zero().dot(dir) >= min_cos
+            })
+            .collect();
+        if dir == DVec3::ZERO || !keep.contains(&true) {
+            return Err(MeshError::NoFaces { path: self.path.clone(), what: format!("no face faces direction {direction} (within acos({min_cos}))") });
+        }
+        Ok(self.filtered(&keep, "facing"))
     }
 
     /// Appends another mesh's geometry (used by the loaders to merge primitives).

@@ -4,15 +4,13 @@
 //! curvature forces (where differently transported rows meet), instead of coarsening the many grain
 //! boundaries a random start leaves.
 
+use super::hex::OFF_SURFACE;
 use crate::grid::{CellMap, PointGrid};
 use crate::surface::{ClosestPoint, Surface, SurfacePoint};
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use std::collections::VecDeque;
 
-/// A step whose closest surface point lands farther than this fraction of the spacing from where it
-/// aimed has walked off the surface's edge.
-const OFF_SURFACE: f64 = 0.3;
 
 /// Exactly `count` points: a lattice grown (a new point is rejected when it would come closer than
 /// `separation` times the spacing to an existing one; see [`crate::HexOptions::growth_separation`]) at the spacing that yields about `count`, then trimmed
@@ -24,38 +22,94 @@ pub fn grow_lattice(surface: &Surface, closest: &ClosestPoint, count: usize, see
     // Boundary losses and defects make the first growth miss the count by a few percent; one
     // rescaled regrowth gets within a fraction of a percent.
     let mut spacing = target;
-    let mut points = grow(surface, closest, spacing, orientation, separation);
+    let mut points = grow(surface, closest, spacing, orientation, separation, seed);
     for _ in 0..2 {
         if points.len() == count || points.is_empty() {
             break;
         }
         spacing *= (points.len() as f64 / count as f64).sqrt();
-        points = grow(surface, closest, spacing, orientation, separation);
+        points = grow(surface, closest, spacing, orientation, separation, seed);
     }
     adjust_count(surface, points, count, target, &mut rng)
 }
 
-fn grow(surface: &Surface, closest: &ClosestPoint, spacing: f64, orientation: f64, separation: f64) -> Vec<SurfacePoint> {
+/// Grows from the surface point nearest the centroid, then again from every place the growth did
+/// not reach (another connected component, or a region behind a narrow neck).
+fn grow(surface: &Surface, closest: &ClosestPoint, spacing: f64, orientation: f64, separation: f64, seed: u64) -> Vec<SurfacePoint> {
     let centroid = (0..surface.triangles.len()).map(|f| surface.corners(f).iter().sum::<DVec3>() / 3.0 * surface.areas[f]).sum::<DVec3>() / surface.total_area;
-    let start = closest.query(surface, centroid, None);
-    let n0 = surface.normal_at(start.face as usize, start.bary);
-    let t = n0.any_orthonormal_vector();
-    let d0 = t * orientation.cos() + n0.cross(t) * orientation.sin();
+    let mut seeds = vec![closest.query(surface, centroid, None)];
+    let expected = surface.total_area / (spacing * spacing * 3f64.sqrt() / 2.0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    seeds.extend(surface.sample_uniform((4.0 * expected).ceil() as usize, &mut rng));
+    let mut lattice = Lattice { spacing, points: Vec::new(), directions: Vec::new(), normals: Vec::new(), cells: CellMap::default() };
+    for start in seeds {
+        let n0 = surface.normal_at(start.face as usize, start.bary);
+        if lattice.any_within(start.position, n0, 1.5 * spacing) {
+            continue;
+        }
+        let t = n0.any_orthonormal_vector();
+        let d0 = t * orientation.cos() + n0.cross(t) * orientation.sin();
+        lattice.grow_from(surface, closest, start, d0, n0, separation * spacing);
+    }
+    lattice.points
+}
 
-    let mut points = vec![start];
-    let mut directions = vec![d0];
-    let mut cells: CellMap<Vec<u32>> = CellMap::default();
-    let key = |p: DVec3| {
-        let c = (p / spacing).floor().as_i64vec3();
-        cell_key(c.x, c.y, c.z)
-    };
-    cells.entry(key(start.position)).or_default().push(0);
-    let mut queue = VecDeque::from([0u32]);
-    let separation = separation * spacing;
-    while let Some(i) = queue.pop_front() {
-        let p = points[i as usize];
-        let n = surface.normal_at(p.face as usize, p.bary);
-        let d = directions[i as usize];
+/// A lattice being grown, with a hash of its points by cell of side `spacing`.
+struct Lattice {
+    spacing: f64,
+    points: Vec<SurfacePoint>,
+    /// Row direction and unit normal at each point.
+    directions: Vec<DVec3>,
+    normals: Vec<DVec3>,
+    cells: CellMap<Vec<u32>>,
+}
+
+impl Lattice {
+    fn cell(&self, p: DVec3) -> glam::I64Vec3 {
+        (p / self.spacing).floor().as_i64vec3()
+    }
+
+    /// Whether a point facing the same way as `normal` lies within `radius` of `p`.
+    fn any_within(&self, p: DVec3, normal: DVec3, radius: f64) -> bool {
+        let c = self.cell(p);
+        let reach = (radius / self.spacing).ceil() as i64;
+        (-reach..=reach).any(|dx| {
+            (-reach..=reach).any(|dy| {
+                (-reach..=reach).any(|dz| {
+                    self.cells
+                        .get(&cell_key(c.x + dx, c.y + dy, c.z + dz))
+                        .is_some_and(|list| {
+                            list.iter().any(|&j| self.normals[j as usize].dot(normal) > 0.0 && self.points[j as usize].position.distance(p) < radius)
+                        })
+                })
+            })
+        })
+    }
+
+    fn push(&mut self, p: SurfacePoint, direction: DVec3, normal: DVec3) -> u32 {
+        let id = self.points.len() as u32;
+        let c = self.cell(p.position);
+        self.cells.entry(cell_key(c.x, c.y, c.z)).or_default().push(id);
+        self.points.push(p);
+        self.directions.push(direction);
+        self.normals.push(normal);
+        id
+    }
+
+    /// Breadth-first growth: each point proposes its six lattice neighbours.
+    fn grow_from(&mut self, surface: &Surface, closest: &ClosestPoint, start: SurfacePoint, d0: DVec3, n0: DVec3, separation: f64) {
+        let spacing = self.spacing;
+        let first = self.push(start, d0, n0);
+        let mut queue = VecDeque::from([first]);
+        while let Some(i) = queue.pop_front() {
+            self.grow_step(surface, closest, i, separation, spacing, &mut queue);
+        }
+    }
+
+    fn grow_step(&mut self, surface: &Surface, closest: &ClosestPoint, i: u32, separation: f64, spacing: f64, queue: &mut VecDeque<u32>) {
+        let p = self.points[i as usize];
+        let n = self.normals[i as usize];
+        let d = self.directions[i as usize];
         let e = n.cross(d);
         for k in 0..6 {
             let angle = k as f64 * std::f64::consts::FRAC_PI_3;
@@ -64,30 +118,15 @@ fn grow(surface: &Surface, closest: &ClosestPoint, spacing: f64, orientation: f6
             if q.position.distance(aim) > OFF_SURFACE * spacing {
                 continue;
             }
-            let c = (q.position / spacing).floor().as_i64vec3();
-            let crowded = (-1..=1).any(|dx| {
-                (-1..=1).any(|dy| {
-                    (-1..=1).any(|dz| {
-                        cells.get(&cell_key(c.x + dx, c.y + dy, c.z + dz)).is_some_and(|list| {
-                            list.iter().any(|&j| points[j as usize].position.distance(q.position) < separation)
-                        })
-                    })
-                })
-            });
-            if crowded {
+            let nq = surface.normal_at(q.face as usize, q.bary);
+            if self.any_within(q.position, nq, separation) {
                 continue;
             }
-            let nq = surface.normal_at(q.face as usize, q.bary);
             // Parallel transport to first order: the row direction, re-flattened into the new tangent plane.
             let dq = (d - nq * d.dot(nq)).normalize_or(d);
-            let id = points.len() as u32;
-            points.push(q);
-            directions.push(dq);
-            cells.entry(key(q.position)).or_default().push(id);
-            queue.push_back(id);
+            queue.push_back(self.push(q, dq, nq));
         }
     }
-    points
 }
 
 fn cell_key(x: i64, y: i64, z: i64) -> u64 {
@@ -100,9 +139,10 @@ fn cell_key(x: i64, y: i64, z: i64) -> u64 {
 fn adjust_count(surface: &Surface, mut points: Vec<SurfacePoint>, count: usize, spacing: f64, rng: &mut impl rand::Rng) -> Vec<SurfacePoint> {
     while points.len() > count {
         let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let grid = PointGrid::new(&sites, spacing);
+        let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+        let grid = PointGrid::new(&sites, spacing).with_normals(normals.clone());
         let mut crowding: Vec<(f64, u32)> = (0..sites.len() as u32)
-            .map(|i| (grid.nearest(&sites, sites[i as usize], Some(i), 4.0 * spacing).map_or(f64::INFINITY, |n| n.1), i))
+            .map(|i| (grid.nearest(&sites, sites[i as usize], Some(normals[i as usize]), Some(i), 4.0 * spacing).map_or(f64::INFINITY, |n| n.1), i))
             .collect();
         crowding.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut remove = vec![false; sites.len()];
@@ -113,7 +153,7 @@ fn adjust_count(surface: &Surface, mut points: Vec<SurfacePoint>, count: usize, 
             }
             // Never both ends of a close pair in one round.
             let mut near_removed = false;
-            grid.for_each_within(&sites, sites[i as usize], 1.2 * spacing, |j, _| near_removed |= remove[j as usize]);
+            grid.for_each_facing(&sites, sites[i as usize], normals[i as usize], 1.2 * spacing, |j, _| near_removed |= remove[j as usize]);
             if !near_removed {
                 remove[i as usize] = true;
                 excess -= 1;
@@ -125,11 +165,12 @@ fn adjust_count(surface: &Surface, mut points: Vec<SurfacePoint>, count: usize, 
         let candidates = surface.sample_uniform(8 * (count - points.len()).max(64), rng);
         while points.len() < count {
             let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-            let grid = PointGrid::new(&sites, spacing);
+            let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+            let grid = PointGrid::new(&sites, spacing).with_normals(normals);
             let mut holes: Vec<(f64, usize)> = candidates
                 .iter()
                 .enumerate()
-                .map(|(k, c)| (grid.nearest(&sites, c.position, None, 8.0 * spacing).map_or(f64::INFINITY, |n| n.1), k))
+                .map(|(k, c)| (grid.nearest(&sites, c.position, Some(surface.normal_at(c.face as usize, c.bary)), None, 8.0 * spacing).map_or(f64::INFINITY, |n| n.1), k))
                 .collect();
             holes.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
             let mut added: Vec<DVec3> = Vec::new();
@@ -138,7 +179,7 @@ fn adjust_count(surface: &Surface, mut points: Vec<SurfacePoint>, count: usize, 
                     break;
                 }
                 let c = candidates[k];
-                if added.iter().all(|q| q.distance(c.position) > 2.0 * spacing) && sites.iter().all(|_| true) {
+                if added.iter().all(|q| q.distance(c.position) > 2.0 * spacing) {
                     added.push(c.position);
                     points.push(c);
                 }

@@ -11,6 +11,9 @@ use crate::voronoi::tangent_cell;
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// A move whose target lies farther than this fraction of the spacing from the surface is refused.
+pub(crate) const OFF_SURFACE: f64 = 0.3;
+
 /// Parameters of the hexagonal relaxation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HexOptions {
@@ -99,17 +102,25 @@ pub fn relax_hex(
     let calm = 0.05;
     while stats.iterations < options.max_iterations {
         let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let grid = PointGrid::new(&sites, search);
+        let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+        let grid = PointGrid::new(&sites, search).with_normals(normals.clone());
         let omega = if stats.iterations > 0 && stats.last_move < calm { options.over_relaxation } else { 1.0 };
         let moved: Vec<(SurfacePoint, f64)> = (0..points.len() as u32)
             .into_par_iter()
             .map(|i| {
                 let p = points[i as usize];
-                let normal = surface.normal_at(p.face as usize, p.bary);
-                let cell = tangent_cell(i, &sites, normal, &grid, boundary, search, 8.0 * search);
+                let normal = normals[i as usize];
+                let cell = tangent_cell(i, &sites, normal, &grid, boundary, search, 4.0 * search);
+                if !cell.is_closed() {
+                    return (p, 0.0);
+                }
                 let c = cell.centroid() * omega;
                 let target = p.position + cell.t1 * c.x + cell.t2 * c.y;
                 let q = closest.query(surface, target, Some(p.face));
+                if q.position.distance(target) > OFF_SURFACE * spacing {
+                    // The tangent plane does not describe the surface here (a fold): stay.
+                    return (p, 0.0);
+                }
                 (q, q.position.distance(p.position))
             })
             .collect();

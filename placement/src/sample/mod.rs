@@ -5,6 +5,9 @@ mod hex;
 mod import;
 mod poisson;
 
+#[cfg(test)]
+mod tests;
+
 pub use hex::{relax_hex, HexOptions, HexStats};
 pub use import::{read_lenses, ImportError, ImportedLens};
 pub use grow::grow_lattice;

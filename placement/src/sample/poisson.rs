@@ -3,6 +3,7 @@
 //! by its crowding, and repeatedly remove the most crowded until exactly N remain. The `poisson`
 //! method follows this with a few Lloyd steps and soft-disk [`spread`]ing (see [`PoissonOptions`]).
 
+use super::hex::OFF_SURFACE;
 use crate::grid::PointGrid;
 use crate::surface::{ClosestPoint, Surface, SurfacePoint};
 use glam::DVec3;
@@ -94,12 +95,13 @@ pub fn eliminate(surface: &Surface, count: usize, seed: u64, options: &PoissonOp
     let r_min = r_max * (1.0 - ratio.powf(options.gamma)) * options.beta;
     let weight = |d: f64| (1.0 - d.max(2.0 * r_min) / d_max).powf(options.alpha);
 
-    let grid = PointGrid::new(&positions, d_max);
+    let normals: Vec<DVec3> = candidates.iter().map(|c| surface.normal_at(c.face as usize, c.bary)).collect();
+    let grid = PointGrid::new(&positions, d_max).with_normals(normals.clone());
     let neighbours: Vec<Vec<(u32, f64)>> = (0..positions.len() as u32)
         .into_par_iter()
         .map(|i| {
             let mut list = Vec::new();
-            grid.for_each_within(&positions, positions[i as usize], d_max, |j, d| {
+            grid.for_each_facing(&positions, positions[i as usize], normals[i as usize], d_max, |j, d| {
                 if j != i {
                     list.push((j, weight(d)));
                 }
@@ -131,13 +133,14 @@ pub fn spread(surface: &Surface, closest: &ClosestPoint, mut points: Vec<Surface
     let target = radius * surface.hex_spacing(points.len());
     for _ in 0..iterations {
         let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let grid = PointGrid::new(&sites, target);
+        let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+        let grid = PointGrid::new(&sites, target).with_normals(normals.clone());
         let pushes: Vec<Option<DVec3>> = (0..sites.len() as u32)
             .into_par_iter()
             .map(|i| {
                 let p = sites[i as usize];
                 let mut push = DVec3::ZERO;
-                grid.for_each_within(&sites, p, target, |j, d| {
+                grid.for_each_facing(&sites, p, normals[i as usize], target, |j, d| {
                     if j != i && d > 0.0 {
                         push += (p - sites[j as usize]) / d * (0.5 * (target - d));
                     }
@@ -152,7 +155,12 @@ pub fn spread(surface: &Surface, closest: &ClosestPoint, mut points: Vec<Surface
             .par_iter()
             .zip(&pushes)
             .map(|(p, push)| match push {
-                Some(push) => closest.query(surface, p.position + *push, Some(p.face)),
+                Some(push) => {
+                    let aim = p.position + *push;
+                    let q = closest.query(surface, aim, Some(p.face));
+                    // A push off a fold would land on the far sheet: stay instead.
+                    if q.position.distance(aim) > OFF_SURFACE * target { *p } else { q }
+                }
                 None => *p,
             })
             .collect();

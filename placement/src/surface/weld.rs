@@ -51,7 +51,8 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
         let mut sum = vec![DVec3::ZERO; positions.len()];
         let mut invalid = 0usize;
         for (v, n) in file_normals.iter().enumerate() {
-            let w = render_to_weld[v] as usize;
+            let Some(&w) = render_to_weld.get(v).filter(|&&w| w != u32::MAX) else { continue };
+            let w = w as usize;
             if n.is_finite() && n.length() > 1e-6 {
                 sum[w] += n.normalize() * if flip { -1.0 } else { 1.0 };
             } else {
