@@ -5,7 +5,10 @@ use crate::layout::{BakeParamsRaw, LayoutError, LayoutMesh, LensLayout, LensRaw,
 use crate::lens::{build_lenses, RadiusMode};
 use crate::mesh::{Mesh, MeshError, Units};
 use crate::metrics::{measure_packing, Packing};
-use crate::sample::{eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError, PoissonOptions};
+use crate::sample::{
+    eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError,
+    PoissonOptions,
+};
 use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfaceOptions, SurfacePoint};
 use glam::DVec3;
 use std::path::{Path, PathBuf};
@@ -125,7 +128,11 @@ pub enum BakeError {
 pub enum Progress {
     Stage(&'static str),
     /// Iteration `iteration` of at most `max` ended with the largest move `last_move` (fraction of spacing).
-    Relax { iteration: usize, max: usize, last_move: f64 },
+    Relax {
+        iteration: usize,
+        max: usize,
+        last_move: f64,
+    },
 }
 
 /// The result of a bake and how it went.
@@ -192,15 +199,27 @@ impl BakeReport {
             p.lenses, self.method, self.seed, p.spacing, p.rho, p.nn_cv, p.coverage, p.valence6, p.interior_lenses
         );
         if let Some(h) = self.hex {
-            s += &format!("  relaxation: {} iterations, last move {:.2e} a{}\n", h.iterations, h.last_move, if h.converged { "" } else { " (not converged)" });
+            s += &format!(
+                "  relaxation: {} iterations, last move {:.2e} a{}\n",
+                h.iterations,
+                h.last_move,
+                if h.converged { "" } else { " (not converged)" }
+            );
         }
-        s += &format!("  hash: {} with {} slots, at most {} lenses a cell; {:.2} s in all", self.hash_mode, self.hash_slots, self.hash_max_cell, total);
+        s += &format!(
+            "  hash: {} with {} slots, at most {} lenses a cell; {:.2} s in all",
+            self.hash_mode, self.hash_slots, self.hash_max_cell, total
+        );
         s
     }
 }
 
 /// Loads `mesh_path` and bakes it.
-pub fn bake(mesh_path: &Path, options: &BakeOptions, progress: &mut dyn FnMut(Progress)) -> Result<Baked, BakeError> {
+pub fn bake(
+    mesh_path: &Path,
+    options: &BakeOptions,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Baked, BakeError> {
     progress(Progress::Stage("loading mesh"));
     let start = Instant::now();
     let mesh = Mesh::load(mesh_path)?;
@@ -211,14 +230,21 @@ pub fn bake(mesh_path: &Path, options: &BakeOptions, progress: &mut dyn FnMut(Pr
 }
 
 /// Bakes a mesh already in memory.
-pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Progress)) -> Result<Baked, BakeError> {
+pub fn bake_mesh(
+    mesh: &Mesh,
+    options: &BakeOptions,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Baked, BakeError> {
     let mut seconds = Vec::new();
     let mut clock = Instant::now();
     let mut lap = |name: &'static str, seconds: &mut Vec<(&'static str, f64)>| {
         seconds.push((name, clock.elapsed().as_secs_f64()));
         clock = Instant::now();
     };
-    let options_error = |detail: String| BakeError::Options { path: mesh.path.clone(), detail };
+    let options_error = |detail: String| BakeError::Options {
+        path: mesh.path.clone(),
+        detail,
+    };
     let selected;
     let mesh = match &options.select {
         Some(name) => {
@@ -246,22 +272,34 @@ pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Pr
     let count = match (&imported, options.target) {
         (Some(lenses), _) => lenses.len(),
         (None, Target::Count(n)) => n,
-        (None, Target::Spacing(s)) if s.is_finite() && s > 0.0 => (2.0 * surface.total_area / (3f64.sqrt() * s * s)).round() as usize,
-        (None, Target::Spacing(s)) => return Err(options_error(format!("the spacing must be a positive number, not {s}"))),
+        (None, Target::Spacing(s)) if s.is_finite() && s > 0.0 => {
+            (2.0 * surface.total_area / (3f64.sqrt() * s * s)).round() as usize
+        }
+        (None, Target::Spacing(s)) => {
+            return Err(options_error(format!(
+                "the spacing must be a positive number, not {s}"
+            )))
+        }
     };
     if count == 0 {
         return Err(options_error("the lens count must be at least 1".into()));
     }
     if count > options.max_lenses {
-        return Err(options_error(format!("{count} lenses is more than the limit of {} (raise max_lenses if you mean it)", options.max_lenses)));
+        return Err(options_error(format!(
+            "{count} lenses is more than the limit of {} (raise max_lenses if you mean it)",
+            options.max_lenses
+        )));
     }
     if let RadiusMode::Fixed(r) = options.radius {
         if !(r.is_finite() && r > 0.0) {
-            return Err(options_error(format!("the radius must be a positive number, not {r}")));
+            return Err(options_error(format!(
+                "the radius must be a positive number, not {r}"
+            )));
         }
     }
     let spacing = surface.hex_spacing(count);
-    let boundary = (!surface.boundary_edges.is_empty()).then(|| BoundaryIndex::new(&surface, 0.25 * spacing, 2.5 * spacing));
+    let boundary = (!surface.boundary_edges.is_empty())
+        .then(|| BoundaryIndex::new(&surface, 0.25 * spacing, 2.5 * spacing));
     let boundary = boundary.as_ref();
 
     let mut hex_stats = None;
@@ -276,20 +314,55 @@ pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Pr
             if options.placement == Placement::Poisson {
                 let points = eliminate(&surface, count, options.seed, &options.poisson);
                 lap("eliminate", &mut seconds);
-                let lloyd = HexOptions { tolerance: 0.0, max_iterations: options.poisson.lloyd_iterations, over_relaxation: 1.0, ..HexOptions::DEFAULT };
-                let (points, _) = relax_hex(&surface, &closest, boundary, points, &lloyd, &mut |_, _| {});
-                let points = spread(&surface, &closest, points, options.poisson.spread_radius, options.poisson.spread_iterations);
+                let lloyd = HexOptions {
+                    tolerance: 0.0,
+                    max_iterations: options.poisson.lloyd_iterations,
+                    over_relaxation: 1.0,
+                    ..HexOptions::DEFAULT
+                };
+                let (points, _) =
+                    relax_hex(&surface, &closest, boundary, points, &lloyd, &mut |_, _| {});
+                let points = spread(
+                    &surface,
+                    &closest,
+                    points,
+                    options.poisson.spread_radius,
+                    options.poisson.spread_iterations,
+                );
                 lap("settle", &mut seconds);
                 points
             } else {
-                let points = grow_lattice(&surface, &closest, count, options.seed, options.hex.growth_separation);
+                let points = grow_lattice(
+                    &surface,
+                    &closest,
+                    count,
+                    options.seed,
+                    options.hex.growth_separation,
+                );
                 lap("grow", &mut seconds);
                 let max = options.hex.max_iterations;
-                let (relaxed, stats) = relax_hex(&surface, &closest, boundary, points, &options.hex, &mut |iteration, last_move| {
-                    progress(Progress::Relax { iteration, max, last_move })
-                });
+                let (relaxed, stats) = relax_hex(
+                    &surface,
+                    &closest,
+                    boundary,
+                    points,
+                    &options.hex,
+                    &mut |iteration, last_move| {
+                        progress(Progress::Relax {
+                            iteration,
+                            max,
+                            last_move,
+                        })
+                    },
+                );
                 hex_stats = Some(stats);
-                let relaxed = spread(&surface, &closest, relaxed, options.hex.spread_radius, options.hex.spread_iterations);
+                let relaxed = spread(
+                    &surface,
+                    &closest,
+                    relaxed,
+                    options.hex.spread_radius,
+                    options.hex.spread_iterations,
+                );
                 lap("relax", &mut seconds);
                 relaxed
             }
@@ -298,8 +371,18 @@ pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Pr
             progress(Progress::Stage("projecting"));
             let lenses = imported.as_deref().unwrap_or_default();
             let closest = ClosestPoint::new(&surface);
-            let points: Vec<SurfacePoint> = lenses.iter().map(|l| closest.query(&surface, l.position, None)).collect();
-            import_max_projection = Some(points.iter().zip(lenses).map(|(p, l)| p.position.distance(l.position)).fold(0.0, f64::max) / spacing);
+            let points: Vec<SurfacePoint> = lenses
+                .iter()
+                .map(|l| closest.query(&surface, l.position, None))
+                .collect();
+            import_max_projection = Some(
+                points
+                    .iter()
+                    .zip(lenses)
+                    .map(|(p, l)| p.position.distance(l.position))
+                    .fold(0.0, f64::max)
+                    / spacing,
+            );
             axes = Some(lenses.iter().map(|l| l.axis).collect::<Vec<_>>());
             radii = Some(lenses.iter().map(|l| l.radius).collect::<Vec<_>>());
             lap("project", &mut seconds);
@@ -308,16 +391,33 @@ pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Pr
     };
 
     progress(Progress::Stage("lenses"));
-    let lenses = build_lenses(&surface, boundary, &points, axes.as_deref(), radii.as_deref(), options.radius);
+    let lenses = build_lenses(
+        &surface,
+        boundary,
+        &points,
+        axes.as_deref(),
+        radii.as_deref(),
+        options.radius,
+    );
     lap("lenses", &mut seconds);
 
     progress(Progress::Stage("hash"));
-    let (lo, hi) = lenses.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), l| (lo.min(l.center), hi.max(l.center)));
+    let (lo, hi) = lenses
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), l| {
+            (lo.min(l.center), hi.max(l.center))
+        });
     let origin = (lo + hi) * 0.5;
-    let raw: Vec<LensRaw> = lenses.iter().map(|l| LensRaw::from_lens(l, origin)).collect();
+    let raw: Vec<LensRaw> = lenses
+        .iter()
+        .map(|l| LensRaw::from_lens(l, origin))
+        .collect();
     let hash = LensHash::build(&raw, &options.hash);
     lap("hash", &mut seconds);
-    hash.validate(&raw).map_err(|source| LayoutError::Hash { path: mesh.path.clone(), source })?;
+    hash.validate(&raw).map_err(|source| LayoutError::Hash {
+        path: mesh.path.clone(),
+        source,
+    })?;
     lap("validate", &mut seconds);
 
     progress(Progress::Stage("measuring"));
@@ -337,7 +437,11 @@ pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Pr
         bake: BakeParamsRaw {
             seed: options.seed,
             spacing,
-            radius: if let RadiusMode::Fixed(r) = options.radius { r } else { 0.0 },
+            radius: if let RadiusMode::Fixed(r) = options.radius {
+                r
+            } else {
+                0.0
+            },
             surface_area: surface.total_area,
             oversampling: options.poisson.oversampling,
             hex_tolerance: options.hex.tolerance,
@@ -350,7 +454,11 @@ pub fn bake_mesh(mesh: &Mesh, options: &BakeOptions, progress: &mut dyn FnMut(Pr
         lenses: raw,
         mesh: LayoutMesh {
             positions: render.positions.iter().map(to_local).collect(),
-            normals: render.normals.iter().map(|n| n.as_vec3().to_array()).collect(),
+            normals: render
+                .normals
+                .iter()
+                .map(|n| n.as_vec3().to_array())
+                .collect(),
             uvs: render.uvs.clone(),
             indices: render.indices.clone(),
         },

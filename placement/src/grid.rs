@@ -42,12 +42,32 @@ const KEY_MAX: i64 = (1 << KEY_BITS) - 1;
 impl PointGrid {
     /// Bins `points` into cells of side `cell` (grown if the points would need more than 2^21 cells a side).
     pub fn new(points: &[DVec3], cell: f64) -> PointGrid {
-        let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+        let (lo, hi) = points
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(*p), hi.max(*p))
+            });
         let origin = if points.is_empty() { DVec3::ZERO } else { lo };
-        let extent = if points.is_empty() { 0.0 } else { (hi - lo).max_element() };
-        let cell = cell.max(extent / (KEY_MAX - 2) as f64).max(f64::MIN_POSITIVE);
-        let mut grid = PointGrid { cell, origin, order: Vec::new(), cells: CellMap::default(), normals: None };
-        let mut keyed: Vec<(u64, u32)> = points.iter().enumerate().map(|(i, p)| (grid.key_of(*p), i as u32)).collect();
+        let extent = if points.is_empty() {
+            0.0
+        } else {
+            (hi - lo).max_element()
+        };
+        let cell = cell
+            .max(extent / (KEY_MAX - 2) as f64)
+            .max(f64::MIN_POSITIVE);
+        let mut grid = PointGrid {
+            cell,
+            origin,
+            order: Vec::new(),
+            cells: CellMap::default(),
+            normals: None,
+        };
+        let mut keyed: Vec<(u64, u32)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (grid.key_of(*p), i as u32))
+            .collect();
         keyed.sort_unstable();
         let mut start = 0;
         while start < keyed.len() {
@@ -68,7 +88,14 @@ impl PointGrid {
     }
 
     /// Like [`PointGrid::for_each_within`], skipping points whose normal faces away from `normal`.
-    pub fn for_each_facing(&self, points: &[DVec3], p: DVec3, normal: DVec3, radius: f64, mut f: impl FnMut(u32, f64)) {
+    pub fn for_each_facing(
+        &self,
+        points: &[DVec3],
+        p: DVec3,
+        normal: DVec3,
+        radius: f64,
+        mut f: impl FnMut(u32, f64),
+    ) {
         match &self.normals {
             Some(normals) => self.for_each_within(points, p, radius, |i, d| {
                 if normals[i as usize].dot(normal) > 0.0 {
@@ -80,7 +107,10 @@ impl PointGrid {
     }
 
     fn coords(&self, p: DVec3) -> [i64; 3] {
-        ((p - self.origin) / self.cell).floor().as_i64vec3().to_array()
+        ((p - self.origin) / self.cell)
+            .floor()
+            .as_i64vec3()
+            .to_array()
     }
 
     fn key_of(&self, p: DVec3) -> u64 {
@@ -96,7 +126,9 @@ impl PointGrid {
             for y in lo[1].max(0)..=hi[1].min(KEY_MAX) {
                 for z in lo[2].max(0)..=hi[2].min(KEY_MAX) {
                     if let Some(&(s, e)) = self.cells.get(&pack([x, y, z])) {
-                        self.order[s as usize..e as usize].iter().for_each(|&i| f(i));
+                        self.order[s as usize..e as usize]
+                            .iter()
+                            .for_each(|&i| f(i));
                     }
                 }
             }
@@ -105,7 +137,13 @@ impl PointGrid {
 
     /// Calls `f(index, distance)` for every point of `points` (the slice the grid was built on)
     /// strictly within `radius` of `p`.
-    pub fn for_each_within(&self, points: &[DVec3], p: DVec3, radius: f64, mut f: impl FnMut(u32, f64)) {
+    pub fn for_each_within(
+        &self,
+        points: &[DVec3],
+        p: DVec3,
+        radius: f64,
+        mut f: impl FnMut(u32, f64),
+    ) {
         let r2 = radius * radius;
         self.for_each_candidate(p, radius, |i| {
             let d2 = points[i as usize].distance_squared(p);
@@ -116,12 +154,25 @@ impl PointGrid {
     }
 
     /// The nearest point other than `exclude` (facing `normal`, if given), searching out to `max_radius`.
-    pub fn nearest(&self, points: &[DVec3], p: DVec3, normal: Option<DVec3>, exclude: Option<u32>, max_radius: f64) -> Option<(u32, f64)> {
+    pub fn nearest(
+        &self,
+        points: &[DVec3],
+        p: DVec3,
+        normal: Option<DVec3>,
+        exclude: Option<u32>,
+        max_radius: f64,
+    ) -> Option<(u32, f64)> {
         let mut radius = self.cell;
         loop {
             let mut best: Option<(u32, f64)> = None;
             let normal = normal.filter(|_| self.normals.is_some());
-            let facing = |i: u32| normal.is_none_or(|n| self.normals.as_ref().is_none_or(|ns| ns[i as usize].dot(n) > 0.0));
+            let facing = |i: u32| {
+                normal.is_none_or(|n| {
+                    self.normals
+                        .as_ref()
+                        .is_none_or(|ns| ns[i as usize].dot(n) > 0.0)
+                })
+            };
             self.for_each_within(points, p, radius, |i, d| {
                 if !facing(i) {
                     return;

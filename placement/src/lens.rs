@@ -54,7 +54,10 @@ pub fn build_lenses(
     let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
     let spacing = surface.hex_spacing(points.len());
     let search = 2.5 * spacing;
-    let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+    let normals: Vec<DVec3> = points
+        .iter()
+        .map(|p| surface.normal_at(p.face as usize, p.bary))
+        .collect();
     let grid = PointGrid::new(&sites, search).with_normals(normals.clone());
     let extent = {
         let (lo, hi) = surface.bounds();
@@ -66,9 +69,22 @@ pub fn build_lenses(
             let p = points[i];
             let normal = normals[i];
             let axis = axes.and_then(|a| a[i]).unwrap_or(normal);
-            let cell = tangent_cell(i as u32, &sites, normal, &grid, boundary, search, 4.0 * search);
-            let nearest = grid.nearest(&sites, p.position, Some(normal), Some(i as u32), extent).map(|(_, d)| d);
-            let neighbour_distances: Vec<f64> = cell.neighbours().map(|j| sites[j as usize].distance(p.position)).collect();
+            let cell = tangent_cell(
+                i as u32,
+                &sites,
+                normal,
+                &grid,
+                boundary,
+                search,
+                4.0 * search,
+            );
+            let nearest = grid
+                .nearest(&sites, p.position, Some(normal), Some(i as u32), extent)
+                .map(|(_, d)| d);
+            let neighbour_distances: Vec<f64> = cell
+                .neighbours()
+                .map(|j| sites[j as usize].distance(p.position))
+                .collect();
             let local = if neighbour_distances.is_empty() {
                 nearest.unwrap_or(spacing)
             } else {
@@ -79,9 +95,16 @@ pub fn build_lenses(
                 // An open cell (at a fold) has no farthest point to reach; its nearest neighbour is the gap.
                 RadiusMode::Cover if cell.is_closed() => cell.radius() * (1.0 + 1e-9),
                 RadiusMode::Cover => nearest.unwrap_or(spacing),
-                RadiusMode::HalfNearest => radii.and_then(|r| r[i]).unwrap_or(0.5 * nearest.unwrap_or(spacing)),
+                RadiusMode::HalfNearest => radii
+                    .and_then(|r| r[i])
+                    .unwrap_or(0.5 * nearest.unwrap_or(spacing)),
             };
-            Lens { center: p.position, axis, radius, spacing: local }
+            Lens {
+                center: p.position,
+                axis,
+                radius,
+                spacing: local,
+            }
         })
         .collect()
 }

@@ -41,15 +41,22 @@ mod sample;
 mod surface;
 mod voronoi;
 
-pub use bake::{bake, bake_mesh, BakeError, BakeOptions, BakeReport, Baked, Placement, Progress, Target};
+pub use bake::{
+    bake, bake_mesh, BakeError, BakeOptions, BakeReport, Baked, Placement, Progress, Target,
+};
 pub use grid::PointGrid;
-pub use hash::{cell_hash, CellSlot, GridRaw, HashError, HashMode, HashOptions, LensHash, EMPTY_KEY};
+pub use hash::{
+    cell_hash, CellSlot, GridRaw, HashError, HashMode, HashOptions, LensHash, EMPTY_KEY,
+};
 pub use layout::{
-    write_atomically, BakeParamsRaw, HeaderRaw, LayoutError, LayoutMesh, LensLayout, LensRaw, Method, Section, SectionRaw,
-    FLAG_HAS_UVS, FORMAT_VERSION, MAGIC, SECTION_ALIGN, SECTION_COUNT,
+    write_atomically, BakeParamsRaw, HeaderRaw, LayoutError, LayoutMesh, LensLayout, LensRaw,
+    Method, Section, SectionRaw, FLAG_HAS_UVS, FORMAT_VERSION, MAGIC, SECTION_ALIGN, SECTION_COUNT,
 };
 pub use lens::{build_lenses, Lens, RadiusMode};
 pub use mesh::{Mesh, MeshError, Part, Units};
-pub use metrics::{measure_packing, Packing};
-pub use sample::{eliminate, grow_lattice, spread, read_lenses, relax_hex, HexOptions, HexStats, ImportError, ImportedLens, PoissonOptions};
+pub use metrics::{lens_valences, measure_packing, Packing};
+pub use sample::{
+    eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError,
+    ImportedLens, PoissonOptions,
+};
 pub use surface::{BoundaryIndex, ClosestPoint, RenderMesh, Surface, SurfaceOptions, SurfacePoint};

@@ -26,54 +26,103 @@ pub struct Packing {
     pub open_cells: usize,
 }
 
-/// Measures the packing of lens centres `points` on `surface`.
-pub fn measure_packing(surface: &Surface, boundary: Option<&BoundaryIndex>, points: &[SurfacePoint]) -> Packing {
-    let n = points.len();
-    let a = surface.hex_spacing(n);
-    if n < 2 {
-        return Packing { lenses: n, spacing: a, ..Packing::default() };
-    }
+/// What the metrics need to know about one lens.
+struct LensMeasure {
+    nearest: f64,
+    interior: bool,
+    /// Farthest point of its Voronoi cell, if the cell is closed (interior lenses only).
+    cell_radius: Option<f64>,
+    /// Delaunay neighbours (interior lenses only, else 0).
+    valence: usize,
+}
+
+fn measure_each(
+    surface: &Surface,
+    boundary: Option<&BoundaryIndex>,
+    points: &[SurfacePoint],
+) -> Vec<LensMeasure> {
+    let a = surface.hex_spacing(points.len());
     let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
+    let normals: Vec<DVec3> = points
+        .iter()
+        .map(|p| surface.normal_at(p.face as usize, p.bary))
+        .collect();
     let search = 2.5 * a;
-    let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
     let grid = PointGrid::new(&sites, search).with_normals(normals.clone());
     let extent = {
         let (lo, hi) = surface.bounds();
         (hi - lo).length().max(search)
     };
-    struct Each {
-        nearest: f64,
-        interior: bool,
-        cell_radius: Option<f64>,
-        valence: usize,
-    }
-    let each: Vec<Each> = (0..n)
+    (0..points.len())
         .into_par_iter()
         .map(|i| {
-            let p = sites[i];
-            let normal = normals[i];
-            let nearest = grid.nearest(&sites, p, Some(normal), Some(i as u32), extent).map_or(0.0, |(_, d)| d);
+            let (p, normal) = (sites[i], normals[i]);
+            let nearest = grid
+                .nearest(&sites, p, Some(normal), Some(i as u32), extent)
+                .map_or(0.0, |(_, d)| d);
             let interior = boundary.is_none_or(|b| b.distance_within(p, 2.0 * a).is_none());
             if !interior {
-                return Each { nearest, interior, cell_radius: None, valence: 0 };
+                return LensMeasure {
+                    nearest,
+                    interior,
+                    cell_radius: None,
+                    valence: 0,
+                };
             }
-            let cell = tangent_cell(i as u32, &sites, normal, &grid, boundary, search, 4.0 * search);
+            let cell = tangent_cell(
+                i as u32,
+                &sites,
+                normal,
+                &grid,
+                boundary,
+                search,
+                4.0 * search,
+            );
             let valence = delaunay_valence(&sites, i, normal, &grid, search);
-            Each { nearest, interior, cell_radius: cell.is_closed().then(|| cell.radius()), valence }
+            LensMeasure {
+                nearest,
+                interior,
+                cell_radius: cell.is_closed().then(|| cell.radius()),
+                valence,
+            }
         })
-        .collect();
+        .collect()
+}
+
+/// Measures the packing of lens centres `points` on `surface`.
+pub fn measure_packing(
+    surface: &Surface,
+    boundary: Option<&BoundaryIndex>,
+    points: &[SurfacePoint],
+) -> Packing {
+    let n = points.len();
+    let a = surface.hex_spacing(n);
+    if n < 2 {
+        return Packing {
+            lenses: n,
+            spacing: a,
+            ..Packing::default()
+        };
+    }
+    let each = measure_each(surface, boundary, points);
     let nn: Vec<f64> = each.iter().map(|e| e.nearest).collect();
     let mean = nn.iter().sum::<f64>() / n as f64;
     let var = nn.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64;
-    let interior: Vec<&Each> = each.iter().filter(|e| e.interior).collect();
-    let fraction = |v: usize| interior.iter().filter(|e| e.valence == v).count() as f64 / interior.len().max(1) as f64;
+    let interior: Vec<&LensMeasure> = each.iter().filter(|e| e.interior).collect();
+    let fraction = |v: usize| {
+        interior.iter().filter(|e| e.valence == v).count() as f64 / interior.len().max(1) as f64
+    };
     Packing {
         lenses: n,
         interior_lenses: interior.len(),
         spacing: a,
         rho: nn.iter().copied().fold(f64::INFINITY, f64::min) / a,
         nn_cv: var.sqrt() / mean,
-        coverage: interior.iter().filter_map(|e| e.cell_radius).fold(0.0, f64::max) / a,
+        coverage: interior
+            .iter()
+            .filter_map(|e| e.cell_radius)
+            .fold(0.0, f64::max)
+            / a,
         valence6: fraction(6),
         valence5: fraction(5),
         valence7: fraction(7),
@@ -81,12 +130,33 @@ pub fn measure_packing(surface: &Surface, boundary: Option<&BoundaryIndex>, poin
     }
 }
 
+/// Each lens's number of Delaunay neighbours in its tangent plane, for interior lenses (`None`
+/// within `2a` of the boundary), as counted by `valence6`.
+pub fn lens_valences(
+    surface: &Surface,
+    boundary: Option<&BoundaryIndex>,
+    points: &[SurfacePoint],
+) -> Vec<Option<usize>> {
+    measure_each(surface, boundary, points)
+        .into_iter()
+        .map(|e| e.interior.then_some(e.valence))
+        .collect()
+}
+
 /// Number of Delaunay neighbours of site `i` among its neighbours mapped into its tangent plane.
-fn delaunay_valence(sites: &[DVec3], i: usize, normal: DVec3, grid: &PointGrid, search: f64) -> usize {
+fn delaunay_valence(
+    sites: &[DVec3],
+    i: usize,
+    normal: DVec3,
+    grid: &PointGrid,
+    search: f64,
+) -> usize {
     let p = sites[i];
     let (t1, t2) = tangent_basis(normal);
     let mut triangulation: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::new();
-    let Ok(centre) = triangulation.insert(Point2::new(0.0, 0.0)) else { return 0 };
+    let Ok(centre) = triangulation.insert(Point2::new(0.0, 0.0)) else {
+        return 0;
+    };
     let mut ok = true;
     grid.for_each_facing(sites, p, normal, search, |j, d| {
         if j as usize != i && d > 0.0 {
@@ -114,12 +184,25 @@ mod tests {
         let (nx, ny) = (40, 46);
         let (w, h) = (nx as f64 * a, ny as f64 * a * 3f64.sqrt() / 2.0);
         let mut mesh = Mesh::default();
-        mesh.positions = vec![DVec3::new(0.0, 0.0, 0.0), DVec3::new(w, 0.0, 0.0), DVec3::new(w, h, 0.0), DVec3::new(0.0, h, 0.0)];
+        mesh.positions = vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(w, 0.0, 0.0),
+            DVec3::new(w, h, 0.0),
+            DVec3::new(0.0, h, 0.0),
+        ];
         mesh.indices = vec![[0, 1, 2], [0, 2, 3]];
         let surface = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
         let closest = ClosestPoint::new(&surface);
         let points: Vec<SurfacePoint> = (0..ny)
-            .flat_map(|j| (0..nx).map(move |i| DVec3::new((i as f64 + 0.25 + 0.5 * (j & 1) as f64) * a, (j as f64 + 0.5) * a * 3f64.sqrt() / 2.0, 0.0)))
+            .flat_map(|j| {
+                (0..nx).map(move |i| {
+                    DVec3::new(
+                        (i as f64 + 0.25 + 0.5 * (j & 1) as f64) * a,
+                        (j as f64 + 0.5) * a * 3f64.sqrt() / 2.0,
+                        0.0,
+                    )
+                })
+            })
             .map(|p| closest.query(&surface, p, None))
             .collect();
         let boundary = BoundaryIndex::new(&surface, 0.25 * a, 2.5 * a);
@@ -127,7 +210,11 @@ mod tests {
         assert!((p.spacing - a).abs() < 1e-12, "spacing {}", p.spacing);
         assert!((p.rho - 1.0).abs() < 1e-9, "rho {}", p.rho);
         assert!(p.nn_cv < 1e-9, "nn_cv {}", p.nn_cv);
-        assert!((p.coverage - 1.0 / 3f64.sqrt()).abs() < 1e-9, "coverage {}", p.coverage);
+        assert!(
+            (p.coverage - 1.0 / 3f64.sqrt()).abs() < 1e-9,
+            "coverage {}",
+            p.coverage
+        );
         assert_eq!(p.valence6, 1.0);
         assert!(p.interior_lenses > 0 && p.interior_lenses < points.len());
     }

@@ -9,7 +9,12 @@ use glam::DVec3;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// A grid of `nu × nv` quads over `(u, v)` in [0, 1]², mapped by `f`; UVs are `uv(u, v)`.
-fn parametric(nu: usize, nv: usize, f: impl Fn(f64, f64) -> DVec3, uv: impl Fn(f64, f64) -> [f32; 2]) -> Mesh {
+fn parametric(
+    nu: usize,
+    nv: usize,
+    f: impl Fn(f64, f64) -> DVec3,
+    uv: impl Fn(f64, f64) -> [f32; 2],
+) -> Mesh {
     let mut mesh = Mesh::default();
     let row = nu + 1;
     let mut uvs = Vec::new();
@@ -22,7 +27,12 @@ fn parametric(nu: usize, nv: usize, f: impl Fn(f64, f64) -> DVec3, uv: impl Fn(f
     }
     for j in 0..nv {
         for i in 0..nu {
-            let (a, b, c, d) = (j * row + i, j * row + i + 1, (j + 1) * row + i + 1, (j + 1) * row + i);
+            let (a, b, c, d) = (
+                j * row + i,
+                j * row + i + 1,
+                (j + 1) * row + i + 1,
+                (j + 1) * row + i,
+            );
             // (u, v) runs azimuth then away from the pole, so this order faces outward.
             for tri in [[a, c, b], [a, d, c]] {
                 let [p, q, r] = tri.map(|k| mesh.positions[k]);
@@ -38,21 +48,41 @@ fn parametric(nu: usize, nv: usize, f: impl Fn(f64, f64) -> DVec3, uv: impl Fn(f
 }
 
 fn sphere_point(radii: DVec3, polar: f64, azimuth: f64) -> DVec3 {
-    DVec3::new(polar.sin() * azimuth.cos(), polar.sin() * azimuth.sin(), polar.cos()) * radii
+    DVec3::new(
+        polar.sin() * azimuth.cos(),
+        polar.sin() * azimuth.sin(),
+        polar.cos(),
+    ) * radii
 }
 
 /// The upper half of a sphere (pole on +z, open rim at z = 0), UVs by longitude and latitude with a
 /// seam at azimuth 0.
 pub fn hemisphere(radius: f64, rings: usize, segments: usize) -> Mesh {
-    let mut m = parametric(segments, rings, |u, v| sphere_point(DVec3::splat(radius), v * FRAC_PI_2, u * TAU), |u, v| [u as f32, v as f32]);
-    m.parts.push(Part { name: "hemisphere".into(), faces: 0..m.indices.len() });
+    let mut m = parametric(
+        segments,
+        rings,
+        |u, v| sphere_point(DVec3::splat(radius), v * FRAC_PI_2, u * TAU),
+        |u, v| [u as f32, v as f32],
+    );
+    m.parts.push(Part {
+        name: "hemisphere".into(),
+        faces: 0..m.indices.len(),
+    });
     m
 }
 
 /// A closed UV sphere: longitude seam at azimuth 0 and a singular vertex fan at each pole.
 pub fn uv_sphere(radius: f64, rings: usize, segments: usize) -> Mesh {
-    let mut m = parametric(segments, rings, |u, v| sphere_point(DVec3::splat(radius), v * PI, u * TAU), |u, v| [u as f32, 1.0 - v as f32]);
-    m.parts.push(Part { name: "uv_sphere".into(), faces: 0..m.indices.len() });
+    let mut m = parametric(
+        segments,
+        rings,
+        |u, v| sphere_point(DVec3::splat(radius), v * PI, u * TAU),
+        |u, v| [u as f32, 1.0 - v as f32],
+    );
+    m.parts.push(Part {
+        name: "uv_sphere".into(),
+        faces: 0..m.indices.len(),
+    });
     m
 }
 
@@ -66,11 +96,19 @@ pub fn ellipsoid_cap(radii: DVec3, rings: usize, segments: usize) -> Mesh {
             quadrant,
             rings,
             |u, v| sphere_point(radii, v * FRAC_PI_2, (q as f64 + u) * FRAC_PI_2),
-            |u, v| [((q % 2) as f64 * 0.5 + 0.02 + 0.46 * u) as f32, ((q / 2) as f64 * 0.5 + 0.02 + 0.46 * v) as f32],
+            |u, v| {
+                [
+                    ((q % 2) as f64 * 0.5 + 0.02 + 0.46 * u) as f32,
+                    ((q / 2) as f64 * 0.5 + 0.02 + 0.46 * v) as f32,
+                ]
+            },
         );
         mesh.append(island.positions, None, island.uvs, island.indices, &[]);
     }
-    mesh.parts.push(Part { name: "ellipsoid_cap".into(), faces: 0..mesh.indices.len() });
+    mesh.parts.push(Part {
+        name: "ellipsoid_cap".into(),
+        faces: 0..mesh.indices.len(),
+    });
     mesh
 }
 
@@ -78,9 +116,20 @@ pub fn ellipsoid_cap(radii: DVec3, rings: usize, segments: usize) -> Mesh {
 /// (`left_eye`, `right_eye`) on its sides, as separate parts. +x is forward, +z up.
 pub fn insect_head(rings: usize, segments: usize) -> Mesh {
     let head_radii = DVec3::new(1.0, 0.8, 0.7);
-    let head = parametric(segments, rings, |u, v| sphere_point(head_radii, v * PI, u * TAU), |u, v| [u as f32, 1.0 - v as f32]);
+    let head = parametric(
+        segments,
+        rings,
+        |u, v| sphere_point(head_radii, v * PI, u * TAU),
+        |u, v| [u as f32, 1.0 - v as f32],
+    );
     let mut mesh = Mesh::default();
-    mesh.append(head.positions, None, head.uvs, head.indices, &["head".to_string()]);
+    mesh.append(
+        head.positions,
+        None,
+        head.uvs,
+        head.indices,
+        &["head".to_string()],
+    );
     // Each eye is a cap of an ellipsoid (up to 70° from its axis), centred so that it bulges out of
     // the capsule's side a little forward of centre.
     let eye_radii = DVec3::new(0.45, 0.55, 0.3);
@@ -98,7 +147,13 @@ pub fn insect_head(rings: usize, segments: usize) -> Mesh {
             |u, v| [u as f32, v as f32],
         );
         // Both turns are rotations (determinant +1), so the winding stays outward.
-        mesh.append(eye.positions, None, eye.uvs, eye.indices, &[name.to_string()]);
+        mesh.append(
+            eye.positions,
+            None,
+            eye.uvs,
+            eye.indices,
+            &[name.to_string()],
+        );
     }
     mesh
 }
@@ -111,11 +166,24 @@ mod tests {
     #[test]
     fn every_shape_and_part_is_wound_outward_as_generated() {
         let head = insect_head(8, 16);
-        let mut meshes = vec![hemisphere(1.0, 8, 16), uv_sphere(1.0, 8, 16), ellipsoid_cap(DVec3::new(1.0, 0.7, 0.5), 8, 16)];
-        meshes.extend(head.part_names().iter().map(|name| head.select(name).unwrap()));
+        let mut meshes = vec![
+            hemisphere(1.0, 8, 16),
+            uv_sphere(1.0, 8, 16),
+            ellipsoid_cap(DVec3::new(1.0, 0.7, 0.5), 8, 16),
+        ];
+        meshes.extend(
+            head.part_names()
+                .iter()
+                .map(|name| head.select(name).unwrap()),
+        );
         for mesh in meshes {
             let surface = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
-            assert!(surface.repairs.is_empty(), "{:?}: {:?}", mesh.parts[0].name, surface.repairs);
+            assert!(
+                surface.repairs.is_empty(),
+                "{:?}: {:?}",
+                mesh.parts[0].name,
+                surface.repairs
+            );
         }
     }
 
@@ -124,10 +192,22 @@ mod tests {
         let cap = ellipsoid_cap(DVec3::new(1.0, 0.7, 0.5), 8, 16);
         let uvs = cap.uvs.as_ref().unwrap();
         for t in &cap.indices {
-            let island = |v: u32| ((uvs[v as usize][0] > 0.5) as u8, (uvs[v as usize][1] > 0.5) as u8);
-            assert!(t.iter().all(|&v| island(v) == island(t[0])), "a face spans two islands");
+            let island = |v: u32| {
+                (
+                    (uvs[v as usize][0] > 0.5) as u8,
+                    (uvs[v as usize][1] > 0.5) as u8,
+                )
+            };
+            assert!(
+                t.iter().all(|&v| island(v) == island(t[0])),
+                "a face spans two islands"
+            );
         }
         let surface = Surface::new(&cap, &SurfaceOptions::DEFAULT).unwrap();
-        assert_eq!(surface.boundary_edges.len(), 16, "welded, the islands form one cap with one rim");
+        assert_eq!(
+            surface.boundary_edges.len(),
+            16,
+            "welded, the islands form one cap with one rim"
+        );
     }
 }

@@ -37,12 +37,19 @@ impl TangentCell {
     pub fn centroid(&self) -> DVec2 {
         let (mut area, mut c) = (0.0, DVec2::ZERO);
         for k in 0..self.vertices.len() {
-            let (p, q) = (self.vertices[k], self.vertices[(k + 1) % self.vertices.len()]);
+            let (p, q) = (
+                self.vertices[k],
+                self.vertices[(k + 1) % self.vertices.len()],
+            );
             let cross = p.perp_dot(q);
             area += cross;
             c += (p + q) * cross;
         }
-        if area.abs() < 1e-300 { DVec2::ZERO } else { c / (3.0 * area) }
+        if area.abs() < 1e-300 {
+            DVec2::ZERO
+        } else {
+            c / (3.0 * area)
+        }
     }
 
     /// Farthest distance from the site to its cell: the largest gap this site must cover.
@@ -57,7 +64,13 @@ impl TangentCell {
     }
 
     pub fn neighbours(&self) -> impl Iterator<Item = u32> + '_ {
-        self.edges.iter().filter_map(|e| if let EdgeSource::Site(j) = e { Some(*j) } else { None })
+        self.edges.iter().filter_map(|e| {
+            if let EdgeSource::Site(j) = e {
+                Some(*j)
+            } else {
+                None
+            }
+        })
     }
 }
 
@@ -71,7 +84,11 @@ pub(crate) fn tangent_basis(n: DVec3) -> (DVec3, DVec3) {
 pub(crate) fn to_tangent(d: DVec3, t1: DVec3, t2: DVec3) -> DVec2 {
     let flat = DVec2::new(d.dot(t1), d.dot(t2));
     let len = flat.length();
-    if len > 0.0 { flat * (d.length() / len) } else { flat }
+    if len > 0.0 {
+        flat * (d.length() / len)
+    } else {
+        flat
+    }
 }
 
 /// The cell of site `i`. `search` is the initial neighbour radius; it doubles until the cell is
@@ -97,7 +114,12 @@ pub(crate) fn tangent_cell(
         });
         neighbours.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let r = radius;
-        let mut vertices = vec![DVec2::new(-r, -r), DVec2::new(r, -r), DVec2::new(r, r), DVec2::new(-r, r)];
+        let mut vertices = vec![
+            DVec2::new(-r, -r),
+            DVec2::new(r, -r),
+            DVec2::new(r, r),
+            DVec2::new(-r, r),
+        ];
         let mut edges = vec![EdgeSource::Open; 4];
         for &(d, j, q) in &neighbours {
             // A bisector farther than the farthest vertex cannot cut the cell.
@@ -105,12 +127,22 @@ pub(crate) fn tangent_cell(
             if 0.5 * d > reach {
                 break;
             }
-            clip(&mut vertices, &mut edges, q, 0.5 * q.length_squared(), EdgeSource::Site(j));
+            clip(
+                &mut vertices,
+                &mut edges,
+                q,
+                0.5 * q.length_squared(),
+                EdgeSource::Site(j),
+            );
         }
         if let Some(boundary) = boundary {
             for [a, b, inner] in boundary.edges_near(p, radius) {
                 let (a2, b2, c2) = ((a - p), (b - p), (inner - p));
-                let (a2, b2, c2) = (DVec2::new(a2.dot(t1), a2.dot(t2)), DVec2::new(b2.dot(t1), b2.dot(t2)), DVec2::new(c2.dot(t1), c2.dot(t2)));
+                let (a2, b2, c2) = (
+                    DVec2::new(a2.dot(t1), a2.dot(t2)),
+                    DVec2::new(b2.dot(t1), b2.dot(t2)),
+                    DVec2::new(c2.dot(t1), c2.dot(t2)),
+                );
                 let dir = b2 - a2;
                 if dir.length_squared() < 1e-24 * radius * radius {
                     continue;
@@ -120,19 +152,37 @@ pub(crate) fn tangent_cell(
                 if n.dot(c2 - a2) > 0.0 {
                     n = -n;
                 }
-                clip(&mut vertices, &mut edges, n, n.dot(a2), EdgeSource::Boundary);
+                clip(
+                    &mut vertices,
+                    &mut edges,
+                    n,
+                    n.dot(a2),
+                    EdgeSource::Boundary,
+                );
             }
         }
         let complete = vertices.iter().all(|v| v.length() <= 0.5 * radius);
         if complete || radius >= max_search {
-            return TangentCell { t1, t2, vertices, edges, complete };
+            return TangentCell {
+                t1,
+                t2,
+                vertices,
+                edges,
+                complete,
+            };
         }
         radius *= 2.0;
     }
 }
 
 /// Clips a convex polygon to the half-plane `dot(n, x) <= offset`; the new edge gets `source`.
-fn clip(vertices: &mut Vec<DVec2>, edges: &mut Vec<EdgeSource>, n: DVec2, offset: f64, source: EdgeSource) {
+fn clip(
+    vertices: &mut Vec<DVec2>,
+    edges: &mut Vec<EdgeSource>,
+    n: DVec2,
+    offset: f64,
+    source: EdgeSource,
+) {
     let count = vertices.len();
     if count == 0 {
         return;
@@ -170,7 +220,11 @@ mod tests {
         let mut points = Vec::new();
         for j in -rows..=rows {
             for i in -rows..=rows {
-                points.push(DVec3::new((i as f64 + 0.5 * (j & 1) as f64) * a, j as f64 * a * 3f64.sqrt() / 2.0, 0.0));
+                points.push(DVec3::new(
+                    (i as f64 + 0.5 * (j & 1) as f64) * a,
+                    j as f64 * a * 3f64.sqrt() / 2.0,
+                    0.0,
+                ));
             }
         }
         points
@@ -187,8 +241,14 @@ mod tests {
         assert_eq!(cell.neighbours().count(), 6);
         assert!(cell.centroid().length() < 1e-12);
         assert!((cell.radius() - a / 3f64.sqrt()).abs() < 1e-12);
-        let area: f64 = (0..6).map(|k| cell.vertices[k].perp_dot(cell.vertices[(k + 1) % 6])).sum::<f64>() / 2.0;
-        assert!((area - a * a * 3f64.sqrt() / 2.0).abs() < 1e-12, "the cell has the lattice's area per site");
+        let area: f64 = (0..6)
+            .map(|k| cell.vertices[k].perp_dot(cell.vertices[(k + 1) % 6]))
+            .sum::<f64>()
+            / 2.0;
+        assert!(
+            (area - a * a * 3f64.sqrt() / 2.0).abs() < 1e-12,
+            "the cell has the lattice's area per site"
+        );
     }
 
     #[test]
@@ -201,6 +261,9 @@ mod tests {
         let cell = tangent_cell(centre as u32, &sites, DVec3::Z, &grid, None, 1.6 * a, 10.0);
         let c = cell.centroid();
         let step = cell.t1 * c.x + cell.t2 * c.y;
-        assert!(step.x < 0.0 && step.x > -0.2 * a, "Lloyd moves it back toward the lattice site: {step}");
+        assert!(
+            step.x < 0.0 && step.x > -0.2 * a,
+            "Lloyd moves it back toward the lattice site: {step}"
+        );
     }
 }

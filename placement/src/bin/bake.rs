@@ -3,7 +3,10 @@
 
 use anyhow::Context;
 use clap::{Parser, ValueEnum};
-use placement::{BakeError, BakeOptions, HexOptions, Placement, PoissonOptions, Progress, RadiusMode, Target, Units};
+use placement::{
+    BakeError, BakeOptions, HexOptions, Placement, PoissonOptions, Progress, RadiusMode, Target,
+    Units,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -77,11 +80,17 @@ struct Args {
 }
 
 fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
-    let v: Vec<f64> = text.split(',').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| format!("'{text}': {e}"))?;
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("'{text}': {e}"))?;
     match v[..] {
         [x, y, z] => Ok((glam::DVec3::new(x, y, z), 0.0)),
         [x, y, z, c] if (-1.0..=1.0).contains(&c) => Ok((glam::DVec3::new(x, y, z), c)),
-        _ => Err(format!("'{text}': expected X,Y,Z or X,Y,Z,COS with COS in [-1, 1]")),
+        _ => Err(format!(
+            "'{text}': expected X,Y,Z or X,Y,Z,COS with COS in [-1, 1]"
+        )),
     }
 }
 
@@ -99,7 +108,8 @@ fn main() -> ExitCode {
         Err(error) => {
             eprintln!("error: {error:#}");
             // Bad input is 2; anything else (an internal failure) is 1.
-            let input = error.downcast_ref::<BakeError>().is_some() || error.downcast_ref::<OutputError>().is_some();
+            let input = error.downcast_ref::<BakeError>().is_some()
+                || error.downcast_ref::<OutputError>().is_some();
             ExitCode::from(if input { 2 } else { 1 })
         }
     }
@@ -131,7 +141,11 @@ fn options(args: &Args) -> BakeOptions {
         .with_seed(args.seed)
         .with_select(args.select.clone())
         .with_radius(radius)
-        .with_hex(HexOptions::DEFAULT.with_tolerance(args.hex_tolerance).with_max_iterations(args.hex_iterations));
+        .with_hex(
+            HexOptions::DEFAULT
+                .with_tolerance(args.hex_tolerance)
+                .with_max_iterations(args.hex_iterations),
+        );
     options.poisson = PoissonOptions::DEFAULT.with_oversampling(args.oversampling);
     options.facing = args.facing;
     options.units = args.units.as_deref().and_then(Units::from_name);
@@ -140,15 +154,26 @@ fn options(args: &Args) -> BakeOptions {
 
 /// Refuses an output path that cannot be written before spending time on the bake.
 fn check_writable(path: &PathBuf, what: &str) -> Result<(), OutputError> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
     if path.is_dir() {
-        return Err(OutputError(format!("{}: the {what} path is a directory", path.display())));
+        return Err(OutputError(format!(
+            "{}: the {what} path is a directory",
+            path.display()
+        )));
     }
     if !dir.is_dir() {
-        return Err(OutputError(format!("{}: cannot write the {what}: directory {} does not exist", path.display(), dir.display())));
+        return Err(OutputError(format!(
+            "{}: cannot write the {what}: directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
     }
     let probe = dir.join(format!(".bake-write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(|e| OutputError(format!("{}: cannot write the {what}: {e}", path.display())))?;
+    std::fs::write(&probe, b"")
+        .map_err(|e| OutputError(format!("{}: cannot write the {what}: {e}", path.display())))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
 }
@@ -161,14 +186,21 @@ fn run(args: &Args) -> anyhow::Result<()> {
         }
     }
     let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg} {wide_bar} {pos}/{len}").expect("valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} {wide_bar} {pos}/{len}")
+            .expect("valid template"),
+    );
     let baked = placement::bake(&args.mesh, &options(args), &mut |p| match p {
         Progress::Stage(stage) => {
             bar.set_length(0);
             bar.set_message(stage);
             bar.tick();
         }
-        Progress::Relax { iteration, max, last_move } => {
+        Progress::Relax {
+            iteration,
+            max,
+            last_move,
+        } => {
             bar.set_length(max as u64);
             bar.set_position(iteration as u64);
             bar.set_message(format!("relaxing (move {last_move:.1e} a)"));
@@ -186,19 +218,28 @@ fn run(args: &Args) -> anyhow::Result<()> {
             args.mesh.display()
         );
     }
-    baked.layout.write(&args.output).map_err(|e| OutputError(e.to_string()))?;
+    baked
+        .layout
+        .write(&args.output)
+        .map_err(|e| OutputError(e.to_string()))?;
     if let Some(path) = &args.report {
-        let text = serde_json::to_string_pretty(&baked.report.to_json()).context("serialising the report")?;
-        placement::write_atomically(path, text.as_bytes()).map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
+        let text = serde_json::to_string_pretty(&baked.report.to_json())
+            .context("serialising the report")?;
+        placement::write_atomically(path, text.as_bytes())
+            .map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
     }
     if let Some(path) = &args.export_csv {
         let layout = &baked.layout;
         let mut csv = String::from("id,x,y,z,nx,ny,nz,r\n");
         for (i, l) in layout.lenses.iter().enumerate() {
             let c = layout.world_center(i);
-            csv += &format!("{i},{},{},{},{},{},{},{}\n", c.x, c.y, c.z, l.axis[0], l.axis[1], l.axis[2], l.radius);
+            csv += &format!(
+                "{i},{},{},{},{},{},{},{}\n",
+                c.x, c.y, c.z, l.axis[0], l.axis[1], l.axis[2], l.radius
+            );
         }
-        placement::write_atomically(path, csv.as_bytes()).map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
+        placement::write_atomically(path, csv.as_bytes())
+            .map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
     }
     eprintln!("{}", baked.report.summary());
     eprintln!("wrote {}", args.output.display());

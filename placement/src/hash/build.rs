@@ -16,7 +16,10 @@ pub struct HashOptions {
 }
 
 impl HashOptions {
-    pub const DEFAULT: HashOptions = HashOptions { cell_scale: 1.0, dense_ratio: 1.0 };
+    pub const DEFAULT: HashOptions = HashOptions {
+        cell_scale: 1.0,
+        dense_ratio: 1.0,
+    };
 
     pub fn with_cell_scale(mut self, cell_scale: f32) -> Self {
         self.cell_scale = cell_scale;
@@ -57,7 +60,9 @@ impl LensHash {
             (lo, hi) = (Vec3::ZERO, Vec3::ZERO);
         }
         let extent = (hi - lo).max(Vec3::splat(f32::MIN_POSITIVE));
-        let mut cell = (2.0 * r_max * options.cell_scale).max(extent.max_element() * 1e-6).max(f32::MIN_POSITIVE);
+        let mut cell = (2.0 * r_max * options.cell_scale)
+            .max(extent.max_element() * 1e-6)
+            .max(f32::MIN_POSITIVE);
         // Keep the linear key within u32 (and one value free for EMPTY_KEY).
         let dims_for = |cell: f32| (extent / cell).floor().as_uvec3() + 1;
         while dims_for(cell).as_dvec3().element_product() >= (EMPTY_KEY - 1) as f64 {
@@ -69,8 +74,16 @@ impl LensHash {
         let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(lenses.len() * 8);
         for (id, l) in lenses.iter().enumerate() {
             let c = Vec3::from(l.center);
-            let first = ((c - l.radius - lo) / cell).floor().max(Vec3::ZERO).as_uvec3().min(dims - 1);
-            let last = ((c + l.radius - lo) / cell).floor().max(Vec3::ZERO).as_uvec3().min(dims - 1);
+            let first = ((c - l.radius - lo) / cell)
+                .floor()
+                .max(Vec3::ZERO)
+                .as_uvec3()
+                .min(dims - 1);
+            let last = ((c + l.radius - lo) / cell)
+                .floor()
+                .max(Vec3::ZERO)
+                .as_uvec3()
+                .min(dims - 1);
             for z in first.z..=last.z {
                 for y in first.y..=last.y {
                     for x in first.x..=last.x {
@@ -88,14 +101,28 @@ impl LensHash {
         for (k, &(key, _)) in pairs.iter().enumerate() {
             match occupied.last_mut() {
                 Some(s) if s.key == key => s.count += 1,
-                _ => occupied.push(CellSlot { key, start: k as u32, count: 1 }),
+                _ => occupied.push(CellSlot {
+                    key,
+                    start: k as u32,
+                    count: 1,
+                }),
             }
         }
         let max_cell_count = occupied.iter().map(|s| s.count).max().unwrap_or(0);
         let total_cells = dims.as_dvec3().element_product();
         let sparse_slots = (2 * occupied.len()).max(16).next_power_of_two();
-        let mut grid = GridRaw { origin: lo.to_array(), cell_size: cell, dims: dims.to_array(), max_cell_count, ..GridRaw::default() };
-        let empty = CellSlot { key: EMPTY_KEY, start: 0, count: 0 };
+        let mut grid = GridRaw {
+            origin: lo.to_array(),
+            cell_size: cell,
+            dims: dims.to_array(),
+            max_cell_count,
+            ..GridRaw::default()
+        };
+        let empty = CellSlot {
+            key: EMPTY_KEY,
+            start: 0,
+            count: 0,
+        };
         let slots = if total_cells <= options.dense_ratio as f64 * sparse_slots as f64 {
             let mut slots = vec![empty; total_cells as usize];
             for s in occupied {
@@ -118,6 +145,10 @@ impl LensHash {
             }
             slots
         };
-        LensHash { grid, slots, lens_ids }
+        LensHash {
+            grid,
+            slots,
+            lens_ids,
+        }
     }
 }

@@ -73,7 +73,11 @@ pub struct LensHash {
 
 impl LensHash {
     pub fn mode(&self) -> HashMode {
-        if self.grid.mode == 0 { HashMode::Dense } else { HashMode::Sparse }
+        if self.grid.mode == 0 {
+            HashMode::Dense
+        } else {
+            HashMode::Sparse
+        }
     }
 }
 

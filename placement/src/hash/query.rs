@@ -17,7 +17,8 @@ impl LensHash {
     pub fn cell_of(&self, p: Vec3) -> Option<UVec3> {
         let g = (p - Vec3::from(self.grid.origin)) / self.grid.cell_size;
         let dims = UVec3::from(self.grid.dims);
-        (g.cmpge(Vec3::ZERO).all() && g.cmplt(dims.as_vec3()).all()).then(|| g.as_uvec3().min(dims - 1))
+        (g.cmpge(Vec3::ZERO).all() && g.cmplt(dims.as_vec3()).all())
+            .then(|| g.as_uvec3().min(dims - 1))
     }
 
     pub fn key(&self, cell: UVec3) -> u32 {
@@ -50,7 +51,10 @@ impl LensHash {
     pub fn candidates(&self, p: Vec3) -> &[u32] {
         self.cell_of(p)
             .and_then(|c| self.slot(self.key(c)))
-            .and_then(|s| self.lens_ids.get(s.start as usize..(s.start + s.count) as usize))
+            .and_then(|s| {
+                self.lens_ids
+                    .get(s.start as usize..(s.start + s.count) as usize)
+            })
             .unwrap_or(&[])
     }
 
@@ -60,7 +64,11 @@ impl LensHash {
             .candidates(p)
             .iter()
             .copied()
-            .filter(|&i| lenses.get(i as usize).is_some_and(|l| Vec3::from(l.center).distance_squared(p) <= l.radius * l.radius))
+            .filter(|&i| {
+                lenses.get(i as usize).is_some_and(|l| {
+                    Vec3::from(l.center).distance_squared(p) <= l.radius * l.radius
+                })
+            })
             .collect();
         found.sort_unstable();
         found

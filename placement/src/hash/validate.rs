@@ -22,18 +22,32 @@ impl LensHash {
         let g = &self.grid;
         let dims = UVec3::from(g.dims);
         if !(g.cell_size.is_finite() && g.cell_size > 0.0) || !Vec3::from(g.origin).is_finite() {
-            return Err(HashError::Grid("cell size or origin is not a positive finite number".into()));
+            return Err(HashError::Grid(
+                "cell size or origin is not a positive finite number".into(),
+            ));
         }
         let total = dims.as_dvec3().element_product();
         if dims.min_element() == 0 || total >= EMPTY_KEY as f64 {
-            return Err(HashError::Grid(format!("grid dimensions {:?} are empty or too large", g.dims)));
+            return Err(HashError::Grid(format!(
+                "grid dimensions {:?} are empty or too large",
+                g.dims
+            )));
         }
         match self.mode() {
             HashMode::Dense if self.slots.len() as f64 != total => {
-                return Err(HashError::Grid(format!("dense table has {} slots for {} cells", self.slots.len(), total)));
+                return Err(HashError::Grid(format!(
+                    "dense table has {} slots for {} cells",
+                    self.slots.len(),
+                    total
+                )));
             }
-            HashMode::Sparse if !(self.slots.len().is_power_of_two() && g.slot_mask as usize == self.slots.len() - 1) => {
-                return Err(HashError::Grid("sparse table size is not the power of two its mask says".into()));
+            HashMode::Sparse
+                if !(self.slots.len().is_power_of_two()
+                    && g.slot_mask as usize == self.slots.len() - 1) =>
+            {
+                return Err(HashError::Grid(
+                    "sparse table size is not the power of two its mask says".into(),
+                ));
             }
             _ => {}
         }
@@ -54,25 +68,46 @@ impl LensHash {
             }
             let end = s.start as u64 + s.count as u64;
             if s.count == 0 || end > self.lens_ids.len() as u64 {
-                return bad(format!("entries {}..{end} are outside the id list of {}", s.start, self.lens_ids.len()));
+                return bad(format!(
+                    "entries {}..{end} are outside the id list of {}",
+                    s.start,
+                    self.lens_ids.len()
+                ));
             }
             if s.count > g.max_cell_count {
-                return bad(format!("{} entries exceed the recorded maximum {}", s.count, g.max_cell_count));
+                return bad(format!(
+                    "{} entries exceed the recorded maximum {}",
+                    s.count, g.max_cell_count
+                ));
             }
-            if let Some(id) = self.lens_ids[s.start as usize..end as usize].iter().find(|&&i| i as usize >= lenses.len()) {
-                return bad(format!("lens id {id} is out of range (there are {} lenses)", lenses.len()));
+            if let Some(id) = self.lens_ids[s.start as usize..end as usize]
+                .iter()
+                .find(|&&i| i as usize >= lenses.len())
+            {
+                return bad(format!(
+                    "lens id {id} is out of range (there are {} lenses)",
+                    lenses.len()
+                ));
             }
             match self.mode() {
-                HashMode::Dense if s.key as usize != k => return bad(format!("dense slot holds key {}", s.key)),
+                HashMode::Dense if s.key as usize != k => {
+                    return bad(format!("dense slot holds key {}", s.key))
+                }
                 HashMode::Sparse if self.slot(s.key).map(|f| std::ptr::eq(f, s)) != Some(true) => {
-                    return bad(format!("key {} is not reachable by probing (or is duplicated)", s.key));
+                    return bad(format!(
+                        "key {} is not reachable by probing (or is duplicated)",
+                        s.key
+                    ));
                 }
                 _ => {}
             }
             covered += s.count as u64;
         }
         if covered != self.lens_ids.len() as u64 {
-            return Err(HashError::Grid(format!("slots cover {covered} of {} ids", self.lens_ids.len())));
+            return Err(HashError::Grid(format!(
+                "slots cover {covered} of {} ids",
+                self.lens_ids.len()
+            )));
         }
         let origin = Vec3::from(g.origin);
         let grid_hi = origin + dims.as_vec3() * g.cell_size;
@@ -80,11 +115,23 @@ impl LensHash {
             let c = Vec3::from(l.center);
             // A sphere reaching outside the grid would be missed by lookups there.
             let slack = g.cell_size * 1e-3;
-            if (c - l.radius).cmplt(origin - slack).any() || (c + l.radius).cmpgt(grid_hi + slack).any() {
-                return Err(HashError::Grid(format!("lens {id} reaches outside the grid")));
+            if (c - l.radius).cmplt(origin - slack).any()
+                || (c + l.radius).cmpgt(grid_hi + slack).any()
+            {
+                return Err(HashError::Grid(format!(
+                    "lens {id} reaches outside the grid"
+                )));
             }
-            let first = ((c - l.radius - origin) / g.cell_size).floor().max(Vec3::ZERO).as_uvec3().min(dims - 1);
-            let last = ((c + l.radius - origin) / g.cell_size).floor().max(Vec3::ZERO).as_uvec3().min(dims - 1);
+            let first = ((c - l.radius - origin) / g.cell_size)
+                .floor()
+                .max(Vec3::ZERO)
+                .as_uvec3()
+                .min(dims - 1);
+            let last = ((c + l.radius - origin) / g.cell_size)
+                .floor()
+                .max(Vec3::ZERO)
+                .as_uvec3()
+                .min(dims - 1);
             for z in first.z..=last.z {
                 for y in first.y..=last.y {
                     for x in first.x..=last.x {
@@ -92,9 +139,11 @@ impl LensHash {
                         if !sphere_touches_box(c, l.radius, lo, lo + g.cell_size) {
                             continue;
                         }
-                        let listed = self
-                            .slot(self.key(UVec3::new(x, y, z)))
-                            .is_some_and(|s| self.lens_ids[s.start as usize..(s.start + s.count) as usize].binary_search(&(id as u32)).is_ok());
+                        let listed = self.slot(self.key(UVec3::new(x, y, z))).is_some_and(|s| {
+                            self.lens_ids[s.start as usize..(s.start + s.count) as usize]
+                                .binary_search(&(id as u32))
+                                .is_ok()
+                        });
                         if !listed {
                             return Err(HashError::Missing { lens: id, x, y, z });
                         }

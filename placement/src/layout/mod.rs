@@ -89,7 +89,16 @@ impl Section {
     }
 
     pub fn name(self) -> &'static str {
-        ["lenses", "grid", "hash slots", "hash ids", "positions", "normals", "uvs", "indices"][self as usize]
+        [
+            "lenses",
+            "grid",
+            "hash slots",
+            "hash ids",
+            "positions",
+            "normals",
+            "uvs",
+            "indices",
+        ][self as usize]
     }
 }
 
@@ -114,7 +123,9 @@ pub enum Method {
 
 impl Method {
     pub fn from_code(code: u32) -> Option<Method> {
-        [Method::Poisson, Method::Hex, Method::Import].into_iter().find(|m| *m as u32 == code)
+        [Method::Poisson, Method::Hex, Method::Import]
+            .into_iter()
+            .find(|m| *m as u32 == code)
     }
 
     pub fn name(self) -> &'static str {

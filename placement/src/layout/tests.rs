@@ -5,13 +5,23 @@ use std::path::Path;
 
 fn small_layout(n: usize, uvs: bool) -> LensLayout {
     let lenses: Vec<LensRaw> = (0..n)
-        .map(|i| LensRaw { center: [i as f32 * 0.1, (i % 3) as f32 * 0.1, 0.0], radius: 0.05, axis: [0.0, 0.0, 1.0], spacing: 0.1 })
+        .map(|i| LensRaw {
+            center: [i as f32 * 0.1, (i % 3) as f32 * 0.1, 0.0],
+            radius: 0.05,
+            axis: [0.0, 0.0, 1.0],
+            spacing: 0.1,
+        })
         .collect();
     let hash = LensHash::build(&lenses, &HashOptions::DEFAULT);
     LensLayout {
         origin: DVec3::new(1e4, -2.5, 3.0),
         units: Units::Millimetre,
-        bake: BakeParamsRaw { seed: 42, spacing: 0.1, method: Method::Hex as u32, ..BakeParamsRaw::default() },
+        bake: BakeParamsRaw {
+            seed: 42,
+            spacing: 0.1,
+            method: Method::Hex as u32,
+            ..BakeParamsRaw::default()
+        },
         lenses,
         hash,
         mesh: LayoutMesh {
@@ -32,7 +42,10 @@ fn header_is_the_documented_size_and_sections_are_aligned() {
     let bytes = small_layout(5, true).to_bytes();
     let header: HeaderRaw = bytemuck::pod_read_unaligned(&bytes[..size_of::<HeaderRaw>()]);
     assert_eq!(&header.magic, b"CEYELENS");
-    assert!(header.sections.iter().all(|s| s.offset % SECTION_ALIGN == 0));
+    assert!(header
+        .sections
+        .iter()
+        .all(|s| s.offset % SECTION_ALIGN == 0));
     assert_eq!(header.file_size, bytes.len() as u64);
 }
 
@@ -45,7 +58,11 @@ fn write_then_read_is_identical_through_a_file() {
     let back = LensLayout::read(&path).unwrap();
     assert_eq!(back, layout);
     assert_eq!(back.to_bytes(), std::fs::read(&path).unwrap());
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file is left behind");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no temporary file is left behind"
+    );
 }
 
 #[test]
@@ -63,7 +80,10 @@ fn every_flipped_byte_is_rejected() {
     for at in 0..bytes.len() {
         let mut bad = bytes.clone();
         bad[at] ^= 0x40;
-        assert!(LensLayout::from_bytes(&bad, Path::new("bad.lens")).is_err(), "flip at {at} accepted");
+        assert!(
+            LensLayout::from_bytes(&bad, Path::new("bad.lens")).is_err(),
+            "flip at {at} accepted"
+        );
     }
 }
 
@@ -88,11 +108,19 @@ fn checksum_mismatch_is_reported_as_corruption() {
 fn inconsistent_content_with_a_valid_checksum_is_still_rejected() {
     let mut layout = small_layout(6, false);
     layout.mesh.indices[0] = [0, 1, 3];
-    assert!(LensLayout::from_bytes(&layout.to_bytes(), Path::new("i.lens")).unwrap_err().to_string().contains("out of range"));
+    assert!(
+        LensLayout::from_bytes(&layout.to_bytes(), Path::new("i.lens"))
+            .unwrap_err()
+            .to_string()
+            .contains("out of range")
+    );
     let mut layout = small_layout(6, false);
     layout.lenses[2].center[0] += 5.0;
     let err = LensLayout::from_bytes(&layout.to_bytes(), Path::new("h.lens")).unwrap_err();
-    assert!(matches!(err, LayoutError::Hash { .. }), "a hash that no longer matches its lenses: {err}");
+    assert!(
+        matches!(err, LayoutError::Hash { .. }),
+        "a hash that no longer matches its lenses: {err}"
+    );
     let mut layout = small_layout(6, false);
     layout.lenses[1].radius = f32::NAN;
     assert!(LensLayout::from_bytes(&layout.to_bytes(), Path::new("n.lens")).is_err());
@@ -103,7 +131,10 @@ fn unaligned_buffers_are_read_by_copying() {
     let bytes = small_layout(5, true).to_bytes();
     let mut shifted = vec![0u8; bytes.len() + 1];
     shifted[1..].copy_from_slice(&bytes);
-    assert_eq!(LensLayout::from_bytes(&shifted[1..], Path::new("u.lens")).unwrap(), small_layout(5, true));
+    assert_eq!(
+        LensLayout::from_bytes(&shifted[1..], Path::new("u.lens")).unwrap(),
+        small_layout(5, true)
+    );
 }
 
 proptest! {

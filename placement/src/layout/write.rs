@@ -17,7 +17,11 @@ impl LensLayout {
             id_count: self.hash.lens_ids.len() as u32,
             vertex_count: self.mesh.positions.len() as u32,
             triangle_count: self.mesh.indices.len() as u32,
-            flags: if self.mesh.uvs.is_some() { FLAG_HAS_UVS } else { 0 },
+            flags: if self.mesh.uvs.is_some() {
+                FLAG_HAS_UVS
+            } else {
+                0
+            },
             origin: self.origin.to_array(),
             bake: self.bake,
             sections: [SectionRaw::default(); SECTION_COUNT],
@@ -45,7 +49,10 @@ impl LensLayout {
     /// Writes the layout to `path` atomically: a temporary file beside it, flushed, then renamed, so
     /// an existing file is replaced whole or not at all.
     pub fn write(&self, path: &Path) -> Result<(), LayoutError> {
-        write_atomically(path, &self.to_bytes()).map_err(|source| LayoutError::Io { path: path.into(), source })
+        write_atomically(path, &self.to_bytes()).map_err(|source| LayoutError::Io {
+            path: path.into(),
+            source,
+        })
     }
 }
 
@@ -55,9 +62,18 @@ fn align(x: u64) -> u64 {
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"))?;
-    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
         file.write_all(bytes)?;

@@ -7,29 +7,53 @@ use std::path::Path;
 
 pub(super) fn load(path: &Path) -> Result<Mesh, MeshError> {
     let (document, buffers, _images) = gltf::import(path).map_err(|e| match e {
-        gltf::Error::Io(source) => MeshError::Io { path: path.into(), source },
-        other => MeshError::Parse { path: path.into(), format: "glTF", detail: other.to_string() },
+        gltf::Error::Io(source) => MeshError::Io {
+            path: path.into(),
+            source,
+        },
+        other => MeshError::Parse {
+            path: path.into(),
+            format: "glTF",
+            detail: other.to_string(),
+        },
     })?;
-    let mut mesh = Mesh { path: path.into(), units: Units::Metre, ..Mesh::default() };
-    let scene = document.default_scene().or_else(|| document.scenes().next());
+    let mut mesh = Mesh {
+        path: path.into(),
+        units: Units::Metre,
+        ..Mesh::default()
+    };
+    let scene = document
+        .default_scene()
+        .or_else(|| document.scenes().next());
     let roots: Vec<gltf::Node> = match scene {
         Some(scene) => scene.nodes().collect(),
         None => document.nodes().collect(),
     };
-    let mut stack: Vec<(gltf::Node, DMat4)> = roots.into_iter().rev().map(|n| (n, DMat4::IDENTITY)).collect();
+    let mut stack: Vec<(gltf::Node, DMat4)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, DMat4::IDENTITY))
+        .collect();
     while let Some((node, parent)) = stack.pop() {
         let local = DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
         let world = parent * local;
         if let Some(gmesh) = node.mesh() {
             let normal_matrix = world.inverse().transpose();
-            for primitive in gmesh.primitives().filter(|p| p.mode() == gltf::mesh::Mode::Triangles) {
+            for primitive in gmesh
+                .primitives()
+                .filter(|p| p.mode() == gltf::mesh::Mode::Triangles)
+            {
                 let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-                let Some(positions) = reader.read_positions() else { continue };
-                let positions: Vec<DVec3> =
-                    positions.map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from)))).collect();
+                let Some(positions) = reader.read_positions() else {
+                    continue;
+                };
+                let positions: Vec<DVec3> = positions
+                    .map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from))))
+                    .collect();
                 let count = positions.len() as u32;
                 let normals = reader.read_normals().map(|ns| {
-                    ns.map(|n| normal_matrix.transform_vector3(DVec3::from_array(n.map(f64::from)))).collect()
+                    ns.map(|n| normal_matrix.transform_vector3(DVec3::from_array(n.map(f64::from))))
+                        .collect()
                 });
                 let uvs = reader.read_tex_coords(0).map(|t| t.into_f32().collect());
                 let indices: Vec<u32> = match reader.read_indices() {
@@ -37,7 +61,11 @@ pub(super) fn load(path: &Path) -> Result<Mesh, MeshError> {
                     None => (0..count).collect(),
                 };
                 if indices.iter().any(|&i| i >= count) || indices.len() % 3 != 0 {
-                    return Err(MeshError::Parse { path: path.into(), format: "glTF", detail: format!("mesh '{}' has bad indices", gmesh.name().unwrap_or("")) });
+                    return Err(MeshError::Parse {
+                        path: path.into(),
+                        format: "glTF",
+                        detail: format!("mesh '{}' has bad indices", gmesh.name().unwrap_or("")),
+                    });
                 }
                 let mut names: Vec<String> = Vec::new();
                 names.extend(node.name().map(String::from));

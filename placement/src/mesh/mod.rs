@@ -17,13 +17,20 @@ use std::path::{Path, PathBuf};
 pub enum MeshError {
     /// The file could not be read.
     #[error("{path}: cannot read: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     /// The extension is none of `.obj`, `.gltf`, `.glb`, `.stl`.
     #[error("{path}: unknown mesh format (expected .obj, .gltf, .glb or .stl)")]
     UnknownFormat { path: PathBuf },
     /// The file's contents do not parse as its format.
     #[error("{path}: not a valid {format} file: {detail}")]
-    Parse { path: PathBuf, format: &'static str, detail: String },
+    Parse {
+        path: PathBuf,
+        format: &'static str,
+        detail: String,
+    },
     /// A coordinate is NaN or infinite.
     #[error("{path}: vertex {vertex} has a non-finite coordinate")]
     NonFinite { path: PathBuf, vertex: usize },
@@ -32,7 +39,11 @@ pub enum MeshError {
     NoFaces { path: PathBuf, what: String },
     /// `--select` matched no part.
     #[error("{path}: no object, group or material named '{name}' (the mesh has: {available})")]
-    NoSuchPart { path: PathBuf, name: String, available: String },
+    NoSuchPart {
+        path: PathBuf,
+        name: String,
+        available: String,
+    },
 }
 
 /// A named set of faces: an OBJ object/group or material, a glTF node, mesh or material, an STL solid.
@@ -74,9 +85,14 @@ pub enum Units {
 
 impl Units {
     pub fn from_code(code: u32) -> Option<Units> {
-        [Units::Unspecified, Units::Metre, Units::Millimetre, Units::Micrometre]
-            .into_iter()
-            .find(|u| *u as u32 == code)
+        [
+            Units::Unspecified,
+            Units::Metre,
+            Units::Millimetre,
+            Units::Micrometre,
+        ]
+        .into_iter()
+        .find(|u| *u as u32 == code)
     }
 
     pub fn name(self) -> &'static str {
@@ -89,9 +105,14 @@ impl Units {
     }
 
     pub fn from_name(name: &str) -> Option<Units> {
-        [Units::Unspecified, Units::Metre, Units::Millimetre, Units::Micrometre]
-            .into_iter()
-            .find(|u| u.name() == name)
+        [
+            Units::Unspecified,
+            Units::Metre,
+            Units::Millimetre,
+            Units::Micrometre,
+        ]
+        .into_iter()
+        .find(|u| u.name() == name)
     }
 }
 
@@ -108,8 +129,10 @@ impl Mesh {
             "obj" => load_obj::load(path)?,
             "gltf" | "glb" => load_gltf::load(path)?,
             "stl" => {
-                let bytes = std::fs::read(path)
-                    .map_err(|source| MeshError::Io { path: path.into(), source })?;
+                let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+                    path: path.into(),
+                    source,
+                })?;
                 load_stl::parse(path, &bytes)?
             }
             _ => return Err(MeshError::UnknownFormat { path: path.into() }),
@@ -121,20 +144,32 @@ impl Mesh {
     /// Rejects what no repair can fix: non-finite coordinates, out-of-range indices, no faces.
     pub fn check(&self) -> Result<(), MeshError> {
         if let Some(vertex) = self.positions.iter().position(|p| !p.is_finite()) {
-            return Err(MeshError::NonFinite { path: self.path.clone(), vertex });
+            return Err(MeshError::NonFinite {
+                path: self.path.clone(),
+                vertex,
+            });
         }
         let n = self.positions.len() as u32;
         if let Some(face) = self.indices.iter().position(|t| t.iter().any(|&i| i >= n)) {
-            return Err(self.parse_error(format!("face {face} refers to a vertex that does not exist")));
+            return Err(self.parse_error(format!(
+                "face {face} refers to a vertex that does not exist"
+            )));
         }
         if self.indices.is_empty() {
-            return Err(MeshError::NoFaces { path: self.path.clone(), what: "the mesh has no faces".into() });
+            return Err(MeshError::NoFaces {
+                path: self.path.clone(),
+                what: "the mesh has no faces".into(),
+            });
         }
         Ok(())
     }
 
     fn parse_error(&self, detail: String) -> MeshError {
-        MeshError::Parse { path: self.path.clone(), format: "mesh", detail }
+        MeshError::Parse {
+            path: self.path.clone(),
+            format: "mesh",
+            detail,
+        }
     }
 
     /// The distinct part names, in file order.
@@ -158,8 +193,16 @@ impl Mesh {
         }
         if !found {
             let names = self.part_names();
-            let available = if names.is_empty() { "no named parts".to_string() } else { names.join(", ") };
-            return Err(MeshError::NoSuchPart { path: self.path.clone(), name: name.into(), available });
+            let available = if names.is_empty() {
+                "no named parts".to_string()
+            } else {
+                names.join(", ")
+            };
+            return Err(MeshError::NoSuchPart {
+                path: self.path.clone(),
+                name: name.into(),
+                available,
+            });
         }
         Ok(self.filtered(&keep, name))
     }
@@ -191,7 +234,10 @@ impl Mesh {
             });
             out.indices.push(tri);
         }
-        out.parts.push(Part { name: name.into(), faces: 0..out.indices.len() });
+        out.parts.push(Part {
+            name: name.into(),
+            faces: 0..out.indices.len(),
+        });
         out
     }
 
@@ -208,29 +254,55 @@ impl Mesh {
             })
             .collect();
         if dir == DVec3::ZERO || !keep.contains(&true) {
-            return Err(MeshError::NoFaces { path: self.path.clone(), what: format!("no face faces direction {direction} (within acos({min_cos}))") });
+            return Err(MeshError::NoFaces {
+                path: self.path.clone(),
+                what: format!("no face faces direction {direction} (within acos({min_cos}))"),
+            });
         }
         Ok(self.filtered(&keep, "facing"))
     }
 
     /// Appends another mesh's geometry (used by the loaders to merge primitives).
-    pub(crate) fn append(&mut self, positions: Vec<DVec3>, normals: Option<Vec<DVec3>>, uvs: Option<Vec<[f32; 2]>>, indices: impl IntoIterator<Item = [u32; 3]>, names: &[String]) {
+    pub(crate) fn append(
+        &mut self,
+        positions: Vec<DVec3>,
+        normals: Option<Vec<DVec3>>,
+        uvs: Option<Vec<[f32; 2]>>,
+        indices: impl IntoIterator<Item = [u32; 3]>,
+        names: &[String],
+    ) {
         let base = self.positions.len() as u32;
         let count = positions.len();
         let had_vertices = base > 0;
         // An attribute survives only if every primitive has it.
-        merge_attribute(&mut self.normals, normals, base as usize, count, had_vertices);
+        merge_attribute(
+            &mut self.normals,
+            normals,
+            base as usize,
+            count,
+            had_vertices,
+        );
         merge_attribute(&mut self.uvs, uvs, base as usize, count, had_vertices);
         self.positions.extend(positions);
         let first = self.indices.len();
-        self.indices.extend(indices.into_iter().map(|t| t.map(|i| i + base)));
+        self.indices
+            .extend(indices.into_iter().map(|t| t.map(|i| i + base)));
         for name in names.iter().filter(|n| !n.is_empty()) {
-            self.parts.push(Part { name: name.clone(), faces: first..self.indices.len() });
+            self.parts.push(Part {
+                name: name.clone(),
+                faces: first..self.indices.len(),
+            });
         }
     }
 }
 
-fn merge_attribute<T>(dst: &mut Option<Vec<T>>, src: Option<Vec<T>>, base: usize, count: usize, had_vertices: bool) {
+fn merge_attribute<T>(
+    dst: &mut Option<Vec<T>>,
+    src: Option<Vec<T>>,
+    base: usize,
+    count: usize,
+    had_vertices: bool,
+) {
     match (dst.as_mut(), src) {
         (Some(d), Some(s)) if s.len() == count && d.len() == base => d.extend(s),
         (None, Some(s)) if !had_vertices && s.len() == count => *dst = Some(s),

@@ -35,13 +35,19 @@ fn ascii_stl_solids_become_parts() {
     let mesh = load_stl::parse(Path::new("x.stl"), text.as_bytes()).unwrap();
     assert_eq!(mesh.indices.len(), 2);
     assert_eq!(mesh.part_names(), vec!["a", "b"]);
-    assert_eq!(mesh.select("b").unwrap().positions[0], DVec3::new(0.0, 0.0, 1.0));
+    assert_eq!(
+        mesh.select("b").unwrap().positions[0],
+        DVec3::new(0.0, 0.0, 1.0)
+    );
 }
 
 #[test]
 fn garbled_stl_is_a_parse_error_naming_the_file() {
     let err = load_stl::parse(Path::new("bad.stl"), b"solid x\nvertex 1 2\n").unwrap_err();
-    assert!(err.to_string().starts_with("bad.stl: not a valid STL file"), "{err}");
+    assert!(
+        err.to_string().starts_with("bad.stl: not a valid STL file"),
+        "{err}"
+    );
     let err = load_stl::parse(Path::new("bad.stl"), &[0xff; 100]).unwrap_err();
     assert!(matches!(err, MeshError::Parse { .. }), "{err}");
 }
@@ -57,7 +63,10 @@ fn obj_round_trip_keeps_parts_and_uvs() {
     assert_eq!(loaded.indices.len(), head.indices.len());
     assert!(loaded.uvs.is_some());
     let eye = loaded.select("left_eye").unwrap();
-    assert_eq!(eye.indices.len(), head.select("left_eye").unwrap().indices.len());
+    assert_eq!(
+        eye.indices.len(),
+        head.select("left_eye").unwrap().indices.len()
+    );
 }
 
 #[test]
@@ -69,15 +78,25 @@ fn glb_round_trip_keeps_named_nodes_in_metres() {
     let loaded = Mesh::load(&path).unwrap();
     assert_eq!(loaded.units, Units::Metre);
     assert_eq!(loaded.part_names(), vec!["head", "left_eye", "right_eye"]);
-    let (a, b) = (loaded.select("right_eye").unwrap(), head.select("right_eye").unwrap());
+    let (a, b) = (
+        loaded.select("right_eye").unwrap(),
+        head.select("right_eye").unwrap(),
+    );
     assert_eq!(a.indices, b.indices);
-    assert!(a.positions.iter().zip(&b.positions).all(|(p, q)| p.distance(*q) < 1e-6));
+    assert!(a
+        .positions
+        .iter()
+        .zip(&b.positions)
+        .all(|(p, q)| p.distance(*q) < 1e-6));
 }
 
 #[test]
 fn select_of_a_missing_part_lists_the_parts() {
     let err = procedural::insect_head(4, 8).select("antenna").unwrap_err();
-    assert_eq!(err.to_string(), ": no object, group or material named 'antenna' (the mesh has: head, left_eye, right_eye)");
+    assert_eq!(
+        err.to_string(),
+        ": no object, group or material named 'antenna' (the mesh has: head, left_eye, right_eye)"
+    );
 }
 
 #[test]
@@ -85,12 +104,21 @@ fn non_finite_vertex_is_rejected() {
     let mut mesh = procedural::hemisphere(1.0, 4, 8);
     mesh.path = "nan.obj".into();
     mesh.positions[3].y = f64::NAN;
-    assert_eq!(mesh.check().unwrap_err().to_string(), "nan.obj: vertex 3 has a non-finite coordinate");
+    assert_eq!(
+        mesh.check().unwrap_err().to_string(),
+        "nan.obj: vertex 3 has a non-finite coordinate"
+    );
 }
 
 #[test]
 fn unknown_extension_and_missing_file_are_clear() {
-    assert_eq!(Mesh::load("eye.ply").unwrap_err().to_string(), "eye.ply: unknown mesh format (expected .obj, .gltf, .glb or .stl)");
+    assert_eq!(
+        Mesh::load("eye.ply").unwrap_err().to_string(),
+        "eye.ply: unknown mesh format (expected .obj, .gltf, .glb or .stl)"
+    );
     let err = Mesh::load("/nonexistent/eye.obj").unwrap_err().to_string();
-    assert!(err.starts_with("/nonexistent/eye.obj: cannot read"), "{err}");
+    assert!(
+        err.starts_with("/nonexistent/eye.obj: cannot read"),
+        "{err}"
+    );
 }

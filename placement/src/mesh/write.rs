@@ -16,7 +16,14 @@ impl Mesh {
                 let _ = writeln!(s, "vt {} {}", t[0], t[1]);
             }
         }
-        let parts = if self.parts.is_empty() { vec![super::Part { name: "mesh".into(), faces: 0..self.indices.len() }] } else { self.parts.clone() };
+        let parts = if self.parts.is_empty() {
+            vec![super::Part {
+                name: "mesh".into(),
+                faces: 0..self.indices.len(),
+            }]
+        } else {
+            self.parts.clone()
+        };
         for part in &parts {
             let _ = writeln!(s, "o {}", part.name);
             for t in &self.indices[part.faces.clone()] {
@@ -47,13 +54,30 @@ impl Mesh {
             views.len() - 1
         };
         let names: Vec<String> = self.part_names().into_iter().map(String::from).collect();
-        let names = if names.is_empty() { vec![String::new()] } else { names };
+        let names = if names.is_empty() {
+            vec![String::new()]
+        } else {
+            names
+        };
         for name in &names {
-            let part = if name.is_empty() { self.clone() } else { self.select(name).expect("a part of this mesh") };
-            let positions: Vec<[f32; 3]> = part.positions.iter().map(|p| p.as_vec3().to_array()).collect();
-            let (lo, hi) = positions.iter().fold(([f32::MAX; 3], [f32::MIN; 3]), |(lo, hi), p| {
-                (std::array::from_fn(|k| lo[k].min(p[k])), std::array::from_fn(|k| hi[k].max(p[k])))
-            });
+            let part = if name.is_empty() {
+                self.clone()
+            } else {
+                self.select(name).expect("a part of this mesh")
+            };
+            let positions: Vec<[f32; 3]> = part
+                .positions
+                .iter()
+                .map(|p| p.as_vec3().to_array())
+                .collect();
+            let (lo, hi) = positions
+                .iter()
+                .fold(([f32::MAX; 3], [f32::MIN; 3]), |(lo, hi), p| {
+                    (
+                        std::array::from_fn(|k| lo[k].min(p[k])),
+                        std::array::from_fn(|k| hi[k].max(p[k])),
+                    )
+                });
             let view = push_view(&mut bin, bytemuck::cast_slice(&positions), 34962);
             accessors.push(serde_json::json!({"bufferView": view, "componentType": 5126, "count": positions.len(), "type": "VEC3", "min": lo, "max": hi}));
             let mut attributes = serde_json::json!({"POSITION": accessors.len() - 1});

@@ -11,11 +11,16 @@ use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use std::collections::VecDeque;
 
-
 /// Exactly `count` points: a lattice grown (a new point is rejected when it would come closer than
 /// `separation` times the spacing to an existing one; see [`crate::HexOptions::growth_separation`]) at the spacing that yields about `count`, then trimmed
 /// from its most crowded places or filled in at its largest holes.
-pub fn grow_lattice(surface: &Surface, closest: &ClosestPoint, count: usize, seed: u64, separation: f64) -> Vec<SurfacePoint> {
+pub fn grow_lattice(
+    surface: &Surface,
+    closest: &ClosestPoint,
+    count: usize,
+    seed: u64,
+    separation: f64,
+) -> Vec<SurfacePoint> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6865_785f_6772_6f77);
     let orientation = rng.random::<f64>() * std::f64::consts::FRAC_PI_3;
     let target = surface.hex_spacing(count);
@@ -35,13 +40,29 @@ pub fn grow_lattice(surface: &Surface, closest: &ClosestPoint, count: usize, see
 
 /// Grows from the surface point nearest the centroid, then again from every place the growth did
 /// not reach (another connected component, or a region behind a narrow neck).
-fn grow(surface: &Surface, closest: &ClosestPoint, spacing: f64, orientation: f64, separation: f64, seed: u64) -> Vec<SurfacePoint> {
-    let centroid = (0..surface.triangles.len()).map(|f| surface.corners(f).iter().sum::<DVec3>() / 3.0 * surface.areas[f]).sum::<DVec3>() / surface.total_area;
+fn grow(
+    surface: &Surface,
+    closest: &ClosestPoint,
+    spacing: f64,
+    orientation: f64,
+    separation: f64,
+    seed: u64,
+) -> Vec<SurfacePoint> {
+    let centroid = (0..surface.triangles.len())
+        .map(|f| surface.corners(f).iter().sum::<DVec3>() / 3.0 * surface.areas[f])
+        .sum::<DVec3>()
+        / surface.total_area;
     let mut seeds = vec![closest.query(surface, centroid, None)];
     let expected = surface.total_area / (spacing * spacing * 3f64.sqrt() / 2.0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     seeds.extend(surface.sample_uniform((4.0 * expected).ceil() as usize, &mut rng));
-    let mut lattice = Lattice { spacing, points: Vec::new(), directions: Vec::new(), normals: Vec::new(), cells: CellMap::default() };
+    let mut lattice = Lattice {
+        spacing,
+        points: Vec::new(),
+        directions: Vec::new(),
+        normals: Vec::new(),
+        cells: CellMap::default(),
+    };
     for start in seeds {
         let n0 = surface.normal_at(start.face as usize, start.bary);
         if lattice.any_within(start.position, n0, 1.5 * spacing) {
@@ -79,7 +100,10 @@ impl Lattice {
                     self.cells
                         .get(&cell_key(c.x + dx, c.y + dy, c.z + dz))
                         .is_some_and(|list| {
-                            list.iter().any(|&j| self.normals[j as usize].dot(normal) > 0.0 && self.points[j as usize].position.distance(p) < radius)
+                            list.iter().any(|&j| {
+                                self.normals[j as usize].dot(normal) > 0.0
+                                    && self.points[j as usize].position.distance(p) < radius
+                            })
                         })
                 })
             })
@@ -89,7 +113,10 @@ impl Lattice {
     fn push(&mut self, p: SurfacePoint, direction: DVec3, normal: DVec3) -> u32 {
         let id = self.points.len() as u32;
         let c = self.cell(p.position);
-        self.cells.entry(cell_key(c.x, c.y, c.z)).or_default().push(id);
+        self.cells
+            .entry(cell_key(c.x, c.y, c.z))
+            .or_default()
+            .push(id);
         self.points.push(p);
         self.directions.push(direction);
         self.normals.push(normal);
@@ -97,7 +124,15 @@ impl Lattice {
     }
 
     /// Breadth-first growth: each point proposes its six lattice neighbours.
-    fn grow_from(&mut self, surface: &Surface, closest: &ClosestPoint, start: SurfacePoint, d0: DVec3, n0: DVec3, separation: f64) {
+    fn grow_from(
+        &mut self,
+        surface: &Surface,
+        closest: &ClosestPoint,
+        start: SurfacePoint,
+        d0: DVec3,
+        n0: DVec3,
+        separation: f64,
+    ) {
         let spacing = self.spacing;
         let first = self.push(start, d0, n0);
         let mut queue = VecDeque::from([first]);
@@ -106,7 +141,15 @@ impl Lattice {
         }
     }
 
-    fn grow_step(&mut self, surface: &Surface, closest: &ClosestPoint, i: u32, separation: f64, spacing: f64, queue: &mut VecDeque<u32>) {
+    fn grow_step(
+        &mut self,
+        surface: &Surface,
+        closest: &ClosestPoint,
+        i: u32,
+        separation: f64,
+        spacing: f64,
+        queue: &mut VecDeque<u32>,
+    ) {
         let p = self.points[i as usize];
         let n = self.normals[i as usize];
         let d = self.directions[i as usize];
@@ -136,13 +179,34 @@ fn cell_key(x: i64, y: i64, z: i64) -> u64 {
 
 /// Removes points from the most crowded places, or adds them at the largest holes, until there are
 /// exactly `count`.
-fn adjust_count(surface: &Surface, mut points: Vec<SurfacePoint>, count: usize, spacing: f64, rng: &mut impl rand::Rng) -> Vec<SurfacePoint> {
+fn adjust_count(
+    surface: &Surface,
+    mut points: Vec<SurfacePoint>,
+    count: usize,
+    spacing: f64,
+    rng: &mut impl rand::Rng,
+) -> Vec<SurfacePoint> {
     while points.len() > count {
         let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+        let normals: Vec<DVec3> = points
+            .iter()
+            .map(|p| surface.normal_at(p.face as usize, p.bary))
+            .collect();
         let grid = PointGrid::new(&sites, spacing).with_normals(normals.clone());
         let mut crowding: Vec<(f64, u32)> = (0..sites.len() as u32)
-            .map(|i| (grid.nearest(&sites, sites[i as usize], Some(normals[i as usize]), Some(i), 4.0 * spacing).map_or(f64::INFINITY, |n| n.1), i))
+            .map(|i| {
+                (
+                    grid.nearest(
+                        &sites,
+                        sites[i as usize],
+                        Some(normals[i as usize]),
+                        Some(i),
+                        4.0 * spacing,
+                    )
+                    .map_or(f64::INFINITY, |n| n.1),
+                    i,
+                )
+            })
             .collect();
         crowding.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut remove = vec![false; sites.len()];
@@ -153,24 +217,50 @@ fn adjust_count(surface: &Surface, mut points: Vec<SurfacePoint>, count: usize, 
             }
             // Never both ends of a close pair in one round.
             let mut near_removed = false;
-            grid.for_each_facing(&sites, sites[i as usize], normals[i as usize], 1.2 * spacing, |j, _| near_removed |= remove[j as usize]);
+            grid.for_each_facing(
+                &sites,
+                sites[i as usize],
+                normals[i as usize],
+                1.2 * spacing,
+                |j, _| near_removed |= remove[j as usize],
+            );
             if !near_removed {
                 remove[i as usize] = true;
                 excess -= 1;
             }
         }
-        points = points.into_iter().zip(remove).filter(|(_, r)| !r).map(|(p, _)| p).collect();
+        points = points
+            .into_iter()
+            .zip(remove)
+            .filter(|(_, r)| !r)
+            .map(|(p, _)| p)
+            .collect();
     }
     if points.len() < count {
         let candidates = surface.sample_uniform(8 * (count - points.len()).max(64), rng);
         while points.len() < count {
             let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-            let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+            let normals: Vec<DVec3> = points
+                .iter()
+                .map(|p| surface.normal_at(p.face as usize, p.bary))
+                .collect();
             let grid = PointGrid::new(&sites, spacing).with_normals(normals);
             let mut holes: Vec<(f64, usize)> = candidates
                 .iter()
                 .enumerate()
-                .map(|(k, c)| (grid.nearest(&sites, c.position, Some(surface.normal_at(c.face as usize, c.bary)), None, 8.0 * spacing).map_or(f64::INFINITY, |n| n.1), k))
+                .map(|(k, c)| {
+                    (
+                        grid.nearest(
+                            &sites,
+                            c.position,
+                            Some(surface.normal_at(c.face as usize, c.bary)),
+                            None,
+                            8.0 * spacing,
+                        )
+                        .map_or(f64::INFINITY, |n| n.1),
+                        k,
+                    )
+                })
                 .collect();
             holes.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
             let mut added: Vec<DVec3> = Vec::new();

@@ -102,9 +102,16 @@ pub fn relax_hex(
     let calm = 0.05;
     while stats.iterations < options.max_iterations {
         let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+        let normals: Vec<DVec3> = points
+            .iter()
+            .map(|p| surface.normal_at(p.face as usize, p.bary))
+            .collect();
         let grid = PointGrid::new(&sites, search).with_normals(normals.clone());
-        let omega = if stats.iterations > 0 && stats.last_move < calm { options.over_relaxation } else { 1.0 };
+        let omega = if stats.iterations > 0 && stats.last_move < calm {
+            options.over_relaxation
+        } else {
+            1.0
+        };
         let moved: Vec<(SurfacePoint, f64)> = (0..points.len() as u32)
             .into_par_iter()
             .map(|i| {

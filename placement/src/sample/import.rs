@@ -19,18 +19,34 @@ pub struct ImportedLens {
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {
     #[error("{path}: cannot read: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{path}: line {line}: {detail}")]
-    Parse { path: PathBuf, line: usize, detail: String },
+    Parse {
+        path: PathBuf,
+        line: usize,
+        detail: String,
+    },
     #[error("{path}: no lenses in the file")]
     Empty { path: PathBuf },
 }
 
 /// Reads a lens file; the format follows the extension (`.eye` is CompoundRay, anything else CSV).
 pub fn read_lenses(path: &Path) -> Result<Vec<ImportedLens>, ImportError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ImportError::Io { path: path.into(), source })?;
-    let eye = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("eye"));
-    let lenses = if eye { parse_eye(path, &text)? } else { parse_csv(path, &text)? };
+    let text = std::fs::read_to_string(path).map_err(|source| ImportError::Io {
+        path: path.into(),
+        source,
+    })?;
+    let eye = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("eye"));
+    let lenses = if eye {
+        parse_eye(path, &text)?
+    } else {
+        parse_csv(path, &text)?
+    };
     if lenses.is_empty() {
         return Err(ImportError::Empty { path: path.into() });
     }
@@ -38,14 +54,24 @@ pub fn read_lenses(path: &Path) -> Result<Vec<ImportedLens>, ImportError> {
 }
 
 fn parse_error(path: &Path, line: usize, detail: impl Into<String>) -> ImportError {
-    ImportError::Parse { path: path.into(), line, detail: detail.into() }
+    ImportError::Parse {
+        path: path.into(),
+        line,
+        detail: detail.into(),
+    }
 }
 
 fn numbers(path: &Path, line: usize, fields: &[&str]) -> Result<Vec<f64>, ImportError> {
     fields
         .iter()
         .map(|f| {
-            f.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| parse_error(path, line, format!("'{}' is not a finite number", f.trim())))
+            f.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    parse_error(path, line, format!("'{}' is not a finite number", f.trim()))
+                })
         })
         .collect()
 }
@@ -60,13 +86,28 @@ fn axis_from(v: &[f64], path: &Path, line: usize) -> Result<DVec3, ImportError> 
 
 fn parse_eye(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> {
     let mut lenses = Vec::new();
-    for (k, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+    for (k, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
         let fields: Vec<&str> = line.split_whitespace().collect();
         if fields.len() < 6 {
-            return Err(parse_error(path, k + 1, format!("a .eye line needs at least 6 values (x y z dx dy dz), found {}", fields.len())));
+            return Err(parse_error(
+                path,
+                k + 1,
+                format!(
+                    "a .eye line needs at least 6 values (x y z dx dy dz), found {}",
+                    fields.len()
+                ),
+            ));
         }
         let v = numbers(path, k + 1, &fields)?;
-        lenses.push(ImportedLens { position: DVec3::new(v[0], v[1], v[2]), axis: Some(axis_from(&v[3..6], path, k + 1)?), radius: None });
+        lenses.push(ImportedLens {
+            position: DVec3::new(v[0], v[1], v[2]),
+            axis: Some(axis_from(&v[3..6], path, k + 1)?),
+            radius: None,
+        });
     }
     Ok(lenses)
 }
@@ -79,8 +120,16 @@ struct Columns {
 }
 
 fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#')).peekable();
-    let split = |l: &str| -> Vec<String> { l.split(',').map(|f| f.trim().to_ascii_lowercase()).collect() };
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .peekable();
+    let split = |l: &str| -> Vec<String> {
+        l.split(',')
+            .map(|f| f.trim().to_ascii_lowercase())
+            .collect()
+    };
     let mut columns = None;
     if let Some((k, first)) = lines.peek().copied() {
         let fields = split(first);
@@ -88,13 +137,25 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
             let find = |names: &[&str]| fields.iter().position(|f| names.contains(&f.as_str()));
             let position = [find(&["x", "px"]), find(&["y", "py"]), find(&["z", "pz"])];
             let [Some(x), Some(y), Some(z)] = position else {
-                return Err(parse_error(path, k + 1, "the header names no x, y and z columns"));
+                return Err(parse_error(
+                    path,
+                    k + 1,
+                    "the header names no x, y and z columns",
+                ));
             };
-            let axis = match [find(&["nx", "dx", "ax"]), find(&["ny", "dy", "ay"]), find(&["nz", "dz", "az"])] {
+            let axis = match [
+                find(&["nx", "dx", "ax"]),
+                find(&["ny", "dy", "ay"]),
+                find(&["nz", "dz", "az"]),
+            ] {
                 [Some(a), Some(b), Some(c)] => Some([a, b, c]),
                 _ => None,
             };
-            columns = Some(Columns { position: [x, y, z], axis, radius: find(&["r", "radius"]) });
+            columns = Some(Columns {
+                position: [x, y, z],
+                axis,
+                radius: find(&["r", "radius"]),
+            });
             lines.next();
         }
     }
@@ -105,24 +166,53 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
         let cols = match &columns {
             Some(c) => c,
             None => match v.len() {
-                3 | 6 | 7 => &Columns { position: [0, 1, 2], axis: (v.len() >= 6).then_some([3, 4, 5]), radius: (v.len() == 7).then_some(6) },
-                n => return Err(parse_error(path, k + 1, format!("expected 3, 6 or 7 values (x,y,z[,nx,ny,nz[,r]]), found {n}"))),
+                3 | 6 | 7 => &Columns {
+                    position: [0, 1, 2],
+                    axis: (v.len() >= 6).then_some([3, 4, 5]),
+                    radius: (v.len() == 7).then_some(6),
+                },
+                n => {
+                    return Err(parse_error(
+                        path,
+                        k + 1,
+                        format!("expected 3, 6 or 7 values (x,y,z[,nx,ny,nz[,r]]), found {n}"),
+                    ))
+                }
             },
         };
-        let get = |c: usize| v.get(c).copied().ok_or_else(|| parse_error(path, k + 1, format!("missing column {}", c + 1)));
-        let position = DVec3::new(get(cols.position[0])?, get(cols.position[1])?, get(cols.position[2])?);
+        let get = |c: usize| {
+            v.get(c)
+                .copied()
+                .ok_or_else(|| parse_error(path, k + 1, format!("missing column {}", c + 1)))
+        };
+        let position = DVec3::new(
+            get(cols.position[0])?,
+            get(cols.position[1])?,
+            get(cols.position[2])?,
+        );
         let axis = match cols.axis {
-            Some(a) => Some(axis_from(&[get(a[0])?, get(a[1])?, get(a[2])?], path, k + 1)?),
+            Some(a) => Some(axis_from(
+                &[get(a[0])?, get(a[1])?, get(a[2])?],
+                path,
+                k + 1,
+            )?),
             None => None,
         };
         let radius = match cols.radius {
-            Some(r) => Some(get(r)?).filter(|r| *r > 0.0).map(Some).unwrap_or_else(|| None),
+            Some(r) => Some(get(r)?)
+                .filter(|r| *r > 0.0)
+                .map(Some)
+                .unwrap_or_else(|| None),
             None => None,
         };
         if cols.radius.is_some() && radius.is_none() {
             return Err(parse_error(path, k + 1, "the radius must be positive"));
         }
-        lenses.push(ImportedLens { position, axis, radius });
+        lenses.push(ImportedLens {
+            position,
+            axis,
+            radius,
+        });
     }
     Ok(lenses)
 }

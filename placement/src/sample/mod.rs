@@ -8,7 +8,7 @@ mod poisson;
 #[cfg(test)]
 mod tests;
 
+pub use grow::grow_lattice;
 pub use hex::{relax_hex, HexOptions, HexStats};
 pub use import::{read_lenses, ImportError, ImportedLens};
-pub use grow::grow_lattice;
 pub use poisson::{eliminate, spread, PoissonOptions};

@@ -50,7 +50,15 @@ pub struct PoissonOptions {
 }
 
 impl PoissonOptions {
-    pub const DEFAULT: PoissonOptions = PoissonOptions { oversampling: 5.0, alpha: 8.0, beta: 0.65, gamma: 1.5, spread_radius: 0.86, spread_iterations: 40, lloyd_iterations: 3 };
+    pub const DEFAULT: PoissonOptions = PoissonOptions {
+        oversampling: 5.0,
+        alpha: 8.0,
+        beta: 0.65,
+        gamma: 1.5,
+        spread_radius: 0.86,
+        spread_iterations: 40,
+        lloyd_iterations: 3,
+    };
 
     pub fn with_oversampling(mut self, oversampling: f64) -> Self {
         self.oversampling = oversampling;
@@ -80,9 +88,15 @@ impl Default for PoissonOptions {
 }
 
 /// Exactly `count` points by weighted sample elimination on `surface`, deterministic for `seed`.
-pub fn eliminate(surface: &Surface, count: usize, seed: u64, options: &PoissonOptions) -> Vec<SurfacePoint> {
+pub fn eliminate(
+    surface: &Surface,
+    count: usize,
+    seed: u64,
+    options: &PoissonOptions,
+) -> Vec<SurfacePoint> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let candidates_wanted = ((count as f64 * options.oversampling.max(1.0)).ceil() as usize).max(count);
+    let candidates_wanted =
+        ((count as f64 * options.oversampling.max(1.0)).ceil() as usize).max(count);
     let candidates = surface.sample_uniform(candidates_wanted, &mut rng);
     if candidates.len() <= count {
         return candidates;
@@ -95,22 +109,34 @@ pub fn eliminate(surface: &Surface, count: usize, seed: u64, options: &PoissonOp
     let r_min = r_max * (1.0 - ratio.powf(options.gamma)) * options.beta;
     let weight = |d: f64| (1.0 - d.max(2.0 * r_min) / d_max).powf(options.alpha);
 
-    let normals: Vec<DVec3> = candidates.iter().map(|c| surface.normal_at(c.face as usize, c.bary)).collect();
+    let normals: Vec<DVec3> = candidates
+        .iter()
+        .map(|c| surface.normal_at(c.face as usize, c.bary))
+        .collect();
     let grid = PointGrid::new(&positions, d_max).with_normals(normals.clone());
     let neighbours: Vec<Vec<(u32, f64)>> = (0..positions.len() as u32)
         .into_par_iter()
         .map(|i| {
             let mut list = Vec::new();
-            grid.for_each_facing(&positions, positions[i as usize], normals[i as usize], d_max, |j, d| {
-                if j != i {
-                    list.push((j, weight(d)));
-                }
-            });
+            grid.for_each_facing(
+                &positions,
+                positions[i as usize],
+                normals[i as usize],
+                d_max,
+                |j, d| {
+                    if j != i {
+                        list.push((j, weight(d)));
+                    }
+                },
+            );
             list.sort_unstable_by_key(|e| e.0);
             list
         })
         .collect();
-    let weights: Vec<f64> = neighbours.iter().map(|l| l.iter().map(|e| e.1).sum()).collect();
+    let weights: Vec<f64> = neighbours
+        .iter()
+        .map(|l| l.iter().map(|e| e.1).sum())
+        .collect();
 
     let mut heap = MaxHeap::new(weights);
     let mut alive = candidates.len();
@@ -123,17 +149,29 @@ pub fn eliminate(surface: &Surface, count: usize, seed: u64, options: &PoissonOp
             }
         }
     }
-    (0..candidates.len() as u32).filter(|&i| heap.contains(i)).map(|i| candidates[i as usize]).collect()
+    (0..candidates.len() as u32)
+        .filter(|&i| heap.contains(i))
+        .map(|i| candidates[i as usize])
+        .collect()
 }
 
 /// Soft-disk spreading (see [`PoissonOptions::spread_radius`]): pairs closer than `radius` times the
 /// lattice spacing push apart, for at most `iterations` rounds. The last step of both methods. Jacobi updates in parallel, so the
 /// result does not depend on the thread count.
-pub fn spread(surface: &Surface, closest: &ClosestPoint, mut points: Vec<SurfacePoint>, radius: f64, iterations: usize) -> Vec<SurfacePoint> {
+pub fn spread(
+    surface: &Surface,
+    closest: &ClosestPoint,
+    mut points: Vec<SurfacePoint>,
+    radius: f64,
+    iterations: usize,
+) -> Vec<SurfacePoint> {
     let target = radius * surface.hex_spacing(points.len());
     for _ in 0..iterations {
         let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals: Vec<DVec3> = points.iter().map(|p| surface.normal_at(p.face as usize, p.bary)).collect();
+        let normals: Vec<DVec3> = points
+            .iter()
+            .map(|p| surface.normal_at(p.face as usize, p.bary))
+            .collect();
         let grid = PointGrid::new(&sites, target).with_normals(normals.clone());
         let pushes: Vec<Option<DVec3>> = (0..sites.len() as u32)
             .into_par_iter()
@@ -159,7 +197,11 @@ pub fn spread(surface: &Surface, closest: &ClosestPoint, mut points: Vec<Surface
                     let aim = p.position + *push;
                     let q = closest.query(surface, aim, Some(p.face));
                     // A push off a fold would land on the far sheet: stay instead.
-                    if q.position.distance(aim) > OFF_SURFACE * target { *p } else { q }
+                    if q.position.distance(aim) > OFF_SURFACE * target {
+                        *p
+                    } else {
+                        q
+                    }
                 }
                 None => *p,
             })
@@ -181,7 +223,11 @@ const REMOVED: u32 = u32::MAX;
 impl MaxHeap {
     fn new(weights: Vec<f64>) -> MaxHeap {
         let n = weights.len();
-        let mut h = MaxHeap { weights, heap: (0..n as u32).collect(), slot: (0..n as u32).collect() };
+        let mut h = MaxHeap {
+            weights,
+            heap: (0..n as u32).collect(),
+            slot: (0..n as u32).collect(),
+        };
         for k in (0..n / 2).rev() {
             h.sift_down(k);
         }
@@ -235,4 +281,3 @@ impl MaxHeap {
         }
     }
 }
-

@@ -28,7 +28,11 @@ impl BoundaryIndex {
         let mut sample_edge = Vec::new();
         for (e, &[a, b]) in surface.boundary_edges.iter().enumerate() {
             let (pa, pb) = (surface.positions[a as usize], surface.positions[b as usize]);
-            let inner = third.get(&(a, b)).or_else(|| third.get(&(b, a))).map(|&c| surface.positions[c as usize]).unwrap_or(pa);
+            let inner = third
+                .get(&(a, b))
+                .or_else(|| third.get(&(b, a)))
+                .map(|&c| surface.positions[c as usize])
+                .unwrap_or(pa);
             edges.push([pa, pb, inner]);
             let n = ((pb - pa).length() / step).ceil().max(1.0) as usize;
             for k in 0..=n {
@@ -37,7 +41,13 @@ impl BoundaryIndex {
             }
         }
         let grid = PointGrid::new(&samples, reach.max(step).max(1e-300));
-        BoundaryIndex { edges, samples, sample_edge, step, grid }
+        BoundaryIndex {
+            edges,
+            samples,
+            sample_edge,
+            step,
+            grid,
+        }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -47,7 +57,10 @@ impl BoundaryIndex {
     /// Boundary edges that may lie within `radius` of `p`, each once, as (start, end, inner point).
     pub fn edges_near(&self, p: DVec3, radius: f64) -> Vec<[DVec3; 3]> {
         let mut ids: Vec<u32> = Vec::new();
-        self.grid.for_each_within(&self.samples, p, radius + self.step, |s, _| ids.push(self.sample_edge[s as usize]));
+        self.grid
+            .for_each_within(&self.samples, p, radius + self.step, |s, _| {
+                ids.push(self.sample_edge[s as usize])
+            });
         ids.sort_unstable();
         ids.dedup();
         ids.into_iter().map(|e| self.edges[e as usize]).collect()
@@ -65,6 +78,10 @@ impl BoundaryIndex {
 
 fn segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     let ab = b - a;
-    let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     p.distance(a + ab * t)
 }

@@ -22,10 +22,18 @@ impl ClosestPoint {
         let tris: Vec<Triangle> = (0..surface.triangles.len())
             .map(|f| {
                 let [a, b, c] = surface.corners(f);
-                Triangle { v0: to_f32(a), v1: to_f32(b), v2: to_f32(c) }
+                Triangle {
+                    v0: to_f32(a),
+                    v1: to_f32(b),
+                    v2: to_f32(c),
+                }
             })
             .collect();
-        let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(&tris, BvhBuildParams::fast_build(), &mut Default::default());
+        let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
+            &tris,
+            BvhBuildParams::fast_build(),
+            &mut Default::default(),
+        );
         let slack = 4.0 * f32::EPSILON as f64 * (hi - lo).max_element();
         ClosestPoint { bvh, origin, slack }
     }
@@ -49,7 +57,10 @@ impl ClosestPoint {
             let aabb = self.bvh.nodes[node as usize].aabb();
             let lo = aabb.min.as_dvec3() - DVec3::splat(self.slack);
             let hi = aabb.max.as_dvec3() + DVec3::splat(self.slack);
-            (lo - local).max(local - hi).max(DVec3::ZERO).length_squared()
+            (lo - local)
+                .max(local - hi)
+                .max(DVec3::ZERO)
+                .length_squared()
         };
         let mut stack: Vec<(f64, u32)> = vec![(box_d2(0), 0)];
         while let Some((d2, node)) = stack.pop() {

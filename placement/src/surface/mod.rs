@@ -27,7 +27,9 @@ pub struct SurfaceOptions {
 }
 
 impl SurfaceOptions {
-    pub const DEFAULT: SurfaceOptions = SurfaceOptions { weld_tolerance: 1e-6 };
+    pub const DEFAULT: SurfaceOptions = SurfaceOptions {
+        weld_tolerance: 1e-6,
+    };
 
     pub fn with_weld_tolerance(mut self, tolerance: f64) -> Self {
         self.weld_tolerance = tolerance;
@@ -80,7 +82,11 @@ impl Surface {
 
     /// Smallest box holding every vertex.
     pub fn bounds(&self) -> (DVec3, DVec3) {
-        self.positions.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+        self.positions
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(*p), hi.max(*p))
+            })
     }
 
     /// The corners of face `face`.

@@ -31,11 +31,16 @@ impl Surface {
         }
         while faces.len() < count {
             let x = rng.random::<f64>() * acc;
-            let f = remainder_cdf.partition_point(|&c| c <= x).min(self.areas.len() - 1);
+            let f = remainder_cdf
+                .partition_point(|&c| c <= x)
+                .min(self.areas.len() - 1);
             faces.push(f as u32);
         }
         faces.truncate(count);
-        faces.into_iter().map(|face| self.random_point_on(face, rng)).collect()
+        faces
+            .into_iter()
+            .map(|face| self.random_point_on(face, rng))
+            .collect()
     }
 
     fn random_point_on(&self, face: u32, rng: &mut impl rand::Rng) -> SurfacePoint {
@@ -48,6 +53,10 @@ impl Surface {
     /// The point at barycentric `bary` on `face`.
     pub fn point(&self, face: u32, bary: [f64; 3]) -> SurfacePoint {
         let [a, b, c] = self.corners(face as usize);
-        SurfacePoint { position: a * bary[0] + b * bary[1] + c * bary[2], face, bary }
+        SurfacePoint {
+            position: a * bary[0] + b * bary[1] + c * bary[2],
+            face,
+            bary,
+        }
     }
 }

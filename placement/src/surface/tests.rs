@@ -5,21 +5,44 @@ use rand::{RngExt, SeedableRng};
 #[test]
 fn uv_sphere_welds_seam_and_poles_into_a_closed_surface() {
     let (rings, segments) = (8, 16);
-    let s = Surface::new(&procedural::uv_sphere(1.0, rings, segments), &SurfaceOptions::DEFAULT).unwrap();
+    let s = Surface::new(
+        &procedural::uv_sphere(1.0, rings, segments),
+        &SurfaceOptions::DEFAULT,
+    )
+    .unwrap();
     assert_eq!(s.positions.len(), (rings - 1) * segments + 2);
-    assert!(s.boundary_edges.is_empty(), "a welded UV sphere has no boundary");
+    assert!(
+        s.boundary_edges.is_empty(),
+        "a welded UV sphere has no boundary"
+    );
     assert!(s.render.uvs.is_some(), "the render mesh keeps its UV seams");
     assert!(s.render.positions.len() > s.positions.len());
 }
 
 #[test]
 fn hemisphere_normals_point_outward_and_rim_is_its_boundary() {
-    let s = Surface::new(&procedural::hemisphere(1.0, 16, 32), &SurfaceOptions::DEFAULT).unwrap();
-    assert!(s.positions.iter().zip(&s.normals).all(|(p, n)| n.dot(p.normalize()) > 0.99));
+    let s = Surface::new(
+        &procedural::hemisphere(1.0, 16, 32),
+        &SurfaceOptions::DEFAULT,
+    )
+    .unwrap();
+    assert!(s
+        .positions
+        .iter()
+        .zip(&s.normals)
+        .all(|(p, n)| n.dot(p.normalize()) > 0.99));
     assert_eq!(s.boundary_edges.len(), 32);
-    assert!(s.boundary_edges.iter().flatten().all(|&v| s.positions[v as usize].z.abs() < 1e-12));
+    assert!(s
+        .boundary_edges
+        .iter()
+        .flatten()
+        .all(|&v| s.positions[v as usize].z.abs() < 1e-12));
     let exact = 2.0 * std::f64::consts::PI;
-    assert!((s.total_area - exact).abs() / exact < 0.01, "area {}", s.total_area);
+    assert!(
+        (s.total_area - exact).abs() / exact < 0.01,
+        "area {}",
+        s.total_area
+    );
 }
 
 #[test]
@@ -27,7 +50,11 @@ fn inward_winding_is_flipped_and_reported() {
     let mut mesh = procedural::hemisphere(1.0, 8, 16);
     mesh.indices.iter_mut().for_each(|t| t.swap(1, 2));
     let s = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
-    assert!(s.positions.iter().zip(&s.normals).all(|(p, n)| n.dot(p.normalize()) > 0.99));
+    assert!(s
+        .positions
+        .iter()
+        .zip(&s.normals)
+        .all(|(p, n)| n.dot(p.normalize()) > 0.99));
     assert!(s.repairs.iter().any(|r| r.contains("flipped")));
 }
 
@@ -41,30 +68,56 @@ fn zero_area_faces_are_dropped_and_only_zero_area_is_an_error() {
     assert!(s.repairs.iter().any(|r| r.contains("dropped 1 zero-area")));
     mesh.indices = vec![[0, 0, 1], [2, 2, 2]];
     mesh.path = "flat.obj".into();
-    assert_eq!(Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap_err().to_string(), "flat.obj: all 2 faces have zero area");
+    assert_eq!(
+        Surface::new(&mesh, &SurfaceOptions::DEFAULT)
+            .unwrap_err()
+            .to_string(),
+        "flat.obj: all 2 faces have zero area"
+    );
 }
 
 #[test]
 fn invalid_file_normals_fall_back_to_computed_ones() {
     let mut mesh = procedural::hemisphere(1.0, 8, 16);
-    let mut normals: Vec<DVec3> = mesh.positions.iter().map(|p| p.normalize_or_zero()).collect();
+    let mut normals: Vec<DVec3> = mesh
+        .positions
+        .iter()
+        .map(|p| p.normalize_or_zero())
+        .collect();
     normals[5] = DVec3::NAN;
     mesh.normals = Some(normals);
     let s = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
-    assert!(s.normals.iter().all(|n| n.is_finite() && (n.length() - 1.0).abs() < 1e-9));
+    assert!(s
+        .normals
+        .iter()
+        .all(|n| n.is_finite() && (n.length() - 1.0).abs() < 1e-9));
     assert!(s.repairs.iter().any(|r| r.contains("1 invalid normal")));
 }
 
 #[test]
 fn closest_point_matches_brute_force() {
-    let s = Surface::new(&procedural::ellipsoid_cap(DVec3::new(1.0, 0.7, 0.5), 12, 24), &SurfaceOptions::DEFAULT).unwrap();
+    let s = Surface::new(
+        &procedural::ellipsoid_cap(DVec3::new(1.0, 0.7, 0.5), 12, 24),
+        &SurfaceOptions::DEFAULT,
+    )
+    .unwrap();
     let cp = ClosestPoint::new(&s);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     for _ in 0..300 {
-        let p = DVec3::new(rng.random::<f64>() * 3.0 - 1.5, rng.random::<f64>() * 3.0 - 1.5, rng.random::<f64>() * 2.0 - 0.5);
+        let p = DVec3::new(
+            rng.random::<f64>() * 3.0 - 1.5,
+            rng.random::<f64>() * 3.0 - 1.5,
+            rng.random::<f64>() * 2.0 - 0.5,
+        );
         let q = cp.query(&s, p, None);
-        let brute = (0..s.triangles.len()).map(|f| closest::closest_on_triangle(p, s.corners(f)).0.distance(p)).fold(f64::INFINITY, f64::min);
-        assert!((q.position.distance(p) - brute).abs() < 1e-12, "at {p}: {} vs {brute}", q.position.distance(p));
+        let brute = (0..s.triangles.len())
+            .map(|f| closest::closest_on_triangle(p, s.corners(f)).0.distance(p))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (q.position.distance(p) - brute).abs() < 1e-12,
+            "at {p}: {} vs {brute}",
+            q.position.distance(p)
+        );
     }
 }
 
@@ -72,12 +125,21 @@ fn closest_point_matches_brute_force() {
 fn uniform_samples_follow_area() {
     // Two faces, one with three times the other's area: their shares of the samples must match.
     let mut mesh = Mesh::default();
-    mesh.positions = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(3.0, 0.0, 1.0), DVec3::new(0.0, 0.0, 1.0), DVec3::new(0.0, 1.0, 1.0)];
+    mesh.positions = vec![
+        DVec3::ZERO,
+        DVec3::X,
+        DVec3::Y,
+        DVec3::new(3.0, 0.0, 1.0),
+        DVec3::new(0.0, 0.0, 1.0),
+        DVec3::new(0.0, 1.0, 1.0),
+    ];
     mesh.indices = vec![[0, 1, 2], [4, 3, 5]];
     let s = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let samples = s.sample_uniform(4001, &mut rng);
     let big = samples.iter().filter(|p| p.face == 1).count();
     assert!((big as f64 / 4001.0 - 0.75).abs() < 0.001, "{big}");
-    assert!(samples.iter().all(|p| p.bary.iter().all(|&b| (0.0..=1.0).contains(&b))));
+    assert!(samples
+        .iter()
+        .all(|p| p.bary.iter().all(|&b| (0.0..=1.0).contains(&b))));
 }

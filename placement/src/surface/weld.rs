@@ -6,7 +6,12 @@ use glam::DVec3;
 use std::collections::HashMap;
 
 pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, MeshError> {
-    let (lo, hi) = mesh.positions.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+    let (lo, hi) = mesh
+        .positions
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        });
     let tolerance = options.weld_tolerance * (hi - lo).length();
     let (render_to_weld, positions) = weld(mesh, tolerance);
     let mut repairs = Vec::new();
@@ -17,18 +22,28 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
     for (face, tri) in mesh.indices.iter().enumerate() {
         let w = tri.map(|v| render_to_weld[v as usize]);
         let [a, b, c] = w.map(|v| positions[v as usize]);
-        if w[0] != w[1] && w[1] != w[2] && w[0] != w[2] && 0.5 * (b - a).cross(c - a).length() > area_floor {
+        if w[0] != w[1]
+            && w[1] != w[2]
+            && w[0] != w[2]
+            && 0.5 * (b - a).cross(c - a).length() > area_floor
+        {
             kept.push(face);
         }
     }
     let dropped = mesh.indices.len() - kept.len();
     if kept.is_empty() {
-        return Err(MeshError::NoFaces { path: mesh.path.clone(), what: format!("all {} faces have zero area", mesh.indices.len()) });
+        return Err(MeshError::NoFaces {
+            path: mesh.path.clone(),
+            what: format!("all {} faces have zero area", mesh.indices.len()),
+        });
     }
     if dropped > 0 {
         repairs.push(format!("dropped {dropped} zero-area face(s)"));
     }
-    let mut triangles: Vec<[u32; 3]> = kept.iter().map(|&f| mesh.indices[f].map(|v| render_to_weld[v as usize])).collect();
+    let mut triangles: Vec<[u32; 3]> = kept
+        .iter()
+        .map(|&f| mesh.indices[f].map(|v| render_to_weld[v as usize]))
+        .collect();
 
     // Outward means away from the area-weighted centroid, on balance: right for closed meshes and for
     // eye caps, which are never more than a hemisphere of a convex-ish shape.
@@ -36,9 +51,20 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
         let [a, b, c] = t.map(|v| positions[v as usize]);
         (b - a).cross(c - a)
     };
-    let centroid = triangles.iter().map(|t| t.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / 3.0 * face_normal(t).length()).sum::<DVec3>()
-        / triangles.iter().map(|t| face_normal(t).length()).sum::<f64>();
-    let outwardness: f64 = triangles.iter().map(|t| face_normal(t).dot(positions[t[0] as usize] - centroid)).sum();
+    let centroid = triangles
+        .iter()
+        .map(|t| {
+            t.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / 3.0 * face_normal(t).length()
+        })
+        .sum::<DVec3>()
+        / triangles
+            .iter()
+            .map(|t| face_normal(t).length())
+            .sum::<f64>();
+    let outwardness: f64 = triangles
+        .iter()
+        .map(|t| face_normal(t).dot(positions[t[0] as usize] - centroid))
+        .sum();
     let flip = outwardness < 0.0;
     if flip {
         triangles.iter_mut().for_each(|t| t.swap(1, 2));
@@ -51,7 +77,9 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
         let mut sum = vec![DVec3::ZERO; positions.len()];
         let mut invalid = 0usize;
         for (v, n) in file_normals.iter().enumerate() {
-            let Some(&w) = render_to_weld.get(v).filter(|&&w| w != u32::MAX) else { continue };
+            let Some(&w) = render_to_weld.get(v).filter(|&&w| w != u32::MAX) else {
+                continue;
+            };
             let w = w as usize;
             if n.is_finite() && n.length() > 1e-6 {
                 sum[w] += n.normalize() * if flip { -1.0 } else { 1.0 };
@@ -66,7 +94,9 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
             }
         }
         if invalid > 0 {
-            repairs.push(format!("{invalid} invalid normal(s) in the file replaced by computed ones"));
+            repairs.push(format!(
+                "{invalid} invalid normal(s) in the file replaced by computed ones"
+            ));
         }
     }
 
@@ -75,10 +105,24 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
         repairs.push(format!("{non_manifold} non-manifold edge(s) (used by more than two faces); treated as interior"));
     }
 
-    let areas: Vec<f64> = triangles.iter().map(|t| 0.5 * face_normal(t).length()).collect();
+    let areas: Vec<f64> = triangles
+        .iter()
+        .map(|t| 0.5 * face_normal(t).length())
+        .collect();
     let total_area = areas.iter().sum();
     let render = render_mesh(mesh, &kept, &render_to_weld, &normals, flip);
-    Ok(Surface { path: mesh.path.clone(), units: mesh.units, positions, normals, triangles, areas, total_area, boundary_edges, render, repairs })
+    Ok(Surface {
+        path: mesh.path.clone(),
+        units: mesh.units,
+        positions,
+        normals,
+        triangles,
+        areas,
+        total_area,
+        boundary_edges,
+        render,
+        repairs,
+    })
 }
 
 /// Welds vertices within `tolerance`; welded ids follow first use by the faces, so that a mesh with
@@ -101,7 +145,10 @@ fn weld(mesh: &Mesh, tolerance: f64) -> (Vec<u32>, Vec<DVec3>) {
             for dy in -1..=1 {
                 for dz in -1..=1 {
                     if let Some(list) = grid.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if let Some(&w) = list.iter().find(|&&w| positions[w as usize] == p || (positions[w as usize] - p).length() <= tolerance) {
+                        if let Some(&w) = list.iter().find(|&&w| {
+                            positions[w as usize] == p
+                                || (positions[w as usize] - p).length() <= tolerance
+                        }) {
                             found = Some(w);
                             break 'search;
                         }
@@ -149,14 +196,26 @@ fn edges(triangles: &[[u32; 3]]) -> (Vec<[u32; 2]>, usize) {
             entry.0 += 1;
         }
     }
-    let boundary = order.iter().filter_map(|k| (uses[k].0 == 1).then_some(uses[k].1)).collect();
+    let boundary = order
+        .iter()
+        .filter_map(|k| (uses[k].0 == 1).then_some(uses[k].1))
+        .collect();
     let non_manifold = uses.values().filter(|u| u.0 > 2).count();
     (boundary, non_manifold)
 }
 
-fn render_mesh(mesh: &Mesh, kept: &[usize], render_to_weld: &[u32], normals: &[DVec3], flip: bool) -> RenderMesh {
+fn render_mesh(
+    mesh: &Mesh,
+    kept: &[usize],
+    render_to_weld: &[u32],
+    normals: &[DVec3],
+    flip: bool,
+) -> RenderMesh {
     let mut remap = vec![u32::MAX; mesh.positions.len()];
-    let mut out = RenderMesh { uvs: mesh.uvs.as_ref().map(|_| Vec::new()), ..RenderMesh::default() };
+    let mut out = RenderMesh {
+        uvs: mesh.uvs.as_ref().map(|_| Vec::new()),
+        ..RenderMesh::default()
+    };
     for &face in kept {
         let mut tri = mesh.indices[face].map(|v| {
             let v = v as usize;
