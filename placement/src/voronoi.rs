@@ -114,13 +114,16 @@ pub(crate) fn tangent_cell(
         });
         neighbours.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let r = radius;
-        let mut vertices = vec![
+        let mut vertices = Vec::with_capacity(16);
+        vertices.extend([
             DVec2::new(-r, -r),
             DVec2::new(r, -r),
             DVec2::new(r, r),
             DVec2::new(-r, r),
-        ];
-        let mut edges = vec![EdgeSource::Open; 4];
+        ]);
+        let mut edges = Vec::with_capacity(16);
+        edges.extend([EdgeSource::Open; 4]);
+        let mut scratch = (Vec::with_capacity(16), Vec::with_capacity(16));
         for &(d, j, q) in &neighbours {
             // A bisector farther than the farthest vertex cannot cut the cell.
             let reach = vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
@@ -130,6 +133,7 @@ pub(crate) fn tangent_cell(
             clip(
                 &mut vertices,
                 &mut edges,
+                &mut scratch,
                 q,
                 0.5 * q.length_squared(),
                 EdgeSource::Site(j),
@@ -155,6 +159,7 @@ pub(crate) fn tangent_cell(
                 clip(
                     &mut vertices,
                     &mut edges,
+                    &mut scratch,
                     n,
                     n.dot(a2),
                     EdgeSource::Boundary,
@@ -176,26 +181,26 @@ pub(crate) fn tangent_cell(
 }
 
 /// Clips a convex polygon to the half-plane `dot(n, x) <= offset`; the new edge gets `source`.
+/// `scratch` holds the output buffers between calls, so clipping does not allocate.
 fn clip(
     vertices: &mut Vec<DVec2>,
     edges: &mut Vec<EdgeSource>,
+    scratch: &mut (Vec<DVec2>, Vec<EdgeSource>),
     n: DVec2,
     offset: f64,
     source: EdgeSource,
 ) {
     let count = vertices.len();
-    if count == 0 {
+    let side = |k: usize| n.dot(vertices[k]) - offset;
+    if (0..count).all(|k| side(k) <= 0.0) {
         return;
     }
-    let side: Vec<f64> = vertices.iter().map(|v| n.dot(*v) - offset).collect();
-    if side.iter().all(|&s| s <= 0.0) {
-        return;
-    }
-    let mut out_v = Vec::with_capacity(count + 1);
-    let mut out_e = Vec::with_capacity(count + 1);
+    let (out_v, out_e) = scratch;
+    out_v.clear();
+    out_e.clear();
     for k in 0..count {
         let k1 = (k + 1) % count;
-        let (p, q, sp, sq) = (vertices[k], vertices[k1], side[k], side[k1]);
+        let (p, q, sp, sq) = (vertices[k], vertices[k1], side(k), side(k1));
         if sp <= 0.0 {
             out_v.push(p);
             out_e.push(edges[k]);
@@ -207,8 +212,8 @@ fn clip(
             out_e.push(if sp <= 0.0 { source } else { edges[k] });
         }
     }
-    *vertices = out_v;
-    *edges = out_e;
+    std::mem::swap(vertices, out_v);
+    std::mem::swap(edges, out_e);
 }
 
 #[cfg(test)]

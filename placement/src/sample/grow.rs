@@ -55,9 +55,11 @@ fn grow(
     let mut seeds = vec![closest.query(surface, centroid, None)];
     let expected = surface.total_area / (spacing * spacing * 3f64.sqrt() / 2.0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    seeds.extend(surface.sample_uniform((4.0 * expected).ceil() as usize, &mut rng));
+    // One candidate per lattice site finds every uncovered patch wider than the 1.5 a check.
+    seeds.extend(surface.sample_uniform(expected.ceil() as usize, &mut rng));
     let mut lattice = Lattice {
         spacing,
+        cell: 1.5 * spacing,
         points: Vec::new(),
         directions: Vec::new(),
         normals: Vec::new(),
@@ -75,9 +77,11 @@ fn grow(
     lattice.points
 }
 
-/// A lattice being grown, with a hash of its points by cell of side `spacing`.
+/// A lattice being grown, with a hash of its points by cells of side `cell` (1.5 spacings: the
+/// widest query, the reseeding check, then touches 27 cells).
 struct Lattice {
     spacing: f64,
+    cell: f64,
     points: Vec<SurfacePoint>,
     /// Row direction and unit normal at each point.
     directions: Vec<DVec3>,
@@ -87,13 +91,13 @@ struct Lattice {
 
 impl Lattice {
     fn cell(&self, p: DVec3) -> glam::I64Vec3 {
-        (p / self.spacing).floor().as_i64vec3()
+        (p / self.cell).floor().as_i64vec3()
     }
 
     /// Whether a point facing the same way as `normal` lies within `radius` of `p`.
     fn any_within(&self, p: DVec3, normal: DVec3, radius: f64) -> bool {
         let c = self.cell(p);
-        let reach = (radius / self.spacing).ceil() as i64;
+        let reach = (radius / self.cell).ceil() as i64;
         (-reach..=reach).any(|dx| {
             (-reach..=reach).any(|dy| {
                 (-reach..=reach).any(|dz| {

@@ -40,7 +40,7 @@ pub struct PoissonOptions {
     pub spread_radius: f64,
     /// Iterations of spreading at most (it stops early once no pair is closer than `spread_radius`).
     ///
-    /// Default value: `40`.
+    /// Default value: `30`.
     pub spread_iterations: usize,
     /// Lloyd steps between elimination and spreading: they move points into the largest holes
     /// (which spreading alone does not fill). Too many would make the set crystalline.
@@ -56,7 +56,7 @@ impl PoissonOptions {
         beta: 0.65,
         gamma: 1.5,
         spread_radius: 0.86,
-        spread_iterations: 40,
+        spread_iterations: 30,
         lloyd_iterations: 3,
     };
 
@@ -114,28 +114,44 @@ pub fn eliminate(
         .map(|c| surface.normal_at(c.face as usize, c.bary))
         .collect();
     let grid = PointGrid::new(&positions, d_max).with_normals(normals.clone());
-    let neighbours: Vec<Vec<(u32, f64)>> = (0..positions.len() as u32)
-        .into_par_iter()
-        .map(|i| {
-            let mut list = Vec::new();
-            grid.for_each_facing(
-                &positions,
-                positions[i as usize],
-                normals[i as usize],
-                d_max,
-                |j, d| {
-                    if j != i {
-                        list.push((j, weight(d)));
-                    }
-                },
-            );
-            list.sort_unstable_by_key(|e| e.0);
-            list
+    // Neighbour lists in one flat array (CSR), built per chunk in parallel.
+    let ids: Vec<u32> = (0..positions.len() as u32).collect();
+    let chunks: Vec<(Vec<u32>, Vec<(u32, f64)>)> = ids
+        .par_chunks(4096)
+        .map(|ids| {
+            let mut counts = Vec::with_capacity(ids.len());
+            let mut pairs = Vec::with_capacity(ids.len() * 20);
+            for &i in ids {
+                let start = pairs.len();
+                grid.for_each_facing(
+                    &positions,
+                    positions[i as usize],
+                    normals[i as usize],
+                    d_max,
+                    |j, d| {
+                        if j != i {
+                            pairs.push((j, weight(d)));
+                        }
+                    },
+                );
+                pairs[start..].sort_unstable_by_key(|e: &(u32, f64)| e.0);
+                counts.push((pairs.len() - start) as u32);
+            }
+            (counts, pairs)
         })
         .collect();
-    let weights: Vec<f64> = neighbours
-        .iter()
-        .map(|l| l.iter().map(|e| e.1).sum())
+    let mut offsets = Vec::with_capacity(positions.len() + 1);
+    offsets.push(0usize);
+    let mut pairs: Vec<(u32, f64)> = Vec::new();
+    for (counts, chunk) in chunks {
+        for c in counts {
+            offsets.push(offsets.last().expect("starts with 0") + c as usize);
+        }
+        pairs.extend(chunk);
+    }
+    let neighbours = |i: usize| &pairs[offsets[i]..offsets[i + 1]];
+    let weights: Vec<f64> = (0..positions.len())
+        .map(|i| neighbours(i).iter().map(|e| e.1).sum())
         .collect();
 
     let mut heap = MaxHeap::new(weights);
@@ -143,7 +159,7 @@ pub fn eliminate(
     while alive > count {
         let i = heap.pop();
         alive -= 1;
-        for &(j, w) in &neighbours[i as usize] {
+        for &(j, w) in neighbours(i as usize) {
             if heap.contains(j) {
                 heap.decrease(j, w);
             }
@@ -166,21 +182,32 @@ pub fn spread(
     iterations: usize,
 ) -> Vec<SurfacePoint> {
     let target = radius * surface.hex_spacing(points.len());
-    for _ in 0..iterations {
-        let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals: Vec<DVec3> = points
+    // The grid is rebuilt only once points may have left their cells: queries widen by `slack`.
+    let slack = 0.25 * target;
+    let normals_of = |points: &[SurfacePoint]| {
+        points
             .iter()
             .map(|p| surface.normal_at(p.face as usize, p.bary))
-            .collect();
-        let grid = PointGrid::new(&sites, target).with_normals(normals.clone());
+            .collect::<Vec<DVec3>>()
+    };
+    let mut grid: Option<PointGrid> = None;
+    let mut drift = 0.0;
+    for _ in 0..iterations {
+        let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
+        let normals = normals_of(&points);
+        if grid.is_none() || drift > slack {
+            grid = Some(PointGrid::new(&sites, target + slack).with_normals(normals.clone()));
+            drift = 0.0;
+        }
+        let grid = grid.as_ref().expect("built above");
         let pushes: Vec<Option<DVec3>> = (0..sites.len() as u32)
             .into_par_iter()
             .map(|i| {
                 let p = sites[i as usize];
                 let mut push = DVec3::ZERO;
-                grid.for_each_facing(&sites, p, normals[i as usize], target, |j, d| {
-                    if j != i && d > 0.0 {
-                        push += (p - sites[j as usize]) / d * (0.5 * (target - d));
+                grid.for_each_facing(&sites, p, normals[i as usize], target + slack, |j, d| {
+                    if j != i && d > 0.0 && d < target {
+                        push += (p - sites[j as usize]) / d * (SPREAD_STEP * (target - d));
                     }
                 });
                 (push != DVec3::ZERO).then_some(push)
@@ -189,6 +216,11 @@ pub fn spread(
         if pushes.iter().all(Option::is_none) {
             break;
         }
+        drift += pushes
+            .iter()
+            .flatten()
+            .map(|v| v.length())
+            .fold(0.0, f64::max);
         points = points
             .par_iter()
             .zip(&pushes)
@@ -209,6 +241,10 @@ pub fn spread(
     }
     points
 }
+
+/// Each point of a too-close pair moves this fraction of the overlap: a half would exactly resolve
+/// an isolated pair; a little more makes the crowded, many-neighbour case converge faster.
+const SPREAD_STEP: f64 = 0.6;
 
 /// A binary max-heap over item weights with decrease-key; ties break toward the lower index so that
 /// elimination order never depends on anything but the inputs.
