@@ -1,6 +1,7 @@
 //! A uniform grid over points for radius queries on the CPU (sampling, relaxation, metrics).
 //! The GPU's lens hash is a different structure: see [`crate::LensHash`].
 
+use crate::surface::{Surface, SurfacePoint};
 use glam::DVec3;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -192,4 +193,25 @@ impl PointGrid {
 fn pack(c: [i64; 3]) -> u64 {
     let f = |v: i64| v.clamp(0, KEY_MAX) as u64;
     f(c[0]) | f(c[1]) << KEY_BITS | f(c[2]) << (2 * KEY_BITS)
+}
+
+/// Points on a surface with their normals and a grid over them for facing queries: what every
+/// stage that looks at a point's neighbours starts from.
+pub(crate) struct Sites {
+    pub positions: Vec<DVec3>,
+    pub normals: Vec<DVec3>,
+    pub grid: PointGrid,
+}
+
+impl Sites {
+    pub fn new(surface: &Surface, points: &[SurfacePoint], cell: f64) -> Sites {
+        let positions: Vec<DVec3> = points.iter().map(|p| p.position).collect();
+        let normals = surface.normals_at(points);
+        let grid = PointGrid::new(&positions, cell).with_normals(normals.clone());
+        Sites {
+            positions,
+            normals,
+            grid,
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! Lenses: a centre on the surface, an outward optical axis, a radius and the local spacing.
 
-use crate::grid::PointGrid;
+use crate::grid::Sites;
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
 use crate::voronoi::tangent_cell;
 use glam::DVec3;
@@ -51,18 +51,14 @@ pub fn build_lenses(
     radii: Option<&[Option<f64>]>,
     mode: RadiusMode,
 ) -> Vec<Lens> {
-    let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
     let spacing = surface.hex_spacing(points.len());
     let search = 2.5 * spacing;
-    let normals: Vec<DVec3> = points
-        .iter()
-        .map(|p| surface.normal_at(p.face as usize, p.bary))
-        .collect();
-    let grid = PointGrid::new(&sites, search).with_normals(normals.clone());
-    let extent = {
-        let (lo, hi) = surface.bounds();
-        (hi - lo).length().max(search)
-    };
+    let Sites {
+        positions: sites,
+        normals,
+        grid,
+    } = Sites::new(surface, points, search);
+    let extent = surface.diagonal().max(search);
     (0..points.len())
         .into_par_iter()
         .map(|i| {

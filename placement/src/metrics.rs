@@ -2,7 +2,7 @@
 //!
 #![doc = include_str!("../METRICS.md")]
 
-use crate::grid::PointGrid;
+use crate::grid::{PointGrid, Sites};
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
 use crate::voronoi::{tangent_basis, tangent_cell, to_tangent};
 use glam::DVec3;
@@ -42,17 +42,13 @@ fn measure_each(
     points: &[SurfacePoint],
 ) -> Vec<LensMeasure> {
     let a = surface.hex_spacing(points.len());
-    let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-    let normals: Vec<DVec3> = points
-        .iter()
-        .map(|p| surface.normal_at(p.face as usize, p.bary))
-        .collect();
     let search = 2.5 * a;
-    let grid = PointGrid::new(&sites, search).with_normals(normals.clone());
-    let extent = {
-        let (lo, hi) = surface.bounds();
-        (hi - lo).length().max(search)
-    };
+    let Sites {
+        positions: sites,
+        normals,
+        grid,
+    } = Sites::new(surface, points, search);
+    let extent = surface.diagonal().max(search);
     (0..points.len())
         .into_par_iter()
         .map(|i| {

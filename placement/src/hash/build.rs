@@ -1,6 +1,6 @@
 use super::{cell_hash, CellSlot, GridRaw, LensHash, EMPTY_KEY};
 use crate::layout::LensRaw;
-use glam::Vec3;
+use glam::{UVec3, Vec3};
 
 /// Parameters of the hash build.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +36,34 @@ impl Default for HashOptions {
     fn default() -> Self {
         Self::DEFAULT
     }
+}
+
+/// The cells of a grid (corner `origin`, side `cell`, `dims` cells) whose box the sphere touches:
+/// where the build lists a lens, and where validation looks for it.
+pub(super) fn touched_cells(
+    center: Vec3,
+    radius: f32,
+    origin: Vec3,
+    cell: f32,
+    dims: UVec3,
+) -> impl Iterator<Item = UVec3> {
+    let index = |p: Vec3| {
+        ((p - origin) / cell)
+            .floor()
+            .max(Vec3::ZERO)
+            .as_uvec3()
+            .min(dims - 1)
+    };
+    let (first, last) = (index(center - radius), index(center + radius));
+    (first.z..=last.z)
+        .flat_map(move |z| {
+            (first.y..=last.y)
+                .flat_map(move |y| (first.x..=last.x).map(move |x| UVec3::new(x, y, z)))
+        })
+        .filter(move |c| {
+            let lo = origin + c.as_vec3() * cell;
+            sphere_touches_box(center, radius, lo, lo + cell)
+        })
 }
 
 /// Whether a sphere reaches a cell box: the test the build and validation share, padded by a few
@@ -74,25 +102,8 @@ impl LensHash {
         let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(lenses.len() * 8);
         for (id, l) in lenses.iter().enumerate() {
             let c = Vec3::from(l.center);
-            let first = ((c - l.radius - lo) / cell)
-                .floor()
-                .max(Vec3::ZERO)
-                .as_uvec3()
-                .min(dims - 1);
-            let last = ((c + l.radius - lo) / cell)
-                .floor()
-                .max(Vec3::ZERO)
-                .as_uvec3()
-                .min(dims - 1);
-            for z in first.z..=last.z {
-                for y in first.y..=last.y {
-                    for x in first.x..=last.x {
-                        let box_lo = lo + Vec3::new(x as f32, y as f32, z as f32) * cell;
-                        if sphere_touches_box(c, l.radius, box_lo, box_lo + cell) {
-                            pairs.push((key_of([x, y, z]), id as u32));
-                        }
-                    }
-                }
+            for cell in touched_cells(c, l.radius, lo, cell, dims) {
+                pairs.push((key_of(cell.to_array()), id as u32));
             }
         }
         pairs.sort_unstable();

@@ -1,4 +1,4 @@
-use super::build::sphere_touches_box;
+use super::build::touched_cells;
 use super::{HashMode, LensHash, EMPTY_KEY};
 use crate::layout::LensRaw;
 use glam::{UVec3, Vec3};
@@ -122,32 +122,19 @@ impl LensHash {
                     "lens {id} reaches outside the grid"
                 )));
             }
-            let first = ((c - l.radius - origin) / g.cell_size)
-                .floor()
-                .max(Vec3::ZERO)
-                .as_uvec3()
-                .min(dims - 1);
-            let last = ((c + l.radius - origin) / g.cell_size)
-                .floor()
-                .max(Vec3::ZERO)
-                .as_uvec3()
-                .min(dims - 1);
-            for z in first.z..=last.z {
-                for y in first.y..=last.y {
-                    for x in first.x..=last.x {
-                        let lo = origin + Vec3::new(x as f32, y as f32, z as f32) * g.cell_size;
-                        if !sphere_touches_box(c, l.radius, lo, lo + g.cell_size) {
-                            continue;
-                        }
-                        let listed = self.slot(self.key(UVec3::new(x, y, z))).is_some_and(|s| {
-                            self.lens_ids[s.start as usize..(s.start + s.count) as usize]
-                                .binary_search(&(id as u32))
-                                .is_ok()
-                        });
-                        if !listed {
-                            return Err(HashError::Missing { lens: id, x, y, z });
-                        }
-                    }
+            for cell in touched_cells(c, l.radius, origin, g.cell_size, dims) {
+                let listed = self.slot(self.key(cell)).is_some_and(|s| {
+                    self.lens_ids[s.start as usize..(s.start + s.count) as usize]
+                        .binary_search(&(id as u32))
+                        .is_ok()
+                });
+                if !listed {
+                    return Err(HashError::Missing {
+                        lens: id,
+                        x: cell.x,
+                        y: cell.y,
+                        z: cell.z,
+                    });
                 }
             }
         }

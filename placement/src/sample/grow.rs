@@ -5,7 +5,7 @@
 //! boundaries a random start leaves.
 
 use super::hex::OFF_SURFACE;
-use crate::grid::{CellMap, PointGrid};
+use crate::grid::{CellMap, Sites};
 use crate::surface::{ClosestPoint, Surface, SurfacePoint};
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
@@ -191,12 +191,11 @@ fn adjust_count(
     rng: &mut impl rand::Rng,
 ) -> Vec<SurfacePoint> {
     while points.len() > count {
-        let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals: Vec<DVec3> = points
-            .iter()
-            .map(|p| surface.normal_at(p.face as usize, p.bary))
-            .collect();
-        let grid = PointGrid::new(&sites, spacing).with_normals(normals.clone());
+        let Sites {
+            positions: sites,
+            normals,
+            grid,
+        } = Sites::new(surface, &points, spacing);
         let mut crowding: Vec<(f64, u32)> = (0..sites.len() as u32)
             .map(|i| {
                 (
@@ -243,12 +242,11 @@ fn adjust_count(
     if points.len() < count {
         let candidates = surface.sample_uniform(8 * (count - points.len()).max(64), rng);
         while points.len() < count {
-            let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-            let normals: Vec<DVec3> = points
-                .iter()
-                .map(|p| surface.normal_at(p.face as usize, p.bary))
-                .collect();
-            let grid = PointGrid::new(&sites, spacing).with_normals(normals);
+            let Sites {
+                positions: sites,
+                grid,
+                ..
+            } = Sites::new(surface, &points, spacing);
             let mut holes: Vec<(f64, usize)> = candidates
                 .iter()
                 .enumerate()

@@ -5,10 +5,9 @@
 //! allows: pentagon/heptagon defects remain only where curvature forces them (and along the rare
 //! grain boundary the start leaves).
 
-use crate::grid::PointGrid;
+use crate::grid::Sites;
 use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfacePoint};
 use crate::voronoi::tangent_cell;
-use glam::DVec3;
 use rayon::prelude::*;
 
 /// A move whose target lies farther than this fraction of the spacing from the surface is refused.
@@ -101,12 +100,11 @@ pub fn relax_hex(
     // once moves have become small.
     let calm = 0.05;
     while stats.iterations < options.max_iterations {
-        let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals: Vec<DVec3> = points
-            .iter()
-            .map(|p| surface.normal_at(p.face as usize, p.bary))
-            .collect();
-        let grid = PointGrid::new(&sites, search).with_normals(normals.clone());
+        let Sites {
+            positions: sites,
+            normals,
+            grid,
+        } = Sites::new(surface, &points, search);
         let omega = if stats.iterations > 0 && stats.last_move < calm {
             options.over_relaxation
         } else {

@@ -109,10 +109,7 @@ pub fn eliminate(
     let r_min = r_max * (1.0 - ratio.powf(options.gamma)) * options.beta;
     let weight = |d: f64| (1.0 - d.max(2.0 * r_min) / d_max).powf(options.alpha);
 
-    let normals: Vec<DVec3> = candidates
-        .iter()
-        .map(|c| surface.normal_at(c.face as usize, c.bary))
-        .collect();
+    let normals = surface.normals_at(&candidates);
     let grid = PointGrid::new(&positions, d_max).with_normals(normals.clone());
     // Neighbour lists in one flat array (CSR), built per chunk in parallel.
     let ids: Vec<u32> = (0..positions.len() as u32).collect();
@@ -184,17 +181,11 @@ pub fn spread(
     let target = radius * surface.hex_spacing(points.len());
     // The grid is rebuilt only once points may have left their cells: queries widen by `slack`.
     let slack = 0.25 * target;
-    let normals_of = |points: &[SurfacePoint]| {
-        points
-            .iter()
-            .map(|p| surface.normal_at(p.face as usize, p.bary))
-            .collect::<Vec<DVec3>>()
-    };
     let mut grid: Option<PointGrid> = None;
     let mut drift = 0.0;
     for _ in 0..iterations {
         let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals = normals_of(&points);
+        let normals = surface.normals_at(&points);
         if grid.is_none() || drift > slack {
             grid = Some(PointGrid::new(&sites, target + slack).with_normals(normals.clone()));
             drift = 0.0;

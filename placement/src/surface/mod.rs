@@ -107,6 +107,20 @@ impl Surface {
         }
     }
 
+    /// The smooth normal at each point.
+    pub fn normals_at(&self, points: &[SurfacePoint]) -> Vec<DVec3> {
+        points
+            .iter()
+            .map(|p| self.normal_at(p.face as usize, p.bary))
+            .collect()
+    }
+
+    /// Length of the bounding-box diagonal: no neighbour search need reach farther.
+    pub fn diagonal(&self) -> f64 {
+        let (lo, hi) = self.bounds();
+        (hi - lo).length()
+    }
+
     /// Hexagonal-lattice spacing for `count` points on this surface: sqrt(2A / (sqrt(3) N)).
     pub fn hex_spacing(&self, count: usize) -> f64 {
         (2.0 * self.total_area / (3f64.sqrt() * count.max(1) as f64)).sqrt()
