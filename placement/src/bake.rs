@@ -183,6 +183,7 @@ impl BakeReport {
             "seed": self.seed,
             "hex_iterations": self.hex.map(|h| h.iterations),
             "hex_last_move": self.hex.map(|h| h.last_move),
+            "hex_last_rms": self.hex.map(|h| h.last_rms),
             "hex_converged": self.hex.map(|h| h.converged),
             "import_max_projection": self.import_max_projection,
             "hash": { "mode": self.hash_mode, "slots": self.hash_slots, "max_cell_lenses": self.hash_max_cell },
@@ -200,10 +201,15 @@ impl BakeReport {
         );
         if let Some(h) = self.hex {
             s += &format!(
-                "  relaxation: {} iterations, last move {:.2e} a{}\n",
+                "  relaxation: {} iterations, last move {:.1e} a rms, {:.1e} a max{}\n",
                 h.iterations,
+                h.last_rms,
                 h.last_move,
-                if h.converged { "" } else { " (not converged)" }
+                if h.converged {
+                    " (converged)"
+                } else {
+                    " (stopped at the iteration limit)"
+                }
             );
         }
         s += &format!(

@@ -1,6 +1,6 @@
 //! Near-hexagonal packing by Lloyd relaxation on the surface: each lens moves to the centroid of its
 //! restricted Voronoi cell (see [`crate::voronoi`]) and is projected back onto the surface by a
-//! closest-point query, until no lens moves more than a tolerance. Starting from a Poisson-disk set,
+//! closest-point query, until the lenses' RMS move falls below a tolerance. Starting from a Poisson-disk set,
 //! this converges to the centroidal Voronoi tessellation, which is hexagonal wherever the surface
 //! allows: pentagon/heptagon defects remain only where curvature forces them (and along the rare
 //! grain boundary the start leaves).
@@ -16,9 +16,11 @@ pub(crate) const OFF_SURFACE: f64 = 0.3;
 /// Parameters of the hexagonal relaxation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HexOptions {
-    /// Stop once no lens moves more than this fraction of the lattice spacing in an iteration.
+    /// Stop once the root-mean-square move of an iteration falls below this fraction of the
+    /// lattice spacing. (The largest move is no criterion: a few lenses at a gliding 5–7 defect keep
+    /// moving long after the lattice has settled.)
     ///
-    /// Default value: `0.002`.
+    /// Default value: `0.001`.
     pub tolerance: f64,
     /// Stop after this many iterations regardless.
     ///
@@ -48,7 +50,7 @@ pub struct HexOptions {
 
 impl HexOptions {
     pub const DEFAULT: HexOptions = HexOptions {
-        tolerance: 2e-3,
+        tolerance: 1e-3,
         max_iterations: 100,
         over_relaxation: 1.8,
         growth_separation: 0.75,
@@ -79,6 +81,8 @@ pub struct HexStats {
     pub iterations: usize,
     /// Largest move in the last iteration, as a fraction of the lattice spacing.
     pub last_move: f64,
+    /// Root-mean-square move in the last iteration, as a fraction of the lattice spacing.
+    pub last_rms: f64,
     pub converged: bool,
 }
 
@@ -130,10 +134,13 @@ pub fn relax_hex(
             })
             .collect();
         stats.last_move = moved.iter().map(|m| m.1).fold(0.0, f64::max) / spacing;
+        stats.last_rms = (moved.iter().map(|m| m.1 * m.1).sum::<f64>() / moved.len().max(1) as f64)
+            .sqrt()
+            / spacing;
         points = moved.into_iter().map(|m| m.0).collect();
         stats.iterations += 1;
         progress(stats.iterations, stats.last_move);
-        if stats.last_move < options.tolerance {
+        if stats.last_rms < options.tolerance {
             stats.converged = true;
             break;
         }

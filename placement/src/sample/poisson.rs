@@ -107,7 +107,13 @@ pub fn eliminate(
     let d_max = 2.0 * r_max;
     let ratio = count as f64 / candidates.len() as f64;
     let r_min = r_max * (1.0 - ratio.powf(options.gamma)) * options.beta;
-    let weight = |d: f64| (1.0 - d.max(2.0 * r_min) / d_max).powf(options.alpha);
+    // The paper's alpha is 8: an integer power is several times cheaper than powf.
+    let integral_alpha = (options.alpha.fract() == 0.0 && options.alpha.abs() < 64.0)
+        .then_some(options.alpha as i32);
+    let weight = |d: f64| {
+        let x = 1.0 - d.max(2.0 * r_min) / d_max;
+        integral_alpha.map_or_else(|| x.powf(options.alpha), |k| x.powi(k))
+    };
 
     let normals = surface.normals_at(&candidates);
     let grid = PointGrid::new(&positions, d_max).with_normals(normals.clone());
