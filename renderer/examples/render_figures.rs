@@ -1,0 +1,44 @@
+//! Renders `assets/pseudopupil.png`: the default eye from three directions, the pseudopupil
+//! sliding over it as the camera moves. `cargo run --release -p renderer --example render_figures`
+
+use glam::DVec3;
+use renderer::{Camera, Gpu, HashedRenderer, Optics};
+use std::path::Path;
+
+fn main() -> anyhow::Result<()> {
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets");
+    let layout = placement::LensLayout::read(&assets.join("default.lens"))?;
+    let gpu = Gpu::new()?;
+    let renderer = HashedRenderer::new(&gpu);
+    let size = 360;
+    let mut figure = image::RgbaImage::new(3 * size, size);
+    for (k, d) in [
+        DVec3::new(-1.2, 0.0, 1.0),
+        DVec3::new(0.0, 0.25, 1.0),
+        DVec3::new(1.1, -0.5, 0.7),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let camera = Camera {
+            from: d.normalize() * 5.0,
+            at: DVec3::new(0.0, 0.0, 0.3),
+            up: DVec3::Z,
+            fov: 28.0,
+        };
+        let frame = renderer.render(
+            &gpu,
+            &layout,
+            "default.lens",
+            &camera,
+            &Optics::DEFAULT,
+            size,
+            size,
+        )?;
+        image::imageops::replace(&mut figure, &frame.to_image(), (k as u32 * size) as i64, 0);
+    }
+    let out = assets.join("pseudopupil.png");
+    figure.save(&out)?;
+    println!("wrote {} on {}", out.display(), gpu.describe());
+    Ok(())
+}

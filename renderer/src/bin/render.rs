@@ -1,0 +1,164 @@
+//! `render`: draw a baked eye and its pseudopupil to a PNG, headless. A thin command line over
+//! [`renderer::HashedRenderer`].
+
+use anyhow::Context;
+use clap::Parser;
+use glam::DVec3;
+use renderer::{Camera, Gpu, HashedRenderer, Optics};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Render a .lens layout (from `bake`) to an sRGB PNG: refraction through every lens found from the
+/// baked hash, the pigment layer behind them, and the pseudopupil where their axes face the camera.
+///
+/// Examples:
+///   render eye.lens -o eye.png                      (framed from the eye's mean axis)
+///   render eye.lens -o side.png --look-from 2,0,1 --look-at 0,0,0.5 --size 800x600
+#[derive(Parser, Debug)]
+#[command(name = "render", version, verbatim_doc_comment)]
+struct Args {
+    /// The layout to draw.
+    layout: PathBuf,
+    /// The PNG to write.
+    #[arg(short, long, value_name = "OUT.png")]
+    output: PathBuf,
+    /// Image size: WxH, or one number for a square.
+    #[arg(long, default_value = "512", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Camera position (world units) [default: on the eye's mean axis, framing it].
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    look_from: Option<DVec3>,
+    /// Point the camera looks at [default: the centre of the lenses].
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    look_at: Option<DVec3>,
+    /// Camera up direction [default: +z, or +y when looking along z].
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    up: Option<DVec3>,
+    /// Vertical field of view in degrees.
+    #[arg(long, default_value_t = Camera::DEFAULT_FOV)]
+    fov: f64,
+    /// Refractive index of the lenses.
+    #[arg(long, default_value_t = Optics::DEFAULT.ior)]
+    ior: f64,
+    /// Pigment depth behind each lens centre in lens radii [default: the focal distance n/(2(n-1))].
+    #[arg(long)]
+    depth: Option<f64>,
+    /// Rhabdom radius as a fraction of the local lens spacing.
+    #[arg(long, default_value_t = Optics::DEFAULT.rhabdom)]
+    rhabdom: f64,
+    /// Pigment colour, linear R,G,B in [0, 1].
+    #[arg(long, value_parser = parse_color)]
+    pigment: Option<[f32; 3]>,
+    /// Environment colour, linear R,G,B in [0, 1].
+    #[arg(long, value_parser = parse_color)]
+    env_color: Option<[f32; 3]>,
+    /// Most sphere entries per ray (1: first sphere only).
+    #[arg(long, default_value_t = Optics::DEFAULT.max_events)]
+    max_events: u32,
+}
+
+fn parse_numbers(text: &str, n: usize) -> Result<Vec<f64>, String> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("'{text}': {e}"))?;
+    if v.len() != n || v.iter().any(|x| !x.is_finite()) {
+        return Err(format!(
+            "'{text}': expected {n} comma-separated finite numbers"
+        ));
+    }
+    Ok(v)
+}
+
+fn parse_vec3(text: &str) -> Result<DVec3, String> {
+    parse_numbers(text, 3).map(|v| DVec3::new(v[0], v[1], v[2]))
+}
+
+fn parse_color(text: &str) -> Result<[f32; 3], String> {
+    let v = parse_numbers(text, 3)?;
+    if v.iter().any(|c| !(0.0..=1.0).contains(c)) {
+        return Err(format!("'{text}': colour components must lie in [0, 1]"));
+    }
+    Ok([v[0] as f32, v[1] as f32, v[2] as f32])
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let parts: Vec<&str> = text.split('x').collect();
+    let parse = |t: &str| t.parse::<u32>().ok().filter(|v| (1..=16384).contains(v));
+    match parts[..] {
+        [s] => parse(s).map(|s| (s, s)),
+        [w, h] => parse(w).zip(parse(h)),
+        _ => None,
+    }
+    .ok_or_else(|| format!("'{text}': expected WxH or N, each 1 to 16384"))
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct InputError(String);
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            let input = error.downcast_ref::<placement::LayoutError>().is_some()
+                || error.downcast_ref::<InputError>().is_some();
+            ExitCode::from(if input { 2 } else { 1 })
+        }
+    }
+}
+
+fn run(args: &Args) -> anyhow::Result<()> {
+    let layout = placement::LensLayout::read(&args.layout)?;
+    let framing = Camera::framing(&layout, args.fov);
+    let at = args.look_at.unwrap_or(framing.at);
+    let from = args.look_from.unwrap_or(framing.from);
+    if from.distance(at) == 0.0 {
+        return Err(InputError(format!(
+            "{}: --look-from and --look-at are the same point",
+            args.layout.display()
+        ))
+        .into());
+    }
+    let camera = Camera {
+        from,
+        at,
+        up: args.up.unwrap_or(framing.up),
+        fov: args.fov,
+    };
+    let mut optics = Optics::DEFAULT
+        .with_ior(args.ior)
+        .with_depth(args.depth)
+        .with_rhabdom(args.rhabdom);
+    optics.pigment = args.pigment.unwrap_or(optics.pigment);
+    optics.environment = args.env_color.unwrap_or(optics.environment);
+    optics.max_events = args.max_events;
+    let gpu = Gpu::new()?;
+    let (width, height) = args.size;
+    let frame = HashedRenderer::new(&gpu).render(
+        &gpu,
+        &layout,
+        &args.layout.display().to_string(),
+        &camera,
+        &optics,
+        width,
+        height,
+    )?;
+    let mut png = Vec::new();
+    frame
+        .to_image()
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .context("encoding the PNG")?;
+    placement::write_atomically(&args.output, &png)
+        .map_err(|e| InputError(format!("{}: cannot write: {e}", args.output.display())))?;
+    eprintln!(
+        "rendered {} lenses at {width}x{height} on {}; wrote {}",
+        layout.lenses.len(),
+        gpu.describe(),
+        args.output.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,85 @@
+//! A pinhole camera in world coordinates, as `render --look-from --look-at --up --fov` sets it.
+
+use glam::DVec3;
+use placement::LensLayout;
+
+/// Where the camera is and where it looks; `fov` is the vertical field of view in degrees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub from: DVec3,
+    pub at: DVec3,
+    pub up: DVec3,
+    /// Default value: `30`.
+    pub fov: f64,
+}
+
+impl Camera {
+    pub const DEFAULT_FOV: f64 = 30.0;
+
+    /// Frames the whole eye from its mean optical axis, so the central pseudopupil faces the viewer.
+    pub fn framing(layout: &LensLayout, fov: f64) -> Camera {
+        let n = layout.lenses.len().max(1) as f64;
+        let centroid = (0..layout.lenses.len())
+            .map(|i| layout.world_center(i))
+            .sum::<DVec3>()
+            / n;
+        let axis = layout
+            .lenses
+            .iter()
+            .map(|l| glam::Vec3::from(l.axis).as_dvec3())
+            .sum::<DVec3>()
+            .normalize_or(DVec3::Z);
+        let r_max = layout
+            .lenses
+            .iter()
+            .map(|l| l.radius as f64)
+            .fold(0.0, f64::max);
+        let extent = (0..layout.lenses.len())
+            .map(|i| layout.world_center(i).distance(centroid))
+            .fold(0.0, f64::max)
+            + r_max;
+        let distance = 1.15 * extent.max(f64::MIN_POSITIVE) / (0.5 * fov.to_radians()).sin();
+        let up = if axis.z.abs() < 0.9 {
+            DVec3::Z
+        } else {
+            DVec3::Y
+        };
+        Camera {
+            from: centroid + axis * distance,
+            at: centroid,
+            up,
+            fov,
+        }
+    }
+
+    /// Right-handed basis (right, up, forward) with forward toward `at`; `up` re-orthogonalised.
+    pub fn basis(&self) -> (DVec3, DVec3, DVec3) {
+        let forward = (self.at - self.from).normalize();
+        let right = forward
+            .cross(self.up)
+            .normalize_or(forward.any_orthonormal_vector());
+        (right, right.cross(forward), forward)
+    }
+
+    /// Direction to the camera from `p`.
+    pub fn direction_from(&self, p: DVec3) -> DVec3 {
+        (self.from - p).normalize()
+    }
+
+    /// Pixel coordinates (x right, y down, pixel centres at +0.5) of world point `p`, if in front.
+    pub fn project(&self, p: DVec3, width: u32, height: u32) -> Option<(f64, f64)> {
+        let (right, up, forward) = self.basis();
+        let d = p - self.from;
+        let z = d.dot(forward);
+        if z <= 0.0 {
+            return None;
+        }
+        let t = (0.5 * self.fov.to_radians()).tan();
+        let aspect = width as f64 / height as f64;
+        let (x, y) = (d.dot(right) / (z * t * aspect), d.dot(up) / (z * t));
+        Some((
+            (x + 1.0) * 0.5 * width as f64,
+            (1.0 - y) * 0.5 * height as f64,
+        ))
+    }
+}

@@ -1,0 +1,339 @@
+//! The hashed method: the layout's sections uploaded as they are, the eye's proxy rasterised, and
+//! `hashed.wgsl` tracing each pixel through the hash.
+
+use crate::camera::Camera;
+use crate::gpu::{Gpu, RenderError};
+use crate::optics::Optics;
+use crate::raw::GlobalsRaw;
+use placement::{LensLayout, Section};
+use wgpu::util::DeviceExt;
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A rendered image: sRGB-encoded RGBA8, rows top to bottom.
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+impl Frame {
+    pub fn to_image(&self) -> image::RgbaImage {
+        image::RgbaImage::from_raw(self.width, self.height, self.rgba.clone())
+            .expect("sized to width x height")
+    }
+}
+
+/// The compiled pipeline; build once, render many layouts and views.
+pub struct HashedRenderer {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl HashedRenderer {
+    pub fn new(gpu: &Gpu) -> HashedRenderer {
+        let device = &gpu.device;
+        let shader = device.create_shader_module(wgpu::include_wgsl!("hashed.wgsl"));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("hashed"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                storage_entry(1),
+                storage_entry(2),
+                storage_entry(3),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("hashed"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        // Positions and normals are separate sections of the layout, so separate vertex buffers.
+        const POSITION: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
+        const NORMAL: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
+        let vec3 = |attributes: &'static [wgpu::VertexAttribute]| wgpu::VertexBufferLayout {
+            array_stride: 12,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes,
+        };
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("hashed"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vec3(&POSITION)), Some(vec3(&NORMAL))],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(COLOR_FORMAT.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        HashedRenderer { pipeline, layout }
+    }
+
+    /// Renders `layout` from `camera` into a `width × height` frame. `path` names the layout in errors.
+    pub fn render(
+        &self,
+        gpu: &Gpu,
+        layout: &LensLayout,
+        path: &str,
+        camera: &Camera,
+        optics: &Optics,
+        width: u32,
+        height: u32,
+    ) -> Result<Frame, RenderError> {
+        let device = &gpu.device;
+        let limit = gpu.limits.max_storage_buffer_binding_size as u64;
+        for section in [Section::Lenses, Section::HashSlots, Section::HashIds] {
+            let size = layout.section_bytes(section).len() as u64;
+            if size > limit {
+                return Err(RenderError::TooLarge {
+                    path: path.into(),
+                    section: section.name(),
+                    size,
+                    limit,
+                });
+            }
+        }
+        // Empty sections still need a buffer to bind.
+        let buffer = |section: Section, usage: wgpu::BufferUsages| {
+            let bytes = layout.section_bytes(section);
+            let padded;
+            let contents = if bytes.is_empty() {
+                padded = [0u8; 16];
+                &padded[..]
+            } else {
+                bytes
+            };
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(section.name()),
+                contents,
+                usage,
+            })
+        };
+        let storage = wgpu::BufferUsages::STORAGE;
+        let (lenses, slots, ids) = (
+            buffer(Section::Lenses, storage),
+            buffer(Section::HashSlots, storage),
+            buffer(Section::HashIds, storage),
+        );
+        let positions = buffer(Section::Positions, wgpu::BufferUsages::VERTEX);
+        let normals = buffer(Section::Normals, wgpu::BufferUsages::VERTEX);
+        let indices = buffer(Section::Indices, wgpu::BufferUsages::INDEX);
+        let globals = globals(layout, camera, optics, width, height);
+        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("globals"),
+            contents: bytemuck::bytes_of(&globals),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("hashed"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: lenses.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: slots.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: ids.as_entire_binding(),
+                },
+            ],
+        });
+        let extent = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let target = |format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: None,
+                size: extent,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color = target(
+            COLOR_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = target(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let (color_view, depth_view) = (
+            color.create_view(&Default::default()),
+            depth.create_view(&Default::default()),
+        );
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let [r, g, b] = optics.background.map(f64::from);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("hashed"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.set_vertex_buffer(0, positions.slice(..));
+            pass.set_vertex_buffer(1, normals.slice(..));
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..3 * layout.mesh.indices.len() as u32, 0, 0..1);
+        }
+        let row = (4 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: row as u64 * height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &color,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(height),
+                },
+            },
+            extent,
+        );
+        gpu.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        readback.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Gpu(e.to_string()))?
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        let mapped = readback
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        let mut rgba = Vec::with_capacity((4 * width * height) as usize);
+        for y in 0..height as usize {
+            rgba.extend_from_slice(
+                &mapped[y * row as usize..y * row as usize + 4 * width as usize],
+            );
+        }
+        Ok(Frame {
+            width,
+            height,
+            rgba,
+        })
+    }
+}
+
+/// The uniform block for one view, with the camera relative to the layout origin for f32 precision.
+pub fn globals(
+    layout: &LensLayout,
+    camera: &Camera,
+    optics: &Optics,
+    width: u32,
+    height: u32,
+) -> GlobalsRaw {
+    let (right, up, forward) = camera.basis();
+    let f = |v: glam::DVec3| v.as_vec3().to_array();
+    GlobalsRaw {
+        eye: f(camera.from - layout.origin),
+        tan_half_fov: (0.5 * camera.fov.to_radians()).tan() as f32,
+        forward: f(forward),
+        aspect: width as f32 / height as f32,
+        right: f(right),
+        width: width as f32,
+        up: f(up),
+        height: height as f32,
+        pigment: optics.pigment,
+        ior: optics.ior as f32,
+        environment: optics.environment,
+        rhabdom: optics.rhabdom as f32,
+        rhabdom_color: optics.rhabdom_color,
+        depth: optics.depth_in_radii() as f32,
+        max_events: optics.max_events.max(1),
+        proxy_offset: layout.lenses.iter().map(|l| l.radius).fold(0.0, f32::max),
+        fresnel: optics.fresnel as u32,
+        _pad: 0,
+        grid: layout.hash.grid,
+    }
+}

@@ -1,0 +1,86 @@
+//! The optical model's parameters (see the crate docs for the model itself).
+
+/// Optical parameters of a render; colours are linear RGB.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Optics {
+    /// Refractive index of the lens glass (air is 1).
+    ///
+    /// Default value: `1.491`.
+    pub ior: f64,
+    /// Depth of the pigment layer behind each lens centre, in lens radii. `None` puts it at the ball
+    /// lens's focal distance, `n / (2 (n - 1))` radii (1.518 for n = 1.491).
+    ///
+    /// Default value: `None`.
+    pub depth: Option<f64>,
+    /// Radius of the dark rhabdom disk on each lens's axis, as a fraction of its local lens spacing.
+    ///
+    /// Default value: `0.25`.
+    pub rhabdom: f64,
+    /// Pigment colour around the rhabdoms.
+    ///
+    /// Default value: `[0.55, 0.20, 0.08]` (a reddish screening pigment).
+    pub pigment: [f32; 3],
+    /// Colour of the rhabdom disk.
+    ///
+    /// Default value: `[0.01, 0.01, 0.012]`.
+    pub rhabdom_color: [f32; 3],
+    /// Constant environment colour, seen in reflections and by rays that leave the eye.
+    ///
+    /// Default value: `[0.60, 0.65, 0.72]`.
+    pub environment: [f32; 3],
+    /// Colour of pixels off the eye.
+    ///
+    /// Default value: `[0.02, 0.02, 0.025]`.
+    pub background: [f32; 3],
+    /// Most sphere entries a ray may make (1 = the first sphere only; more follows it into
+    /// neighbouring lenses).
+    ///
+    /// Default value: `4`.
+    pub max_events: u32,
+    /// Whether Fresnel reflection at each interface mixes in the environment.
+    ///
+    /// Default value: `true`.
+    pub fresnel: bool,
+}
+
+impl Optics {
+    pub const DEFAULT: Optics = Optics {
+        ior: 1.491,
+        depth: None,
+        rhabdom: 0.25,
+        pigment: [0.55, 0.20, 0.08],
+        rhabdom_color: [0.01, 0.01, 0.012],
+        environment: [0.60, 0.65, 0.72],
+        background: [0.02, 0.02, 0.025],
+        max_events: 4,
+        fresnel: true,
+    };
+
+    /// The pigment depth in lens radii that this model uses.
+    pub fn depth_in_radii(&self) -> f64 {
+        self.depth.unwrap_or(self.ior / (2.0 * (self.ior - 1.0)))
+    }
+
+    pub fn with_ior(mut self, ior: f64) -> Self {
+        self.ior = ior;
+        self
+    }
+    pub fn with_depth(mut self, depth: Option<f64>) -> Self {
+        self.depth = depth;
+        self
+    }
+    pub fn with_rhabdom(mut self, rhabdom: f64) -> Self {
+        self.rhabdom = rhabdom;
+        self
+    }
+    pub fn with_fresnel(mut self, fresnel: bool) -> Self {
+        self.fresnel = fresnel;
+        self
+    }
+}
+
+impl Default for Optics {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}

@@ -1,0 +1,31 @@
+//! CPU mirrors of the shader's uniform structs (`hashed.wgsl`), `#[repr(C)]` with WGSL's layout
+//! made explicit: every `vec3<f32>` is followed by a scalar that fills its 16-byte slot. A test
+//! reflects the WGSL with naga and checks every size and offset.
+
+use bytemuck::{Pod, Zeroable};
+use placement::GridRaw;
+
+/// `Globals` in WGSL: camera, optics and the hash grid parameters.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GlobalsRaw {
+    pub eye: [f32; 3],
+    pub tan_half_fov: f32,
+    pub forward: [f32; 3],
+    pub aspect: f32,
+    pub right: [f32; 3],
+    pub width: f32,
+    pub up: [f32; 3],
+    pub height: f32,
+    pub pigment: [f32; 3],
+    pub ior: f32,
+    pub environment: [f32; 3],
+    pub rhabdom: f32,
+    pub rhabdom_color: [f32; 3],
+    pub depth: f32,
+    pub max_events: u32,
+    pub proxy_offset: f32,
+    pub fresnel: u32,
+    pub _pad: u32,
+    pub grid: GridRaw,
+}

@@ -1,0 +1,128 @@
+//! The WGSL structs mirror the CPU structs byte for byte: naga reflects the shader and every size
+//! and field offset is compared with the Rust `#[repr(C)]` type.
+
+use placement::{CellSlot, GridRaw, LensRaw};
+use renderer::raw::GlobalsRaw;
+use std::mem::{offset_of, size_of};
+
+fn reflect() -> (naga::Module, naga::proc::Layouter) {
+    let module = naga::front::wgsl::parse_str(include_str!("../src/hashed.wgsl"))
+        .expect("hashed.wgsl parses");
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .expect("hashed.wgsl validates");
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).expect("layouts compute");
+    (module, layouter)
+}
+
+/// (size, [(field, offset)]) of the WGSL struct `name`.
+fn wgsl_struct(name: &str) -> (u32, Vec<(String, u32)>) {
+    let (module, layouter) = reflect();
+    let (handle, ty) = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no struct {name}"));
+    match &ty.inner {
+        naga::TypeInner::Struct { members, span } => {
+            assert_eq!(*span, layouter[handle].size);
+            (
+                *span,
+                members
+                    .iter()
+                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                    .collect(),
+            )
+        }
+        other => panic!("{name} is not a struct: {other:?}"),
+    }
+}
+
+macro_rules! assert_mirrors {
+    ($wgsl:literal, $rust:ty, [$(($field:literal, $rust_field:ident)),* $(,)?]) => {{
+        let (size, members) = wgsl_struct($wgsl);
+        assert_eq!(size as usize, size_of::<$rust>(), "size of {}", $wgsl);
+        let expected: Vec<(String, u32)> = vec![$(($field.to_string(), offset_of!($rust, $rust_field) as u32)),*];
+        assert_eq!(members, expected, "fields and offsets of {}", $wgsl);
+    }};
+}
+
+#[test]
+fn lens_struct_mirrors_the_layout_file() {
+    assert_mirrors!(
+        "Lens",
+        LensRaw,
+        [
+            ("center", center),
+            ("radius", radius),
+            ("axis", axis),
+            ("spacing", spacing)
+        ]
+    );
+}
+
+#[test]
+fn hash_structs_mirror_the_layout_file() {
+    assert_mirrors!(
+        "CellSlot",
+        CellSlot,
+        [("key", key), ("start", start), ("count", count)]
+    );
+    assert_mirrors!(
+        "Grid",
+        GridRaw,
+        [
+            ("origin", origin),
+            ("cell_size", cell_size),
+            ("dims", dims),
+            ("mode", mode),
+            ("slot_mask", slot_mask),
+            ("max_probe", max_probe),
+            ("max_cell_count", max_cell_count),
+            ("pad", _pad)
+        ]
+    );
+}
+
+#[test]
+fn globals_uniform_mirrors_its_rust_struct() {
+    assert_mirrors!(
+        "Globals",
+        GlobalsRaw,
+        [
+            ("eye", eye),
+            ("tan_half_fov", tan_half_fov),
+            ("forward", forward),
+            ("aspect", aspect),
+            ("right", right),
+            ("width", width),
+            ("up", up),
+            ("height", height),
+            ("pigment", pigment),
+            ("ior", ior),
+            ("environment", environment),
+            ("rhabdom", rhabdom),
+            ("rhabdom_color", rhabdom_color),
+            ("depth", depth),
+            ("max_events", max_events),
+            ("proxy_offset", proxy_offset),
+            ("fresnel", fresnel),
+            ("pad", _pad),
+            ("grid", grid),
+        ]
+    );
+}
+
+#[test]
+fn wgsl_cell_hash_is_the_cpu_hash() {
+    // The shader's finaliser must match placement::cell_hash, or sparse lookups would miss.
+    let text = include_str!("../src/hashed.wgsl");
+    for constant in ["0x85ebca6bu", "0xc2b2ae35u", "(h >> 16u)", "(h >> 13u)"] {
+        assert!(text.contains(constant), "cell_hash uses {constant}");
+    }
+    assert_eq!(placement::cell_hash(1), 0x514e_28b7);
+}

@@ -1,0 +1,120 @@
+//! The pseudopupil on the GPU (needs an adapter: llvmpipe does; without one these tests fail with
+//! the reason). Physics, not pixels: the dark spot sits where the lens axes face the camera,
+//! follows the camera, and grows with the rhabdom.
+
+use glam::DVec3;
+use placement::{bake_mesh, procedural, BakeOptions, LensLayout};
+use renderer::{Camera, Frame, Gpu, HashedRenderer, Optics};
+use std::sync::OnceLock;
+
+const SIZE: u32 = 256;
+
+fn layout() -> &'static LensLayout {
+    static LAYOUT: OnceLock<LensLayout> = OnceLock::new();
+    LAYOUT.get_or_init(|| {
+        bake_mesh(
+            &procedural::hemisphere(1.0, 48, 96),
+            &BakeOptions::DEFAULT.with_count(2000),
+            &mut |_| {},
+        )
+        .unwrap()
+        .layout
+    })
+}
+
+fn render(camera: &Camera, optics: &Optics) -> Frame {
+    let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
+    HashedRenderer::new(&gpu)
+        .render(&gpu, layout(), "hemisphere", camera, optics, SIZE, SIZE)
+        .unwrap()
+}
+
+/// White background and environment, so that only rhabdoms are dark.
+fn optics() -> Optics {
+    let mut o = Optics::DEFAULT;
+    o.background = [1.0; 3];
+    o.environment = [1.0; 3];
+    o
+}
+
+/// Camera 6 units from the hemisphere's centre in direction `d`, looking at the centre.
+fn camera_toward(d: DVec3) -> Camera {
+    let d = d.normalize();
+    Camera {
+        from: d * 6.0,
+        at: DVec3::ZERO,
+        up: if d.z.abs() < 0.9 { DVec3::Z } else { DVec3::Y },
+        fov: 24.0,
+    }
+}
+
+/// Centroid and count of the dark (rhabdom) pixels: every channel far below the pigment's red
+/// (sRGB 196), even with the white environment's 4% reflection on top.
+fn dark_pixels(frame: &Frame) -> ((f64, f64), usize) {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
+    for (i, px) in frame.rgba.chunks_exact(4).enumerate() {
+        if px[..3].iter().all(|&c| c < 110) {
+            sx += (i as u32 % frame.width) as f64 + 0.5;
+            sy += (i as u32 / frame.width) as f64 + 0.5;
+            n += 1;
+        }
+    }
+    ((sx / n.max(1) as f64, sy / n.max(1) as f64), n)
+}
+
+#[test]
+fn pupil_sits_where_the_axes_face_the_camera_and_follows_it() {
+    for d in [
+        DVec3::Z,
+        DVec3::new(0.5, 0.0, 1.0),
+        DVec3::new(-0.3, 0.6, 1.0),
+        DVec3::new(0.0, -0.8, 1.0),
+    ] {
+        let camera = camera_toward(d);
+        let frame = render(&camera, &optics());
+        let (centroid, count) = dark_pixels(&frame);
+        assert!(
+            count > 50,
+            "a pupil appears toward {d}: {count} dark pixels"
+        );
+        // On a sphere centred at the origin the lens whose axis faces the camera is at d itself.
+        let expected = camera.project(d.normalize(), SIZE, SIZE).unwrap();
+        let error = ((centroid.0 - expected.0).powi(2) + (centroid.1 - expected.1).powi(2)).sqrt();
+        assert!(
+            error < 0.04 * SIZE as f64,
+            "toward {d}: pupil at {centroid:?}, axes face the camera at {expected:?}"
+        );
+    }
+}
+
+#[test]
+fn pupil_grows_with_the_rhabdom() {
+    let camera = camera_toward(DVec3::Z);
+    let counts: Vec<usize> = [0.12, 0.25, 0.4]
+        .iter()
+        .map(|&r| dark_pixels(&render(&camera, &optics().with_rhabdom(r))).1)
+        .collect();
+    assert!(
+        counts[0] < counts[1] && counts[1] < counts[2],
+        "dark pixels for rhabdom 0.12, 0.25, 0.4: {counts:?}"
+    );
+}
+
+#[test]
+fn no_pixel_is_nan_and_the_eye_is_drawn() {
+    // A NaN written to an sRGB8 target comes back as 0: with the default colours no lens pixel is
+    // fully black, so a black pixel on the eye would betray one.
+    let camera = camera_toward(DVec3::new(1.0, 0.2, 0.3));
+    let frame = render(&camera, &Optics::DEFAULT);
+    let background = frame.rgba[..4].to_vec();
+    let eye = frame
+        .rgba
+        .chunks_exact(4)
+        .filter(|px| *px != &background[..])
+        .count();
+    assert!(
+        eye > (SIZE * SIZE / 10) as usize,
+        "the eye covers the frame: {eye} pixels"
+    );
+    assert!(frame.rgba.chunks_exact(4).all(|px| px[3] == 255));
+}
