@@ -10,12 +10,23 @@ use wgpu::util::DeviceExt;
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+const INFO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 
-/// A rendered image: sRGB-encoded RGBA8, rows top to bottom.
+/// `lens_ids` value of a pixel whose ray entered no lens.
+pub const NO_LENS: u32 = u32::MAX;
+
+/// A rendered image, rows top to bottom.
 pub struct Frame {
     pub width: u32,
     pub height: u32,
+    /// sRGB-encoded RGBA8.
     pub rgba: Vec<u8>,
+    /// Per pixel: the first lens its camera ray entered, or [`NO_LENS`] (also off the eye).
+    pub lens_ids: Vec<u32>,
+    /// Per pixel: ray–sphere tests the shader made (0 off the eye).
+    pub tests: Vec<u32>,
+    /// Wall time from submitting the frame to the GPU going idle.
+    pub gpu_seconds: f64,
 }
 
 impl Frame {
@@ -104,7 +115,7 @@ impl HashedRenderer {
                 module: &shader,
                 entry_point: Some("fs_main"),
                 compilation_options: Default::default(),
-                targets: &[Some(COLOR_FORMAT.into())],
+                targets: &[Some(COLOR_FORMAT.into()), Some(INFO_FORMAT.into())],
             }),
             multiview_mask: None,
             cache: None,
@@ -210,25 +221,44 @@ impl HashedRenderer {
             COLOR_FORMAT,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         );
-        let depth = target(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
-        let (color_view, depth_view) = (
-            color.create_view(&Default::default()),
-            depth.create_view(&Default::default()),
+        let info = target(
+            INFO_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         );
+        let depth = target(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let (color_view, info_view, depth_view) = (view(&color), view(&info), view(&depth));
         let mut encoder = device.create_command_encoder(&Default::default());
         {
             let [r, g, b] = optics.background.map(f64::from);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("hashed"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
+                color_attachments: &[
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &color_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    }),
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &info_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        // Integer targets clear to exact values: no lens, no tests.
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color {
+                                r: NO_LENS as f64,
+                                g: 0.0,
+                                b: 0.0,
+                                a: 0.0,
+                            }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    }),
+                ],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &depth_view,
                     depth_ops: Some(wgpu::Operations {
@@ -248,60 +278,103 @@ impl HashedRenderer {
             pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..3 * layout.mesh.indices.len() as u32, 0, 0..1);
         }
-        let row = (4 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        let color_rows = Readback::new(device, &mut encoder, &color, 4, extent);
+        let info_rows = Readback::new(device, &mut encoder, &info, 8, extent);
+        let start = std::time::Instant::now();
+        gpu.queue.submit([encoder.finish()]);
+        let rgba = color_rows.read(device)?;
+        let gpu_seconds = start.elapsed().as_secs_f64();
+        let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
+        let (lens_ids, tests) = info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
+        Ok(Frame {
+            width,
+            height,
+            rgba,
+            lens_ids,
+            tests,
+            gpu_seconds,
+        })
+    }
+}
+
+/// A texture copied into a mappable buffer (rows padded to wgpu's alignment).
+struct Readback {
+    buffer: wgpu::Buffer,
+    row: u32,
+    unpadded: u32,
+    height: u32,
+}
+
+impl Readback {
+    fn new(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        texel: u32,
+        extent: wgpu::Extent3d,
+    ) -> Readback {
+        let unpadded = texel * extent.width;
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let row = unpadded.div_ceil(align) * align;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size: row as u64 * height as u64,
+            size: row as u64 * extent.height as u64,
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
-                texture: &color,
+                texture,
                 mip_level: 0,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
+                buffer: &buffer,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(row),
-                    rows_per_image: Some(height),
+                    rows_per_image: Some(extent.height),
                 },
             },
             extent,
         );
-        gpu.queue.submit([encoder.finish()]);
+        Readback {
+            buffer,
+            row,
+            unpadded,
+            height: extent.height,
+        }
+    }
+
+    /// Waits for the GPU and returns the rows without their padding.
+    fn read(self, device: &wgpu::Device) -> Result<Vec<u8>, RenderError> {
+        let gpu_error = |e: &dyn std::fmt::Display| RenderError::Gpu(e.to_string());
         let (tx, rx) = std::sync::mpsc::channel();
-        readback.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::Wait {
-                submission_index: None,
-                timeout: None,
-            })
-            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        self.buffer
+            .slice(..)
+            .map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+        let wait = wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: None,
+        };
+        device.poll(wait).map_err(|e| gpu_error(&e))?;
         rx.recv()
-            .map_err(|e| RenderError::Gpu(e.to_string()))?
-            .map_err(|e| RenderError::Gpu(e.to_string()))?;
-        let mapped = readback
+            .map_err(|e| gpu_error(&e))?
+            .map_err(|e| gpu_error(&e))?;
+        let mapped = self
+            .buffer
             .slice(..)
             .get_mapped_range()
-            .map_err(|e| RenderError::Gpu(e.to_string()))?;
-        let mut rgba = Vec::with_capacity((4 * width * height) as usize);
-        for y in 0..height as usize {
-            rgba.extend_from_slice(
-                &mapped[y * row as usize..y * row as usize + 4 * width as usize],
-            );
+            .map_err(|e| gpu_error(&e))?;
+        let mut out = Vec::with_capacity((self.unpadded * self.height) as usize);
+        for y in 0..self.height as usize {
+            let at = y * self.row as usize;
+            out.extend_from_slice(&mapped[at..at + self.unpadded as usize]);
         }
-        Ok(Frame {
-            width,
-            height,
-            rgba,
-        })
+        Ok(out)
     }
 }
 

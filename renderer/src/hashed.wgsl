@@ -237,6 +237,8 @@ fn pigment_at(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> vec3<f32> {
 struct Traced {
     color: vec3<f32>,
     tests: u32,
+    // The first lens the camera ray entered, or NO_LENS.
+    first: u32,
 }
 
 fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>) -> Traced {
@@ -247,6 +249,7 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>) -> Traced {
     var tests = 0u;
     var last = NO_LENS;
     var shaded_lens = NO_LENS;
+    var first = NO_LENS;
     let eps = 1e-5 * globals.grid.cell_size;
     for (var event = 0u; event < globals.max_events; event = event + 1u) {
         // After a lens, only spheres before its pigment plane can intercept the ray.
@@ -258,6 +261,9 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>) -> Traced {
         tests = tests + hit.tests;
         if (hit.lens == NO_LENS) {
             break;
+        }
+        if (first == NO_LENS) {
+            first = hit.lens;
         }
         let lens = lenses[hit.lens];
         let p = origin + dir * hit.t;
@@ -298,9 +304,9 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>) -> Traced {
     }
     if (shaded_lens == NO_LENS) {
         // The ray misses every sphere but crosses the envelope: it sees the pigment layer directly.
-        return Traced(color + weight * globals.pigment, tests);
+        return Traced(color + weight * globals.pigment, tests, first);
     }
-    return Traced(color + weight * pigment_at(origin, dir, lenses[shaded_lens]), tests);
+    return Traced(color + weight * pigment_at(origin, dir, lenses[shaded_lens]), tests, first);
 }
 
 fn camera_ray(pixel: vec2<f32>) -> vec3<f32> {
@@ -312,8 +318,14 @@ fn camera_ray(pixel: vec2<f32>) -> vec3<f32> {
     );
 }
 
+struct FragmentOut {
+    @location(0) color: vec4<f32>,
+    // First lens entered (NO_LENS if none) and sphere tests made, for lens statistics and cost.
+    @location(1) info: vec2<u32>,
+}
+
 @fragment
-fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+fn fs_main(@builtin(position) frag: vec4<f32>) -> FragmentOut {
     let traced = trace(globals.eye, camera_ray(frag.xy));
-    return vec4<f32>(traced.color, 1.0);
+    return FragmentOut(vec4<f32>(traced.color, 1.0), vec2<u32>(traced.first, traced.tests));
 }

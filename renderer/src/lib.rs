@@ -37,10 +37,14 @@
 mod camera;
 mod gpu;
 mod hashed;
+mod job;
 mod optics;
 pub mod raw;
+mod stats;
 
 pub use camera::Camera;
 pub use gpu::{Gpu, RenderError};
-pub use hashed::{globals, Frame, HashedRenderer};
+pub use hashed::{globals, Frame, HashedRenderer, NO_LENS};
+pub use job::{run, JobError, JobSummary, RenderJob};
 pub use optics::Optics;
+pub use stats::{lens_stats, mean_tests_per_pixel, pupil, LensStat, Pupil};

@@ -82,3 +82,55 @@ fn bad_layouts_and_options_get_one_line_errors() {
     ]);
     assert_eq!(run.status.code(), Some(2), "colours must lie in [0, 1]");
 }
+
+#[test]
+fn report_lens_stats_and_bench() {
+    let dir = tempfile::tempdir().unwrap();
+    let (png, report, csv) = (
+        dir.path().join("e.png"),
+        dir.path().join("e.json"),
+        dir.path().join("e.csv"),
+    );
+    let run = render(&[
+        &default_layout(),
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "128",
+        "--report",
+        report.to_str().unwrap(),
+        "--lens-stats",
+        csv.to_str().unwrap(),
+        "--bench",
+        "2",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    // Framed from the mean axis, the default eye shows its central pupil facing the camera.
+    assert!(json["pupil"]["dark_lenses"].as_u64().unwrap() > 3, "{json}");
+    assert!(
+        json["pupil"]["angle_to_camera_deg"].as_f64().unwrap() < 5.0,
+        "{json}"
+    );
+    assert!(json["mean_sphere_tests_per_pixel"].as_f64().unwrap() >= 1.0);
+    assert_eq!(json["bench"]["frames"], 2);
+    assert!(json["bench"]["median_ms"].as_f64().unwrap() > 0.0);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().next(), Some("id,px,py,pixels,brightness"));
+    let layout = placement::LensLayout::read(Path::new(&default_layout())).unwrap();
+    assert_eq!(text.lines().count(), layout.lenses.len() + 1);
+    let seen: u64 = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse::<u64>().unwrap())
+        .sum();
+    assert!(
+        seen > 128 * 128 / 4,
+        "most eye pixels enter a lens first: {seen}"
+    );
+}

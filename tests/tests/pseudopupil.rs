@@ -118,3 +118,52 @@ fn no_pixel_is_nan_and_the_eye_is_drawn() {
     );
     assert!(frame.rgba.chunks_exact(4).all(|px| px[3] == 255));
 }
+
+#[test]
+fn pupil_axis_is_within_one_interommatidial_angle_of_the_camera_from_8_directions() {
+    let layout = layout();
+    // Interommatidial angle on the unit hemisphere: the lens spacing over the radius.
+    let delta_phi = (layout.bake.spacing / 1.0).to_degrees();
+    for k in 0..8 {
+        let azimuth = k as f64 * std::f64::consts::TAU / 8.0;
+        let polar = if k % 2 == 0 { 25f64 } else { 50f64 }.to_radians();
+        let d = DVec3::new(
+            polar.sin() * azimuth.cos(),
+            polar.sin() * azimuth.sin(),
+            polar.cos(),
+        );
+        let camera = camera_toward(d);
+        let frame = render(&camera, &Optics::DEFAULT);
+        let stats = renderer::lens_stats(&frame, layout, &camera);
+        let pupil = renderer::pupil(&stats, layout, &camera);
+        let angle = pupil.angle_to_camera.expect("a pupil");
+        assert!(
+            pupil.dark_lenses.len() >= 7,
+            "toward {d}: {} dark lenses",
+            pupil.dark_lenses.len()
+        );
+        assert!(angle < delta_phi, "toward {d}: pupil axis {angle:.2} deg from the camera, interommatidial angle {delta_phi:.2} deg");
+    }
+}
+
+#[test]
+fn pupil_angular_radius_grows_with_the_rhabdom() {
+    let camera = camera_toward(DVec3::new(0.2, 0.1, 1.0));
+    let radii: Vec<f64> = [0.15, 0.25, 0.4]
+        .iter()
+        .map(|&r| {
+            let frame = render(&camera, &Optics::DEFAULT.with_rhabdom(r));
+            renderer::pupil(
+                &renderer::lens_stats(&frame, layout(), &camera),
+                layout(),
+                &camera,
+            )
+            .angular_radius
+            .unwrap()
+        })
+        .collect();
+    assert!(
+        radii[0] < radii[1] && radii[1] < radii[2],
+        "pupil angular radius for rhabdom 0.15, 0.25, 0.4: {radii:?}"
+    );
+}

@@ -1,10 +1,9 @@
 //! `render`: draw a baked eye and its pseudopupil to a PNG, headless. A thin command line over
 //! [`renderer::HashedRenderer`].
 
-use anyhow::Context;
 use clap::Parser;
 use glam::DVec3;
-use renderer::{Camera, Gpu, HashedRenderer, Optics};
+use renderer::{Camera, JobError, Optics, RenderError, RenderJob};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -14,6 +13,7 @@ use std::process::ExitCode;
 /// Examples:
 ///   render eye.lens -o eye.png                      (framed from the eye's mean axis)
 ///   render eye.lens -o side.png --look-from 2,0,1 --look-at 0,0,0.5 --size 800x600
+///   render eye.lens -o eye.png --report eye.json --lens-stats lenses.csv --bench 20
 #[derive(Parser, Debug)]
 #[command(name = "render", version, verbatim_doc_comment)]
 struct Args {
@@ -55,6 +55,15 @@ struct Args {
     /// Most sphere entries per ray (1: first sphere only).
     #[arg(long, default_value_t = Optics::DEFAULT.max_events)]
     max_events: u32,
+    /// Write per-lens statistics (id,px,py,pixels,brightness) as CSV here.
+    #[arg(long, value_name = "CSV")]
+    lens_stats: Option<PathBuf>,
+    /// Write a JSON report here: the pupil, sphere tests per pixel, bench timings.
+    #[arg(long, value_name = "JSON")]
+    report: Option<PathBuf>,
+    /// Time this many frames after a warm-up frame (median and minimum in the report).
+    #[arg(long, value_name = "FRAMES")]
+    bench: Option<usize>,
 }
 
 fn parse_numbers(text: &str, n: usize) -> Result<Vec<f64>, String> {
@@ -94,41 +103,12 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     .ok_or_else(|| format!("'{text}': expected WxH or N, each 1 to 16384"))
 }
 
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-struct InputError(String);
-
 fn main() -> ExitCode {
     let args = Args::parse();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(error) => {
-            eprintln!("error: {error:#}");
-            let input = error.downcast_ref::<placement::LayoutError>().is_some()
-                || error.downcast_ref::<InputError>().is_some();
-            ExitCode::from(if input { 2 } else { 1 })
-        }
+    // Vulkan's loader probes Wayland and prints an error without a runtime dir; give it one.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
     }
-}
-
-fn run(args: &Args) -> anyhow::Result<()> {
-    let layout = placement::LensLayout::read(&args.layout)?;
-    let framing = Camera::framing(&layout, args.fov);
-    let at = args.look_at.unwrap_or(framing.at);
-    let from = args.look_from.unwrap_or(framing.from);
-    if from.distance(at) == 0.0 {
-        return Err(InputError(format!(
-            "{}: --look-from and --look-at are the same point",
-            args.layout.display()
-        ))
-        .into());
-    }
-    let camera = Camera {
-        from,
-        at,
-        up: args.up.unwrap_or(framing.up),
-        fov: args.fov,
-    };
     let mut optics = Optics::DEFAULT
         .with_ior(args.ior)
         .with_depth(args.depth)
@@ -136,29 +116,46 @@ fn run(args: &Args) -> anyhow::Result<()> {
     optics.pigment = args.pigment.unwrap_or(optics.pigment);
     optics.environment = args.env_color.unwrap_or(optics.environment);
     optics.max_events = args.max_events;
-    let gpu = Gpu::new()?;
-    let (width, height) = args.size;
-    let frame = HashedRenderer::new(&gpu).render(
-        &gpu,
-        &layout,
-        &args.layout.display().to_string(),
-        &camera,
-        &optics,
-        width,
-        height,
-    )?;
-    let mut png = Vec::new();
-    frame
-        .to_image()
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .context("encoding the PNG")?;
-    placement::write_atomically(&args.output, &png)
-        .map_err(|e| InputError(format!("{}: cannot write: {e}", args.output.display())))?;
-    eprintln!(
-        "rendered {} lenses at {width}x{height} on {}; wrote {}",
-        layout.lenses.len(),
-        gpu.describe(),
-        args.output.display()
-    );
-    Ok(())
+    let job = RenderJob {
+        layout: args.layout,
+        output: args.output.clone(),
+        width: args.size.0,
+        height: args.size.1,
+        look_from: args.look_from,
+        look_at: args.look_at,
+        up: args.up,
+        fov: args.fov,
+        optics,
+        lens_stats: args.lens_stats,
+        report: args.report,
+        bench: args.bench,
+    };
+    match renderer::run(&job) {
+        Ok(summary) => {
+            let pupil = &summary.report["pupil"];
+            eprintln!(
+                "rendered {} lenses on {}: pupil of {} dark lenses, {:.1} deg from the view direction; wrote {}",
+                summary.lenses,
+                summary.adapter,
+                pupil["dark_lenses"],
+                pupil["angle_to_camera_deg"].as_f64().unwrap_or(f64::NAN),
+                args.output.display()
+            );
+            if let Some(ms) = summary.report["bench"]["median_ms"].as_f64() {
+                eprintln!("bench: median {ms:.2} ms a frame ({:.1} fps)", 1e3 / ms);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(error) => {
+            eprintln!("error: {error}");
+            // Bad input is 2; a GPU or internal failure is 1.
+            let input = matches!(
+                error,
+                JobError::Layout(_)
+                    | JobError::Input(_)
+                    | JobError::Render(RenderError::TooLarge { .. })
+            );
+            ExitCode::from(if input { 2 } else { 1 })
+        }
+    }
 }

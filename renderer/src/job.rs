@@ -1,0 +1,159 @@
+//! One `render` run: read a layout, draw it, write the PNG and whatever else was asked for.
+
+use crate::camera::Camera;
+use crate::gpu::{Gpu, RenderError};
+use crate::hashed::{Frame, HashedRenderer};
+use crate::optics::Optics;
+use crate::stats::{lens_stats, mean_tests_per_pixel, pupil};
+use glam::DVec3;
+use placement::{LayoutError, LensLayout};
+use std::path::{Path, PathBuf};
+
+/// Everything `render` was told; camera fields left `None` come from [`Camera::framing`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderJob {
+    pub layout: PathBuf,
+    pub output: PathBuf,
+    pub width: u32,
+    pub height: u32,
+    pub look_from: Option<DVec3>,
+    pub look_at: Option<DVec3>,
+    pub up: Option<DVec3>,
+    pub fov: f64,
+    pub optics: Optics,
+    /// Write `id,px,py,pixels,brightness` per lens here.
+    pub lens_stats: Option<PathBuf>,
+    /// Write the JSON report (pupil, cost, timings) here.
+    pub report: Option<PathBuf>,
+    /// Time this many frames after one warm-up frame.
+    pub bench: Option<usize>,
+}
+
+/// Why a render job failed; input errors name the file.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error(transparent)]
+    Layout(#[from] LayoutError),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// Bad options or an output that cannot be written.
+    #[error("{0}")]
+    Input(String),
+}
+
+/// What a job measured, for the terminal.
+#[derive(Clone, Debug)]
+pub struct JobSummary {
+    pub adapter: String,
+    pub lenses: usize,
+    pub report: serde_json::Value,
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), JobError> {
+    placement::write_atomically(path, bytes)
+        .map_err(|e| JobError::Input(format!("{}: cannot write: {e}", path.display())))
+}
+
+/// Median and minimum of a set of seconds.
+fn median_min(mut seconds: Vec<f64>) -> (f64, f64) {
+    seconds.sort_by(f64::total_cmp);
+    (seconds[seconds.len() / 2], seconds[0])
+}
+
+pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
+    let layout = LensLayout::read(&job.layout)?;
+    let framing = Camera::framing(&layout, job.fov);
+    let camera = Camera {
+        from: job.look_from.unwrap_or(framing.from),
+        at: job.look_at.unwrap_or(framing.at),
+        up: job.up.unwrap_or(framing.up),
+        fov: job.fov,
+    };
+    if camera.from.distance(camera.at) == 0.0 {
+        return Err(JobError::Input(format!(
+            "{}: --look-from and --look-at are the same point",
+            job.layout.display()
+        )));
+    }
+    if camera.basis().0.length() == 0.0 || !camera.basis().0.is_finite() {
+        return Err(JobError::Input(
+            "--up is parallel to the view direction".into(),
+        ));
+    }
+    let gpu = Gpu::new()?;
+    let renderer = HashedRenderer::new(&gpu);
+    let name = job.layout.display().to_string();
+    let draw = || {
+        renderer.render(
+            &gpu,
+            &layout,
+            &name,
+            &camera,
+            &job.optics,
+            job.width,
+            job.height,
+        )
+    };
+    let frame: Frame = draw()?;
+    let mut bench = serde_json::Value::Null;
+    if let Some(frames) = job.bench.filter(|&n| n > 0) {
+        let seconds: Vec<f64> = (0..frames)
+            .map(|_| draw().map(|f| f.gpu_seconds))
+            .collect::<Result<_, _>>()?;
+        let (median, min) = median_min(seconds);
+        bench = serde_json::json!({
+            "frames": frames,
+            "median_ms": 1e3 * median,
+            "min_ms": 1e3 * min,
+            "fps": 1.0 / median,
+            // No timestamp queries are used: this is submit-to-idle wall time, readback included.
+            "timing": "submit-to-idle wall time",
+        });
+    }
+    let stats = lens_stats(&frame, &layout, &camera);
+    let pupil = pupil(&stats, &layout, &camera);
+    let report = serde_json::json!({
+        "layout": name,
+        "lenses": layout.lenses.len(),
+        "size": [job.width, job.height],
+        "adapter": gpu.describe(),
+        "camera": { "from": camera.from.to_array(), "at": camera.at.to_array(), "up": camera.up.to_array(), "fov": camera.fov },
+        "mean_sphere_tests_per_pixel": mean_tests_per_pixel(&frame),
+        "pupil": {
+            "dark_lenses": pupil.dark_lenses.len(),
+            "mean_axis": pupil.mean_axis.map(|a| a.to_array()),
+            "angle_to_camera_deg": pupil.angle_to_camera,
+            "angular_radius_deg": pupil.angular_radius,
+        },
+        "bench": bench,
+    });
+    let mut png = Vec::new();
+    frame
+        .to_image()
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| JobError::Input(format!("{}: cannot encode: {e}", job.output.display())))?;
+    write(&job.output, &png)?;
+    if let Some(path) = &job.lens_stats {
+        let mut csv = String::from("id,px,py,pixels,brightness\n");
+        for s in &stats {
+            csv += &format!(
+                "{},{:.3},{:.3},{},{:.6}\n",
+                s.id, s.px, s.py, s.pixels, s.brightness
+            );
+        }
+        write(path, csv.as_bytes())?;
+    }
+    if let Some(path) = &job.report {
+        write(
+            path,
+            serde_json::to_string_pretty(&report)
+                .expect("JSON serialises")
+                .as_bytes(),
+        )?;
+    }
+    Ok(JobSummary {
+        adapter: gpu.describe(),
+        lenses: layout.lenses.len(),
+        report,
+    })
+}
