@@ -12,6 +12,9 @@ const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const INFO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 
+/// The hashed method's shader: the shared optics, then the method.
+pub const HASHED_WGSL: &str = concat!(include_str!("common.wgsl"), include_str!("hashed.wgsl"));
+
 /// `lens_ids` value of a pixel whose ray entered no lens.
 pub const NO_LENS: u32 = u32::MAX;
 
@@ -58,7 +61,10 @@ fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 impl HashedRenderer {
     pub fn new(gpu: &Gpu) -> HashedRenderer {
         let device = &gpu.device;
-        let shader = device.create_shader_module(wgpu::include_wgsl!("hashed.wgsl"));
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("hashed"),
+            source: wgpu::ShaderSource::Wgsl(HASHED_WGSL.into()),
+        });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("hashed"),
             entries: &[

@@ -44,7 +44,7 @@ mod stats;
 
 pub use camera::Camera;
 pub use gpu::{Gpu, RenderError};
-pub use hashed::{globals, Frame, HashedRenderer, NO_LENS};
+pub use hashed::{globals, Frame, HashedRenderer, HASHED_WGSL, NO_LENS};
 pub use job::{run, JobError, JobSummary, RenderJob};
 pub use optics::Optics;
 pub use stats::{lens_stats, mean_tests_per_pixel, pupil, LensStat, Pupil};

@@ -6,14 +6,14 @@ use renderer::raw::GlobalsRaw;
 use std::mem::{offset_of, size_of};
 
 fn reflect() -> (naga::Module, naga::proc::Layouter) {
-    let module = naga::front::wgsl::parse_str(include_str!("../src/hashed.wgsl"))
-        .expect("hashed.wgsl parses");
+    let module =
+        naga::front::wgsl::parse_str(renderer::HASHED_WGSL).expect("the hashed shader parses");
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
     )
     .validate(&module)
-    .expect("hashed.wgsl validates");
+    .expect("the hashed shader validates");
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).expect("layouts compute");
     (module, layouter)
@@ -120,7 +120,7 @@ fn globals_uniform_mirrors_its_rust_struct() {
 #[test]
 fn wgsl_cell_hash_is_the_cpu_hash() {
     // The shader's finaliser must match placement::cell_hash, or sparse lookups would miss.
-    let text = include_str!("../src/hashed.wgsl");
+    let text = renderer::HASHED_WGSL;
     for constant in ["0x85ebca6bu", "0xc2b2ae35u", "(h >> 16u)", "(h >> 13u)"] {
         assert!(text.contains(constant), "cell_hash uses {constant}");
     }

@@ -1,0 +1,147 @@
+// Shared by every method: the structs mirrored by `raw.rs` and `placement::layout` (a test checks
+// them), the uniforms, and the optics of one glass sphere over its pigment layer. Each pipeline
+// compiles this file followed by its own method's file.
+
+struct Lens {
+    center: vec3<f32>,
+    radius: f32,
+    axis: vec3<f32>,
+    spacing: f32,
+}
+
+struct CellSlot {
+    key: u32,
+    start: u32,
+    count: u32,
+}
+
+struct Grid {
+    origin: vec3<f32>,
+    cell_size: f32,
+    dims: vec3<u32>,
+    mode: u32,
+    slot_mask: u32,
+    max_probe: u32,
+    max_cell_count: u32,
+    pad: u32,
+}
+
+struct Globals {
+    // Camera, relative to the layout origin.
+    eye: vec3<f32>,
+    tan_half_fov: f32,
+    forward: vec3<f32>,
+    aspect: f32,
+    right: vec3<f32>,
+    width: f32,
+    up: vec3<f32>,
+    height: f32,
+    // Optics.
+    pigment: vec3<f32>,
+    ior: f32,
+    environment: vec3<f32>,
+    // Rhabdom radius as a fraction of each lens's local spacing.
+    rhabdom: f32,
+    rhabdom_color: vec3<f32>,
+    // Pigment depth from the lens centre as a multiple of the lens radius (focal by default).
+    depth: f32,
+    // Most refraction/reflection events a ray may go through before it is shaded.
+    max_events: u32,
+    // How far the proxy is pushed out along the normals: the largest lens radius.
+    proxy_offset: f32,
+    fresnel: u32,
+    pad: u32,
+    grid: Grid,
+}
+const NO_LENS: u32 = 0xffffffffu;
+const INFINITY: f32 = 3.0e38;
+
+// Unpolarised Fresnel reflectance for a ray meeting a surface at cos_i, from index n1 into n2.
+fn fresnel(cos_i: f32, n1: f32, n2: f32) -> f32 {
+    let sin_t = n1 / n2 * sqrt(max(0.0, 1.0 - cos_i * cos_i));
+    if (sin_t >= 1.0) {
+        return 1.0;
+    }
+    let cos_t = sqrt(1.0 - sin_t * sin_t);
+    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
+    let rp = (n1 * cos_t - n2 * cos_i) / (n1 * cos_t + n2 * cos_i);
+    return 0.5 * (rs * rs + rp * rp);
+}
+
+// Distance along the ray to the pigment plane of `lens`, or INFINITY when the ray moves away from it.
+fn plane_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
+    let facing = dot(dir, lens.axis);
+    let t = dot(lens.center - lens.axis * (globals.depth * lens.radius) - origin, lens.axis) / facing;
+    return select(INFINITY, t, facing < -1e-6 && t >= 0.0);
+}
+
+// Colour of the pigment layer of `lens` where the ray (origin, dir) meets it: the rhabdom disk on
+// the axis is dark, the rest has the pigment colour. A ray that never reaches the layer (it leaves
+// the eye) sees the environment.
+fn pigment_at(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> vec3<f32> {
+    let t = plane_t(origin, dir, lens);
+    if (t == INFINITY) {
+        return globals.environment;
+    }
+    let q = origin + dir * t - lens.center;
+    let off_axis = length(q - lens.axis * dot(q, lens.axis));
+    if (off_axis < globals.rhabdom * lens.spacing) {
+        return globals.rhabdom_color;
+    }
+    return globals.pigment;
+}
+
+// A ray's passage through one lens it entered at `p`: refraction in (Snell), then out through the
+// far wall or, past the critical angle, total internal reflection and another try.
+struct Passage {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    // Fractions of the incoming ray reflected at entry and transmitted through both walls.
+    reflected: f32,
+    transmitted: f32,
+    escaped: bool,
+}
+
+fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
+    let n = normalize(p - lens.center);
+    var reflected = 0.0;
+    var transmitted = 1.0;
+    if (globals.fresnel != 0u) {
+        reflected = fresnel(-dot(dir, n), 1.0, globals.ior);
+        transmitted = 1.0 - reflected;
+    }
+    var d = refract(dir, n, 1.0 / globals.ior);
+    var q = p;
+    for (var bounce = 0u; bounce < 4u; bounce = bounce + 1u) {
+        let chord = -2.0 * dot(q - lens.center, d);
+        q = q + d * max(chord, 0.0);
+        let m = normalize(q - lens.center);
+        let out = refract(d, -m, globals.ior);
+        if (dot(out, out) > 0.0) {
+            if (globals.fresnel != 0u) {
+                transmitted = transmitted * (1.0 - fresnel(dot(d, m), globals.ior, 1.0));
+            }
+            return Passage(q, out, reflected, transmitted, true);
+        }
+        d = reflect(d, -m);
+    }
+    return Passage(q, d, reflected, transmitted, false);
+}
+
+fn camera_ray(pixel: vec2<f32>) -> vec3<f32> {
+    let ndc = vec2<f32>(pixel.x / globals.width * 2.0 - 1.0, 1.0 - pixel.y / globals.height * 2.0);
+    return normalize(
+        globals.forward
+            + globals.right * (ndc.x * globals.tan_half_fov * globals.aspect)
+            + globals.up * (ndc.y * globals.tan_half_fov),
+    );
+}
+
+struct FragmentOut {
+    @location(0) color: vec4<f32>,
+    // First lens entered (NO_LENS if none) and sphere tests made, for lens statistics and cost.
+    @location(1) info: vec2<u32>,
+}
+
+
+@group(0) @binding(0) var<uniform> globals: Globals;
