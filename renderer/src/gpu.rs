@@ -16,6 +16,11 @@ pub enum RenderError {
         size: u64,
         limit: u64,
     },
+    /// The UV-grid method was asked for on a mesh without UVs.
+    #[error(
+        "{path}: the mesh has no UVs, which --method uv-grid needs (the hashed method does not)"
+    )]
+    NoUvs { path: String },
     #[error("the GPU failed while rendering: {0}")]
     Gpu(String),
     #[error("{path}: {detail}")]

@@ -1,13 +1,25 @@
 //! One `render` run: read a layout, draw it, write the PNG and whatever else was asked for.
 
 use crate::camera::Camera;
+use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
-use crate::hashed::{Frame, HashedRenderer};
+use crate::hashed::HashedRenderer;
 use crate::optics::Optics;
 use crate::stats::{lens_stats, mean_tests_per_pixel, pupil};
+use crate::uv_grid::UvGridRenderer;
 use glam::DVec3;
 use placement::{LayoutError, LensLayout};
 use std::path::{Path, PathBuf};
+
+/// Which renderer draws the eye.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Lenses from the baked hash (the product).
+    #[default]
+    Hashed,
+    /// The paper's UV grid (the baseline); `cells` defaults to the layout's mean spacing.
+    UvGrid { cells: Option<(u32, u32)> },
+}
 
 /// Everything `render` was told; camera fields left `None` come from [`Camera::framing`].
 #[derive(Clone, Debug, PartialEq)]
@@ -21,6 +33,7 @@ pub struct RenderJob {
     pub up: Option<DVec3>,
     pub fov: f64,
     pub optics: Optics,
+    pub method: Method,
     /// Write `id,px,py,pixels,brightness` per lens here.
     pub lens_stats: Option<PathBuf>,
     /// Write the JSON report (pupil, cost, timings) here.
@@ -81,18 +94,16 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         ));
     }
     let gpu = Gpu::new()?;
-    let renderer = HashedRenderer::new(&gpu);
     let name = job.layout.display().to_string();
-    let draw = || {
-        renderer.render(
-            &gpu,
-            &layout,
-            &name,
-            &camera,
-            &job.optics,
-            job.width,
-            job.height,
-        )
+    let (hashed, uv_grid) = match job.method {
+        Method::Hashed => (Some(HashedRenderer::new(&gpu)), None),
+        Method::UvGrid { cells } => (None, Some((UvGridRenderer::new(&gpu), cells))),
+    };
+    let (w, h, optics) = (job.width, job.height, &job.optics);
+    let draw = || match (&hashed, &uv_grid) {
+        (Some(r), _) => r.render(&gpu, &layout, &name, &camera, optics, w, h),
+        (None, Some((r, cells))) => r.render(&gpu, &layout, &name, &camera, optics, *cells, w, h),
+        (None, None) => unreachable!("one renderer is always built"),
     };
     let frame: Frame = draw()?;
     let mut bench = serde_json::Value::Null;
@@ -115,6 +126,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let report = serde_json::json!({
         "layout": name,
         "lenses": layout.lenses.len(),
+        "method": match job.method { Method::Hashed => "hashed", Method::UvGrid { .. } => "uv-grid" },
         "size": [job.width, job.height],
         "adapter": gpu.describe(),
         "camera": { "from": camera.from.to_array(), "at": camera.at.to_array(), "up": camera.up.to_array(), "fov": camera.fov },

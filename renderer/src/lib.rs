@@ -35,16 +35,20 @@
 //! together they form the pseudopupil, which follows the viewer over the eye.
 
 mod camera;
+mod frame;
 mod gpu;
 mod hashed;
 mod job;
 mod optics;
 pub mod raw;
 mod stats;
+mod uv_grid;
 
 pub use camera::Camera;
+pub use frame::{Frame, NO_LENS};
 pub use gpu::{Gpu, RenderError};
-pub use hashed::{globals, Frame, HashedRenderer, HASHED_WGSL, NO_LENS};
-pub use job::{run, JobError, JobSummary, RenderJob};
+pub use hashed::{globals, HashedRenderer, HASHED_WGSL};
+pub use job::{run, JobError, JobSummary, Method, RenderJob};
 pub use optics::Optics;
 pub use stats::{lens_stats, mean_tests_per_pixel, pupil, LensStat, Pupil};
+pub use uv_grid::{default_cells, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};

@@ -29,3 +29,16 @@ pub struct GlobalsRaw {
     pub _pad: u32,
     pub grid: GridRaw,
 }
+
+/// `UvGrid` in WGSL: the baseline method's grid.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct UvGridRaw {
+    pub cells: [f32; 2],
+    pub radius: f32,
+    pub spacing: f32,
+    pub steps: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+}

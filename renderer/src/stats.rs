@@ -9,7 +9,7 @@
 //! lens's axis and the mean axis (exact for axes filling a disk uniformly).
 
 use crate::camera::Camera;
-use crate::hashed::{Frame, NO_LENS};
+use crate::frame::{Frame, NO_LENS};
 use glam::{DVec3, Vec3};
 use placement::LensLayout;
 

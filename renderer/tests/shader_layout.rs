@@ -5,23 +5,22 @@ use placement::{CellSlot, GridRaw, LensRaw};
 use renderer::raw::GlobalsRaw;
 use std::mem::{offset_of, size_of};
 
-fn reflect() -> (naga::Module, naga::proc::Layouter) {
-    let module =
-        naga::front::wgsl::parse_str(renderer::HASHED_WGSL).expect("the hashed shader parses");
+fn reflect_source(source: &str) -> (naga::Module, naga::proc::Layouter) {
+    let module = naga::front::wgsl::parse_str(source).expect("the shader parses");
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
     )
     .validate(&module)
-    .expect("the hashed shader validates");
+    .expect("the shader validates");
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).expect("layouts compute");
     (module, layouter)
 }
 
-/// (size, [(field, offset)]) of the WGSL struct `name`.
-fn wgsl_struct(name: &str) -> (u32, Vec<(String, u32)>) {
-    let (module, layouter) = reflect();
+/// (size, [(field, offset)]) of the WGSL struct `name` in `source`.
+fn wgsl_struct_in(source: &str, name: &str) -> (u32, Vec<(String, u32)>) {
+    let (module, layouter) = reflect_source(source);
     let (handle, ty) = module
         .types
         .iter()
@@ -43,8 +42,11 @@ fn wgsl_struct(name: &str) -> (u32, Vec<(String, u32)>) {
 }
 
 macro_rules! assert_mirrors {
-    ($wgsl:literal, $rust:ty, [$(($field:literal, $rust_field:ident)),* $(,)?]) => {{
-        let (size, members) = wgsl_struct($wgsl);
+    ($wgsl:literal, $rust:ty, [$(($field:literal, $rust_field:ident)),* $(,)?]) => {
+        assert_mirrors!(renderer::HASHED_WGSL, $wgsl, $rust, [$(($field, $rust_field)),*])
+    };
+    ($source:expr, $wgsl:literal, $rust:ty, [$(($field:literal, $rust_field:ident)),* $(,)?]) => {{
+        let (size, members) = wgsl_struct_in($source, $wgsl);
         assert_eq!(size as usize, size_of::<$rust>(), "size of {}", $wgsl);
         let expected: Vec<(String, u32)> = vec![$(($field.to_string(), offset_of!($rust, $rust_field) as u32)),*];
         assert_eq!(members, expected, "fields and offsets of {}", $wgsl);
@@ -125,4 +127,29 @@ fn wgsl_cell_hash_is_the_cpu_hash() {
         assert!(text.contains(constant), "cell_hash uses {constant}");
     }
     assert_eq!(placement::cell_hash(1), 0x514e_28b7);
+}
+
+#[test]
+fn uv_grid_shader_validates_and_mirrors_its_structs() {
+    use renderer::raw::UvGridRaw;
+    assert_mirrors!(
+        renderer::UV_GRID_WGSL,
+        "UvGrid",
+        UvGridRaw,
+        [
+            ("cells", cells),
+            ("radius", radius),
+            ("spacing", spacing),
+            ("steps", steps),
+            ("pad0", _pad0),
+            ("pad1", _pad1),
+            ("pad2", _pad2)
+        ]
+    );
+    let (size, _) = wgsl_struct_in(renderer::UV_GRID_WGSL, "Globals");
+    assert_eq!(
+        size as usize,
+        size_of::<GlobalsRaw>(),
+        "both methods share Globals"
+    );
 }

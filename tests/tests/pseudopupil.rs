@@ -167,3 +167,51 @@ fn pupil_angular_radius_grows_with_the_rhabdom() {
         "pupil angular radius for rhabdom 0.15, 0.25, 0.4: {radii:?}"
     );
 }
+
+#[test]
+fn uv_grid_baseline_also_shows_a_pupil_facing_the_camera_and_needs_uvs() {
+    // Hemisphere UVs run by azimuth and latitude; seen from the pole its grid still has a pupil there.
+    let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
+    let renderer = renderer::UvGridRenderer::new(&gpu);
+    let camera = camera_toward(DVec3::new(0.3, 0.2, 1.0));
+    let frame = renderer
+        .render(
+            &gpu,
+            layout(),
+            "hemisphere",
+            &camera,
+            &optics(),
+            None,
+            SIZE,
+            SIZE,
+        )
+        .unwrap();
+    let (centroid, count) = dark_pixels(&frame);
+    let expected = camera
+        .project(DVec3::new(0.3, 0.2, 1.0).normalize(), SIZE, SIZE)
+        .unwrap();
+    let error = ((centroid.0 - expected.0).powi(2) + (centroid.1 - expected.1).powi(2)).sqrt();
+    assert!(
+        count > 50 && error < 0.06 * SIZE as f64,
+        "UV-grid pupil at {centroid:?} ({count} px), expected near {expected:?}"
+    );
+    let mut bare = layout().clone();
+    bare.mesh.uvs = None;
+    let err = renderer
+        .render(
+            &gpu,
+            &bare,
+            "bare.lens",
+            &camera,
+            &optics(),
+            None,
+            SIZE,
+            SIZE,
+        )
+        .err()
+        .expect("no UVs, no UV grid");
+    assert!(
+        err.to_string().contains("bare.lens: the mesh has no UVs"),
+        "{err}"
+    );
+}

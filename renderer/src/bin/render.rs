@@ -3,7 +3,7 @@
 
 use clap::Parser;
 use glam::DVec3;
-use renderer::{Camera, JobError, Optics, RenderError, RenderJob};
+use renderer::{Camera, JobError, Method, Optics, RenderError, RenderJob};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -55,6 +55,13 @@ struct Args {
     /// Most sphere entries per ray (1: first sphere only).
     #[arg(long, default_value_t = Optics::DEFAULT.max_events)]
     max_events: u32,
+    /// Which renderer: `hashed` finds lenses from the baked hash; `uv-grid` is the published
+    /// baseline that derives them from the mesh's UVs (for comparison: it breaks at UV seams).
+    #[arg(long, default_value = "hashed", value_parser = ["hashed", "uv-grid"])]
+    method: String,
+    /// Grid cells along u and v for --method uv-grid [default: the layout's mean lens spacing].
+    #[arg(long, value_name = "NU,NV", value_parser = parse_cells)]
+    uv_grid: Option<(u32, u32)>,
     /// Write per-lens statistics (id,px,py,pixels,brightness) as CSV here.
     #[arg(long, value_name = "CSV")]
     lens_stats: Option<PathBuf>,
@@ -92,6 +99,17 @@ fn parse_color(text: &str) -> Result<[f32; 3], String> {
     Ok([v[0] as f32, v[1] as f32, v[2] as f32])
 }
 
+fn parse_cells(text: &str) -> Result<(u32, u32), String> {
+    let v = parse_numbers(text, 2)?;
+    let ok = |x: f64| x.fract() == 0.0 && (1.0..=1e6).contains(&x);
+    if !(ok(v[0]) && ok(v[1])) {
+        return Err(format!(
+            "'{text}': expected two whole numbers of cells, 1 to 1000000"
+        ));
+    }
+    Ok((v[0] as u32, v[1] as u32))
+}
+
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let parts: Vec<&str> = text.split('x').collect();
     let parse = |t: &str| t.parse::<u32>().ok().filter(|v| (1..=16384).contains(v));
@@ -126,6 +144,12 @@ fn main() -> ExitCode {
         up: args.up,
         fov: args.fov,
         optics,
+        method: match args.method.as_str() {
+            "uv-grid" => Method::UvGrid {
+                cells: args.uv_grid,
+            },
+            _ => Method::Hashed,
+        },
         lens_stats: args.lens_stats,
         report: args.report,
         bench: args.bench,
@@ -133,12 +157,20 @@ fn main() -> ExitCode {
     match renderer::run(&job) {
         Ok(summary) => {
             let pupil = &summary.report["pupil"];
+            let seen = match pupil["angle_to_camera_deg"].as_f64() {
+                Some(angle) => format!(
+                    "pupil of {} dark lenses, {angle:.1} deg from the view direction",
+                    pupil["dark_lenses"]
+                ),
+                None if summary.report["method"] == "uv-grid" => {
+                    "no lens statistics (they come from the hashed method)".into()
+                }
+                None => "no pupil found".into(),
+            };
             eprintln!(
-                "rendered {} lenses on {}: pupil of {} dark lenses, {:.1} deg from the view direction; wrote {}",
+                "rendered {} lenses on {}: {seen}; wrote {}",
                 summary.lenses,
                 summary.adapter,
-                pupil["dark_lenses"],
-                pupil["angle_to_camera_deg"].as_f64().unwrap_or(f64::NAN),
                 args.output.display()
             );
             if let Some(ms) = summary.report["bench"]["median_ms"].as_f64() {
@@ -153,7 +185,7 @@ fn main() -> ExitCode {
                 error,
                 JobError::Layout(_)
                     | JobError::Input(_)
-                    | JobError::Render(RenderError::TooLarge { .. })
+                    | JobError::Render(RenderError::TooLarge { .. } | RenderError::NoUvs { .. })
             );
             ExitCode::from(if input { 2 } else { 1 })
         }

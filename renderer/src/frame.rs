@@ -1,0 +1,328 @@
+//! What every method shares on the GPU side: the render targets, the pipeline shape, one draw and
+//! its readback.
+
+use crate::gpu::{Gpu, RenderError};
+use wgpu::util::DeviceExt;
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+const INFO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
+
+/// `lens_ids` value of a pixel whose ray entered no lens of the layout.
+pub const NO_LENS: u32 = u32::MAX;
+
+/// A rendered image, rows top to bottom.
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    /// sRGB-encoded RGBA8.
+    pub rgba: Vec<u8>,
+    /// Per pixel: the first layout lens its camera ray entered, or [`NO_LENS`] (also off the eye).
+    pub lens_ids: Vec<u32>,
+    /// Per pixel: ray–sphere (or, for the UV grid, plane-step) tests the shader made.
+    pub tests: Vec<u32>,
+    /// Wall time from submitting the frame to the GPU going idle.
+    pub gpu_seconds: f64,
+}
+
+impl Frame {
+    pub fn to_image(&self) -> image::RgbaImage {
+        image::RgbaImage::from_raw(self.width, self.height, self.rgba.clone())
+            .expect("sized to width x height")
+    }
+}
+
+pub(crate) fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+pub(crate) fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// A buffer holding `bytes` (16 zero bytes when empty: an empty buffer cannot be bound).
+pub(crate) fn buffer(
+    gpu: &Gpu,
+    label: &str,
+    bytes: &[u8],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    let contents = if bytes.is_empty() {
+        &[0u8; 16][..]
+    } else {
+        bytes
+    };
+    gpu.device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents,
+            usage,
+        })
+}
+
+/// A pipeline drawing triangles from `vertex_buffers` into the colour and info targets, with the
+/// bind group layout of `entries`. The shader's entry points are `vs_main` and `fs_main`.
+pub(crate) fn pipeline(
+    gpu: &Gpu,
+    label: &str,
+    source: &'static str,
+    entries: &[wgpu::BindGroupLayoutEntry],
+    vertex_buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+) -> (wgpu::RenderPipeline, wgpu::BindGroupLayout) {
+    let device = &gpu.device;
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries,
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: vertex_buffers,
+        },
+        // The proxy may be seen from inside or behind: every fragment traces its own ray.
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(COLOR_FORMAT.into()), Some(INFO_FORMAT.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    (pipeline, layout)
+}
+
+/// What one draw needs.
+pub(crate) struct Draw<'a> {
+    pub pipeline: &'a wgpu::RenderPipeline,
+    pub bind_group: &'a wgpu::BindGroup,
+    pub vertex_buffers: &'a [&'a wgpu::Buffer],
+    /// Indexed: the index buffer; otherwise `count` vertices.
+    pub indices: Option<&'a wgpu::Buffer>,
+    pub count: u32,
+    pub background: [f32; 3],
+}
+
+/// Draws once into fresh `width × height` targets and reads both back.
+pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
+    let device = &gpu.device;
+    let extent = wgpu::Extent3d {
+        width,
+        height,
+        depth_or_array_layers: 1,
+    };
+    let target = |format, usage| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: extent,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    };
+    let readable = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+    let (color, info) = (
+        target(COLOR_FORMAT, readable),
+        target(INFO_FORMAT, readable),
+    );
+    let depth = target(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+    let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+    let (color_view, info_view, depth_view) = (view(&color), view(&info), view(&depth));
+    let attachment = |view, clear| {
+        Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(clear),
+                store: wgpu::StoreOp::Store,
+            },
+        })
+    };
+    let [r, g, b] = d.background.map(f64::from);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: None,
+            color_attachments: &[
+                attachment(&color_view, wgpu::Color { r, g, b, a: 1.0 }),
+                // Integer targets clear to exact values: no lens, no tests.
+                attachment(
+                    &info_view,
+                    wgpu::Color {
+                        r: NO_LENS as f64,
+                        g: 0.0,
+                        b: 0.0,
+                        a: 0.0,
+                    },
+                ),
+            ],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(d.pipeline);
+        pass.set_bind_group(0, d.bind_group, &[]);
+        for (slot, vb) in d.vertex_buffers.iter().enumerate() {
+            pass.set_vertex_buffer(slot as u32, vb.slice(..));
+        }
+        match d.indices {
+            Some(ib) => {
+                pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..d.count, 0, 0..1);
+            }
+            None => pass.draw(0..d.count, 0..1),
+        }
+    }
+    let color_rows = Readback::new(device, &mut encoder, &color, 4, extent);
+    let info_rows = Readback::new(device, &mut encoder, &info, 8, extent);
+    let start = std::time::Instant::now();
+    gpu.queue.submit([encoder.finish()]);
+    let rgba = color_rows.read(device)?;
+    let gpu_seconds = start.elapsed().as_secs_f64();
+    let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
+    let (lens_ids, tests) = info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
+    Ok(Frame {
+        width,
+        height,
+        rgba,
+        lens_ids,
+        tests,
+        gpu_seconds,
+    })
+}
+
+/// A texture copied into a mappable buffer (rows padded to wgpu's alignment).
+struct Readback {
+    buffer: wgpu::Buffer,
+    row: u32,
+    unpadded: u32,
+    height: u32,
+}
+
+impl Readback {
+    fn new(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        texel: u32,
+        extent: wgpu::Extent3d,
+    ) -> Readback {
+        let unpadded = texel * extent.width;
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let row = unpadded.div_ceil(align) * align;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: row as u64 * extent.height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(extent.height),
+                },
+            },
+            extent,
+        );
+        Readback {
+            buffer,
+            row,
+            unpadded,
+            height: extent.height,
+        }
+    }
+
+    /// Waits for the GPU and returns the rows without their padding.
+    fn read(self, device: &wgpu::Device) -> Result<Vec<u8>, RenderError> {
+        let gpu_error = |e: &dyn std::fmt::Display| RenderError::Gpu(e.to_string());
+        let (tx, rx) = std::sync::mpsc::channel();
+        self.buffer
+            .slice(..)
+            .map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+        let wait = wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: None,
+        };
+        device.poll(wait).map_err(|e| gpu_error(&e))?;
+        rx.recv()
+            .map_err(|e| gpu_error(&e))?
+            .map_err(|e| gpu_error(&e))?;
+        let mapped = self
+            .buffer
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| gpu_error(&e))?;
+        let mut out = Vec::with_capacity((self.unpadded * self.height) as usize);
+        for y in 0..self.height as usize {
+            let at = y * self.row as usize;
+            out.extend_from_slice(&mapped[at..at + self.unpadded as usize]);
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,172 @@
+//! The paper's UV-grid method, kept as a baseline: lens spheres on a grid in UV space (see
+//! `uv_grid.wgsl`). It needs the mesh's UVs, and breaks where they do.
+
+use crate::camera::Camera;
+use crate::frame::{buffer, draw, pipeline, uniform_entry, Draw, Frame};
+use crate::gpu::{Gpu, RenderError};
+use crate::hashed::globals;
+use crate::optics::Optics;
+use crate::raw::UvGridRaw;
+use glam::{Vec2, Vec3};
+use placement::LensLayout;
+
+/// The UV-grid method's shader: the shared optics, then the method.
+pub const UV_GRID_WGSL: &str = concat!(include_str!("common.wgsl"), include_str!("uv_grid.wgsl"));
+
+/// Planes stepped through per ray.
+pub const UV_GRID_STEPS: u32 = 8;
+
+/// Per triangle corner: position, normal, uv, and the triangle's dP/du and dP/dv.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct UvVertex {
+    position: [f32; 3],
+    normal: [f32; 3],
+    uv: [f32; 2],
+    tangent_u: [f32; 3],
+    tangent_v: [f32; 3],
+}
+
+/// dP/du and dP/dv of a triangle, zero where its UVs are degenerate.
+fn tangents(p: [Vec3; 3], t: [Vec2; 3]) -> (Vec3, Vec3) {
+    let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], t[1] - t[0], t[2] - t[0]);
+    let det = d1.x * d2.y - d2.x * d1.y;
+    if det.abs() < 1e-20 {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    ((e1 * d2.y - e2 * d1.y) / det, (e2 * d1.x - e1 * d2.x) / det)
+}
+
+/// Grid cells along u and v that give the layout's own mean lens spacing: the area-weighted world
+/// length of one unit of u (and of v), divided by the spacing.
+pub fn default_cells(layout: &LensLayout) -> Option<(u32, u32)> {
+    let uvs = layout.mesh.uvs.as_ref()?;
+    let (mut area, mut lu, mut lv) = (0.0f64, 0.0f64, 0.0f64);
+    for t in &layout.mesh.indices {
+        let p = t.map(|i| Vec3::from(layout.mesh.positions[i as usize]));
+        let (tu, tv) = tangents(p, t.map(|i| Vec2::from(uvs[i as usize])));
+        let a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length() as f64;
+        area += a;
+        lu += a * tu.length() as f64;
+        lv += a * tv.length() as f64;
+    }
+    let spacing = layout.bake.spacing;
+    (area > 0.0 && spacing > 0.0).then(|| {
+        (
+            ((lu / area) / spacing).round().max(1.0) as u32,
+            ((lv / area) / spacing).round().max(1.0) as u32,
+        )
+    })
+}
+
+/// The compiled baseline pipeline.
+pub struct UvGridRenderer {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+impl UvGridRenderer {
+    pub fn new(gpu: &Gpu) -> UvGridRenderer {
+        const ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x3, 4 => Float32x3];
+        let vertices = wgpu::VertexBufferLayout {
+            array_stride: size_of::<UvVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &ATTRIBUTES,
+        };
+        let (pipeline, layout) = pipeline(
+            gpu,
+            "uv-grid",
+            UV_GRID_WGSL,
+            &[uniform_entry(0), uniform_entry(1)],
+            &[Some(vertices)],
+        );
+        UvGridRenderer { pipeline, layout }
+    }
+
+    /// Renders with `cells` grid cells along u and v ([`default_cells`] when `None`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn render(
+        &self,
+        gpu: &Gpu,
+        layout: &LensLayout,
+        path: &str,
+        camera: &Camera,
+        optics: &Optics,
+        cells: Option<(u32, u32)>,
+        width: u32,
+        height: u32,
+    ) -> Result<Frame, RenderError> {
+        let no_uvs = || RenderError::NoUvs { path: path.into() };
+        let uvs = layout.mesh.uvs.as_ref().ok_or_else(no_uvs)?;
+        let (nu, nv) = cells.or_else(|| default_cells(layout)).ok_or_else(no_uvs)?;
+        let m = &layout.mesh;
+        let vertices: Vec<UvVertex> = m
+            .indices
+            .iter()
+            .flat_map(|t| {
+                let (tu, tv) = tangents(
+                    t.map(|i| Vec3::from(m.positions[i as usize])),
+                    t.map(|i| Vec2::from(uvs[i as usize])),
+                );
+                t.map(|i| UvVertex {
+                    position: m.positions[i as usize],
+                    normal: m.normals[i as usize],
+                    uv: uvs[i as usize],
+                    tangent_u: tu.to_array(),
+                    tangent_v: tv.to_array(),
+                })
+            })
+            .collect();
+        let grid = UvGridRaw {
+            cells: [nu as f32, nv as f32],
+            radius: (0.5 * layout.bake.spacing) as f32,
+            spacing: layout.bake.spacing as f32,
+            steps: UV_GRID_STEPS,
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
+        };
+        let globals = globals(layout, camera, optics, width, height);
+        let uniform = buffer(
+            gpu,
+            "globals",
+            bytemuck::bytes_of(&globals),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let grid_buffer = buffer(
+            gpu,
+            "uv grid",
+            bytemuck::bytes_of(&grid),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let vertex_buffer = buffer(
+            gpu,
+            "uv vertices",
+            bytemuck::cast_slice(&vertices),
+            wgpu::BufferUsages::VERTEX,
+        );
+        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("uv-grid"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: grid_buffer.as_entire_binding(),
+                },
+            ],
+        });
+        let d = Draw {
+            pipeline: &self.pipeline,
+            bind_group: &bind_group,
+            vertex_buffers: &[&vertex_buffer],
+            indices: None,
+            count: vertices.len() as u32,
+            background: optics.background,
+        };
+        draw(gpu, &d, width, height)
+    }
+}
