@@ -10,6 +10,9 @@ const EMPTY_KEY: u32 = 0xffffffffu;
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
+    // View-space depth of the proxy: every sphere lies behind the proxy's first crossing, so the
+    // walk may start there instead of at the grid's bounding box.
+    @location(0) depth: f32,
 }
 
 @vertex
@@ -27,6 +30,7 @@ fn vs_main(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>) -> 
         (view.z * far / (far - near)) - near * far / (far - near),
         view.z,
     );
+    out.depth = view.z;
     return out;
 }
 
@@ -109,6 +113,13 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
     let t_delta = select(vec3<f32>(INFINITY), abs(g.cell_size * inv), dir != vec3<f32>(0.0));
     let dims = vec3<i32>(g.dims);
     let max_cells = g.dims.x + g.dims.y + g.dims.z;
+    // A sphere is listed in every cell it touches: remember the last four tested (in registers,
+    // not an indexed array, which SIMD rasterisers spill), so that a ray walking through
+    // neighbouring cells tests each sphere once.
+    var m0 = NO_LENS;
+    var m1 = NO_LENS;
+    var m2 = NO_LENS;
+    var m3 = NO_LENS;
     for (var n = 0u; n < max_cells; n = n + 1u) {
         let slot = find_slot(vec3<u32>(cell));
         for (var k = 0u; k < slot.count; k = k + 1u) {
@@ -116,6 +127,13 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
             if (id == skip) {
                 continue;
             }
+            if (id == m0 || id == m1 || id == m2 || id == m3) {
+                continue;
+            }
+            m3 = m2;
+            m2 = m1;
+            m1 = m0;
+            m0 = id;
             best.tests = best.tests + 1u;
             let t = sphere_hit(origin, dir, id, t_min);
             if (t < best.t && t < t_max) {
@@ -151,7 +169,7 @@ struct Traced {
     first: u32,
 }
 
-fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>) -> Traced {
+fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32) -> Traced {
     var origin = origin_in;
     var dir = dir_in;
     var weight = 1.0;
@@ -167,7 +185,10 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>) -> Traced {
         if (shaded_lens != NO_LENS) {
             t_max = plane_t(origin, dir, lenses[shaded_lens]);
         }
-        let hit = first_hit(origin, dir, eps, t_max, last);
+        // The camera ray starts a little before the proxy (which lies a largest radius outside the
+        // lens centres, so a margin of two radii keeps every sphere entry ahead of it).
+        let t_from = select(eps, max(eps, t_start), event == 0u);
+        let hit = first_hit(origin, dir, t_from, t_max, last);
         tests = tests + hit.tests;
         if (hit.lens == NO_LENS) {
             break;
@@ -194,7 +215,9 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>) -> Traced {
 }
 
 @fragment
-fn fs_main(@builtin(position) frag: vec4<f32>) -> FragmentOut {
-    let traced = trace(globals.eye, camera_ray(frag.xy));
+fn fs_main(in: VertexOut) -> FragmentOut {
+    let dir = camera_ray(in.clip.xy);
+    let t_proxy = in.depth / dot(dir, globals.forward);
+    let traced = trace(globals.eye, dir, t_proxy - 3.0 * globals.proxy_offset);
     return FragmentOut(vec4<f32>(traced.color, 1.0), vec2<u32>(traced.first, traced.tests));
 }

@@ -71,6 +71,10 @@ struct Args {
     /// Hex relaxation stops after this many iterations regardless.
     #[arg(long, default_value_t = HexOptions::DEFAULT.max_iterations)]
     hex_iterations: usize,
+    /// Hash cell side as a multiple of the largest lens diameter (smaller: fewer lenses a cell to test,
+    /// more cells to walk).
+    #[arg(long, default_value_t = placement::HashOptions::DEFAULT.cell_scale)]
+    hash_cell_scale: f32,
     /// Write the packing report (JSON) here.
     #[arg(long, value_name = "JSON")]
     report: Option<PathBuf>,
@@ -148,6 +152,7 @@ fn options(args: &Args) -> BakeOptions {
         );
     options.poisson = PoissonOptions::DEFAULT.with_oversampling(args.oversampling);
     options.facing = args.facing;
+    options.hash = placement::HashOptions::DEFAULT.with_cell_scale(args.hash_cell_scale);
     options.units = args.units.as_deref().and_then(Units::from_name);
     options
 }
