@@ -119,6 +119,31 @@ fn no_pixel_is_nan_and_the_eye_is_drawn() {
     assert!(frame.rgba.chunks_exact(4).all(|px| px[3] == 255));
 }
 
+/// The pupil's mean axis toward a camera in direction `d`, and its angle to the camera, in degrees.
+fn pupil_toward(d: DVec3) -> (usize, f64) {
+    let camera = camera_toward(d);
+    let frame = render(&camera, &Optics::DEFAULT);
+    let pupil = renderer::pupil(
+        &renderer::lens_stats(&frame, layout(), &camera),
+        layout(),
+        &camera,
+    );
+    (
+        pupil.dark_lenses.len(),
+        pupil.angle_to_camera.expect("a pupil"),
+    )
+}
+
+#[test]
+fn pupil_follows_the_observer_0_20_and_40_degrees_off_axis() {
+    let delta_phi = layout().bake.spacing.to_degrees();
+    for degrees in [0f64, 20.0, 40.0] {
+        let t = degrees.to_radians();
+        let (dark, angle) = pupil_toward(DVec3::new(t.sin(), 0.0, t.cos()));
+        assert!(dark >= 7 && angle < delta_phi, "{degrees} deg off axis: {dark} dark lenses, axis {angle:.2} deg from the camera (one facet: {delta_phi:.2} deg)");
+    }
+}
+
 #[test]
 fn pupil_axis_is_within_one_interommatidial_angle_of_the_camera_from_8_directions() {
     let layout = layout();
