@@ -9,16 +9,18 @@ pub struct HashOptions {
     ///
     /// Default value: `1.0`.
     pub cell_scale: f32,
-    /// Use dense slots when the grid has at most this many cells per sparse slot it would need.
+    /// Use dense slots when the grid has at most this many cells per slot a sparse table would need.
+    /// Dense slots spare the shader a probe loop in every cell it visits (frames 2.7x faster on
+    /// llvmpipe for 20,000 lenses) at up to this many times the sparse table's memory.
     ///
-    /// Default value: `1.0` (dense only when it is no larger than sparse).
+    /// Default value: `8.0`.
     pub dense_ratio: f32,
 }
 
 impl HashOptions {
     pub const DEFAULT: HashOptions = HashOptions {
         cell_scale: 1.0,
-        dense_ratio: 1.0,
+        dense_ratio: 8.0,
     };
 
     pub fn with_cell_scale(mut self, cell_scale: f32) -> Self {
