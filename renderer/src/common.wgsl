@@ -81,7 +81,7 @@ fn plane_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
 fn pigment_at(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> vec3<f32> {
     let t = plane_t(origin, dir, lens);
     if (t == INFINITY) {
-        return globals.environment;
+        return environment(dir);
     }
     let q = origin + dir * t - lens.center;
     let off_axis = length(q - lens.axis * dot(q, lens.axis));
@@ -96,6 +96,8 @@ fn pigment_at(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> vec3<f32> {
 struct Passage {
     origin: vec3<f32>,
     dir: vec3<f32>,
+    // Where the light reflected at entry comes from (it shows the environment).
+    reflected_dir: vec3<f32>,
     // Fractions of the incoming ray reflected at entry and transmitted through both walls.
     reflected: f32,
     transmitted: f32,
@@ -121,11 +123,11 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
             if (globals.fresnel != 0u) {
                 transmitted = transmitted * (1.0 - fresnel(dot(d, m), globals.ior, 1.0));
             }
-            return Passage(q, out, reflected, transmitted, true);
+            return Passage(q, out, reflect(dir, n), reflected, transmitted, true);
         }
         d = reflect(d, -m);
     }
-    return Passage(q, d, reflected, transmitted, false);
+    return Passage(q, d, reflect(dir, n), reflected, transmitted, false);
 }
 
 fn camera_ray(pixel: vec2<f32>) -> vec3<f32> {
@@ -145,3 +147,14 @@ struct FragmentOut {
 
 
 @group(0) @binding(0) var<uniform> globals: Globals;
+
+// The environment: an equirectangular image (z up; 1x1 white when none is given) tinted by the
+// environment colour.
+@group(0) @binding(8) var environment_map: texture_2d<f32>;
+@group(0) @binding(9) var environment_sampler: sampler;
+
+fn environment(dir: vec3<f32>) -> vec3<f32> {
+    let d = normalize(dir);
+    let uv = vec2<f32>(atan2(d.y, d.x) / 6.2831853 + 0.5, acos(clamp(d.z, -1.0, 1.0)) / 3.1415927);
+    return globals.environment * textureSampleLevel(environment_map, environment_sampler, uv, 0.0).rgb;
+}

@@ -2,7 +2,10 @@
 //! `hashed.wgsl` tracing each pixel through the baked hash.
 
 use crate::camera::Camera;
-use crate::frame::{buffer, draw, pipeline, storage_entry, uniform_entry, Draw, Frame};
+use crate::frame::{
+    buffer, draw, environment, environment_entries, pipeline, storage_entry, uniform_entry, Draw,
+    Frame,
+};
 use crate::gpu::{Gpu, RenderError};
 use crate::optics::Optics;
 use crate::raw::GlobalsRaw;
@@ -32,6 +35,8 @@ impl HashedRenderer {
             storage_entry(1),
             storage_entry(2),
             storage_entry(3),
+            environment_entries()[0],
+            environment_entries()[1],
         ];
         let (pipeline, layout) = pipeline(
             gpu,
@@ -83,6 +88,8 @@ impl HashedRenderer {
             bytemuck::bytes_of(&globals(layout, camera, optics, width, height)),
             wgpu::BufferUsages::UNIFORM,
         );
+        let (environment_view, environment_sampler) =
+            environment(gpu, optics.environment_map.as_deref());
         let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("hashed"),
             layout: &self.layout,
@@ -102,6 +109,14 @@ impl HashedRenderer {
                 wgpu::BindGroupEntry {
                     binding: 3,
                     resource: ids.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: wgpu::BindingResource::TextureView(&environment_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 9,
+                    resource: wgpu::BindingResource::Sampler(&environment_sampler),
                 },
             ],
         });

@@ -197,7 +197,7 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32) -> Traced {
             first = hit.lens;
         }
         let passage = through_lens(lenses[hit.lens], origin + dir * hit.t, dir);
-        color = color + weight * passage.reflected * globals.environment;
+        color = color + weight * passage.reflected * environment(passage.reflected_dir);
         weight = weight * passage.transmitted;
         if (!passage.escaped) {
             break;

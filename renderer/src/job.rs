@@ -40,6 +40,8 @@ pub struct RenderJob {
     pub report: Option<PathBuf>,
     /// Time this many frames after one warm-up frame.
     pub bench: Option<usize>,
+    /// An equirectangular environment image (PNG, z up), instead of the constant colour.
+    pub environment: Option<PathBuf>,
 }
 
 /// Why a render job failed; input errors name the file.
@@ -75,6 +77,16 @@ fn median_min(mut seconds: Vec<f64>) -> (f64, f64) {
 
 pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let layout = LensLayout::read(&job.layout)?;
+    let mut optics = job.optics.clone();
+    if let Some(path) = &job.environment {
+        let map = image::open(path).map_err(|e| {
+            JobError::Input(format!(
+                "{}: not a readable environment image: {e}",
+                path.display()
+            ))
+        })?;
+        optics.environment_map = Some(std::sync::Arc::new(map.to_rgba8()));
+    }
     let framing = Camera::framing(&layout, job.fov);
     let camera = Camera {
         from: job.look_from.unwrap_or(framing.from),
@@ -99,7 +111,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         Method::Hashed => (Some(HashedRenderer::new(&gpu)), None),
         Method::UvGrid { cells } => (None, Some((UvGridRenderer::new(&gpu), cells))),
     };
-    let (w, h, optics) = (job.width, job.height, &job.optics);
+    let (w, h, optics) = (job.width, job.height, &optics);
     let draw = || match (&hashed, &uv_grid) {
         (Some(r), _) => r.render(&gpu, &layout, &name, &camera, optics, w, h),
         (None, Some((r, cells))) => r.render(&gpu, &layout, &name, &camera, optics, *cells, w, h),

@@ -1,7 +1,7 @@
 //! The optical model's parameters (see the crate docs for the model itself).
 
 /// Optical parameters of a render; colours are linear RGB.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Optics {
     /// Refractive index of the lens glass (air is 1).
     ///
@@ -28,6 +28,11 @@ pub struct Optics {
     ///
     /// Default value: `[0.60, 0.65, 0.72]`.
     pub environment: [f32; 3],
+    /// An equirectangular environment image (z up), tinted by `environment`; `None` is a constant
+    /// environment.
+    ///
+    /// Default value: `None`.
+    pub environment_map: Option<std::sync::Arc<image::RgbaImage>>,
     /// Colour of pixels off the eye.
     ///
     /// Default value: `[0.02, 0.02, 0.025]`.
@@ -51,6 +56,7 @@ impl Optics {
         pigment: [0.55, 0.20, 0.08],
         rhabdom_color: [0.01, 0.01, 0.012],
         environment: [0.60, 0.65, 0.72],
+        environment_map: None,
         background: [0.02, 0.02, 0.025],
         max_events: 4,
         fresnel: true,

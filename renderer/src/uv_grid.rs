@@ -2,7 +2,9 @@
 //! `uv_grid.wgsl`). It needs the mesh's UVs, and breaks where they do.
 
 use crate::camera::Camera;
-use crate::frame::{buffer, draw, pipeline, uniform_entry, Draw, Frame};
+use crate::frame::{
+    buffer, draw, environment, environment_entries, pipeline, uniform_entry, Draw, Frame,
+};
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::globals;
 use crate::optics::Optics;
@@ -77,7 +79,12 @@ impl UvGridRenderer {
             gpu,
             "uv-grid",
             UV_GRID_WGSL,
-            &[uniform_entry(0), uniform_entry(1)],
+            &[
+                uniform_entry(0),
+                uniform_entry(1),
+                environment_entries()[0],
+                environment_entries()[1],
+            ],
             &[Some(vertices)],
         );
         UvGridRenderer { pipeline, layout }
@@ -145,6 +152,8 @@ impl UvGridRenderer {
             bytemuck::cast_slice(&vertices),
             wgpu::BufferUsages::VERTEX,
         );
+        let (environment_view, environment_sampler) =
+            environment(gpu, optics.environment_map.as_deref());
         let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("uv-grid"),
             layout: &self.layout,
@@ -156,6 +165,14 @@ impl UvGridRenderer {
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: grid_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: wgpu::BindingResource::TextureView(&environment_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 9,
+                    resource: wgpu::BindingResource::Sampler(&environment_sampler),
                 },
             ],
         });

@@ -92,7 +92,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             }
             let lens = Lens(centre, r, n, uv_grid.spacing);
             let passage = through_lens(lens, globals.eye + dir * (-b - sqrt(disc)), dir);
-            color = passage.reflected * globals.environment;
+            color = passage.reflected * environment(passage.reflected_dir);
             if (passage.escaped) {
                 color = color + passage.transmitted * pigment_at(passage.origin, passage.dir, lens);
             }

@@ -240,3 +240,51 @@ fn uv_grid_baseline_also_shows_a_pupil_facing_the_camera_and_needs_uvs() {
         "{err}"
     );
 }
+
+#[test]
+fn an_environment_image_is_what_reflections_show() {
+    let camera = camera_toward(DVec3::new(0.6, 0.1, 1.0));
+    // sRGB 200 grey as an image equals its linear value as a constant colour.
+    let level = 200u8;
+    let linear = ((level as f64 / 255.0 + 0.055) / 1.055).powf(2.4) as f32;
+    let mut constant = Optics::DEFAULT;
+    constant.environment = [linear; 3];
+    let mut mapped = Optics::DEFAULT;
+    mapped.environment = [1.0; 3];
+    mapped.environment_map = Some(std::sync::Arc::new(image::RgbaImage::from_pixel(
+        8,
+        4,
+        image::Rgba([level, level, level, 255]),
+    )));
+    let (a, b) = (render(&camera, &constant), render(&camera, &mapped));
+    let diff = a
+        .rgba
+        .iter()
+        .zip(&b.rgba)
+        .map(|(x, y)| (*x as f64 - *y as f64).abs())
+        .sum::<f64>()
+        / a.rgba.len() as f64;
+    assert!(
+        diff < 0.5,
+        "a uniform map renders as its colour: mean difference {diff}"
+    );
+    // Sky above, ground below: the glints change.
+    let mut two_tone = image::RgbaImage::from_pixel(8, 4, image::Rgba([40, 200, 40, 255]));
+    for x in 0..8 {
+        for y in 0..2 {
+            two_tone.put_pixel(x, y, image::Rgba([200, 40, 40, 255]));
+        }
+    }
+    mapped.environment_map = Some(std::sync::Arc::new(two_tone));
+    let c = render(&camera, &mapped);
+    let changed = b
+        .rgba
+        .chunks_exact(4)
+        .zip(c.rgba.chunks_exact(4))
+        .filter(|(x, y)| x != y)
+        .count();
+    assert!(
+        changed > 1000,
+        "the environment shows in the reflections: {changed} pixels changed"
+    );
+}

@@ -49,6 +49,9 @@ struct Args {
     /// Pigment colour, linear R,G,B in [0, 1].
     #[arg(long, value_parser = parse_color)]
     pigment: Option<[f32; 3]>,
+    /// Equirectangular environment image (PNG, z up) seen in reflections and by rays leaving the eye.
+    #[arg(long, value_name = "FILE")]
+    env: Option<PathBuf>,
     /// Environment colour, linear R,G,B in [0, 1].
     #[arg(long, value_parser = parse_color)]
     env_color: Option<[f32; 3]>,
@@ -132,7 +135,13 @@ fn main() -> ExitCode {
         .with_depth(args.depth)
         .with_rhabdom(args.rhabdom);
     optics.pigment = args.pigment.unwrap_or(optics.pigment);
-    optics.environment = args.env_color.unwrap_or(optics.environment);
+    // An image is seen as it is unless a colour is given to tint it.
+    let untinted = if args.env.is_some() {
+        [1.0; 3]
+    } else {
+        optics.environment
+    };
+    optics.environment = args.env_color.unwrap_or(untinted);
     optics.max_events = args.max_events;
     let job = RenderJob {
         layout: args.layout,
@@ -153,6 +162,7 @@ fn main() -> ExitCode {
         lens_stats: args.lens_stats,
         report: args.report,
         bench: args.bench,
+        environment: args.env,
     };
     match renderer::run(&job) {
         Ok(summary) => {
