@@ -130,6 +130,22 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
     return Passage(q, d, reflect(dir, n), reflected, transmitted, false);
 }
 
+// Clip position of world point `p` (relative to the layout origin), by a perspective projection
+// built from the same basis the fragment rays use; `scale` sets the depth range (near 1e-4, far
+// 1e7 of it).
+fn project(p: vec3<f32>, scale: f32) -> vec4<f32> {
+    let d = p - globals.eye;
+    let view = vec3<f32>(dot(d, globals.right), dot(d, globals.up), dot(d, globals.forward));
+    let near = 1e-4 * scale;
+    let far = 1e7 * scale;
+    return vec4<f32>(
+        view.x / (globals.tan_half_fov * globals.aspect),
+        view.y / globals.tan_half_fov,
+        (view.z * far / (far - near)) - near * far / (far - near),
+        view.z,
+    );
+}
+
 fn camera_ray(pixel: vec2<f32>) -> vec3<f32> {
     let ndc = vec2<f32>(pixel.x / globals.width * 2.0 - 1.0, 1.0 - pixel.y / globals.height * 2.0);
     return normalize(

@@ -118,6 +118,39 @@ pub(crate) fn environment(
     (texture.create_view(&Default::default()), sampler)
 }
 
+/// A bind group of `buffers` at bindings 0, 1, ... and the environment map of `optics` at 8 and 9,
+/// as every method's layout has them.
+pub(crate) fn bind_group(
+    gpu: &Gpu,
+    layout: &wgpu::BindGroupLayout,
+    label: &str,
+    buffers: &[&wgpu::Buffer],
+    optics: &crate::Optics,
+) -> wgpu::BindGroup {
+    let (view, sampler) = environment(gpu, optics.environment_map.as_deref());
+    let mut entries: Vec<wgpu::BindGroupEntry<'_>> = buffers
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    entries.push(wgpu::BindGroupEntry {
+        binding: 8,
+        resource: wgpu::BindingResource::TextureView(&view),
+    });
+    entries.push(wgpu::BindGroupEntry {
+        binding: 9,
+        resource: wgpu::BindingResource::Sampler(&sampler),
+    });
+    gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
+}
+
 /// A buffer holding `bytes` (16 zero bytes when empty: an empty buffer cannot be bound).
 pub(crate) fn buffer(
     gpu: &Gpu,

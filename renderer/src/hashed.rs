@@ -3,7 +3,7 @@
 
 use crate::camera::Camera;
 use crate::frame::{
-    buffer, draw, environment, environment_entries, pipeline, storage_entry, uniform_entry, Draw,
+    bind_group, buffer, draw, environment_entries, pipeline, storage_entry, uniform_entry, Draw,
     Frame,
 };
 use crate::gpu::{Gpu, RenderError};
@@ -88,38 +88,13 @@ impl HashedRenderer {
             bytemuck::bytes_of(&globals(layout, camera, optics, width, height)),
             wgpu::BufferUsages::UNIFORM,
         );
-        let (environment_view, environment_sampler) =
-            environment(gpu, optics.environment_map.as_deref());
-        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("hashed"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: lenses.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: slots.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: ids.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 8,
-                    resource: wgpu::BindingResource::TextureView(&environment_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 9,
-                    resource: wgpu::BindingResource::Sampler(&environment_sampler),
-                },
-            ],
-        });
+        let bind_group = bind_group(
+            gpu,
+            &self.layout,
+            "hashed",
+            &[&uniform, &lenses, &slots, &ids],
+            optics,
+        );
         let d = Draw {
             pipeline: &self.pipeline,
             bind_group: &bind_group,

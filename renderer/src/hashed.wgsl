@@ -18,19 +18,9 @@ struct VertexOut {
 @vertex
 fn vs_main(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>) -> VertexOut {
     // The proxy: the envelope pushed out by the largest radius, so it covers every sphere.
-    let p = position + normal * globals.proxy_offset - globals.eye;
-    let view = vec3<f32>(dot(p, globals.right), dot(p, globals.up), dot(p, globals.forward));
-    let near = 1e-4 * globals.grid.cell_size;
-    let far = 1e6 * globals.grid.cell_size;
     var out: VertexOut;
-    // A perspective projection built from the same basis the fragment rays use.
-    out.clip = vec4<f32>(
-        view.x / (globals.tan_half_fov * globals.aspect),
-        view.y / globals.tan_half_fov,
-        (view.z * far / (far - near)) - near * far / (far - near),
-        view.z,
-    );
-    out.depth = view.z;
+    out.clip = project(position + normal * globals.proxy_offset, globals.grid.cell_size);
+    out.depth = out.clip.w;
     return out;
 }
 

@@ -3,7 +3,7 @@
 
 use crate::camera::Camera;
 use crate::frame::{
-    buffer, draw, environment, environment_entries, pipeline, uniform_entry, Draw, Frame,
+    bind_group, buffer, draw, environment_entries, pipeline, uniform_entry, Draw, Frame,
 };
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::globals;
@@ -152,30 +152,13 @@ impl UvGridRenderer {
             bytemuck::cast_slice(&vertices),
             wgpu::BufferUsages::VERTEX,
         );
-        let (environment_view, environment_sampler) =
-            environment(gpu, optics.environment_map.as_deref());
-        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("uv-grid"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: grid_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 8,
-                    resource: wgpu::BindingResource::TextureView(&environment_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 9,
-                    resource: wgpu::BindingResource::Sampler(&environment_sampler),
-                },
-            ],
-        });
+        let bind_group = bind_group(
+            gpu,
+            &self.layout,
+            "uv-grid",
+            &[&uniform, &grid_buffer],
+            optics,
+        );
         let d = Draw {
             pipeline: &self.pipeline,
             bind_group: &bind_group,

@@ -37,17 +37,8 @@ fn vs_main(
     @location(3) tangent_u: vec3<f32>,
     @location(4) tangent_v: vec3<f32>,
 ) -> VertexOut {
-    let p = position + normal * uv_grid.radius - globals.eye;
-    let view = vec3<f32>(dot(p, globals.right), dot(p, globals.up), dot(p, globals.forward));
-    let near = 1e-4 * uv_grid.spacing;
-    let far = 1e7 * uv_grid.spacing;
     var out: VertexOut;
-    out.clip = vec4<f32>(
-        view.x / (globals.tan_half_fov * globals.aspect),
-        view.y / globals.tan_half_fov,
-        (view.z * far / (far - near)) - near * far / (far - near),
-        view.z,
-    );
+    out.clip = project(position + normal * uv_grid.radius, uv_grid.spacing);
     out.surface = position;
     out.normal = normal;
     out.uv = uv;
