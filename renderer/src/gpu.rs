@@ -23,8 +23,6 @@ pub enum RenderError {
     NoUvs { path: String },
     #[error("the GPU failed while rendering: {0}")]
     Gpu(String),
-    #[error("{path}: {detail}")]
-    Output { path: String, detail: String },
 }
 
 /// An adapter, device and queue.

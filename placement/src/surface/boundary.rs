@@ -50,10 +50,6 @@ impl BoundaryIndex {
         }
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.edges.is_empty()
-    }
-
     /// Boundary edges that may lie within `radius` of `p`, each once, as (start, end, inner point).
     pub fn edges_near(&self, p: DVec3, radius: f64) -> Vec<[DVec3; 3]> {
         let mut ids: Vec<u32> = Vec::new();
