@@ -1,5 +1,6 @@
-//! Renders `assets/pseudopupil.png`: the default eye from three directions, the pseudopupil
-//! sliding over it as the camera moves. `cargo run --release -p renderer --example render_figures`
+//! Renders `assets/pseudopupil.png` (the default eye from three directions, the pseudopupil
+//! sliding over it as the camera moves) and `assets/drosophila.png` (the micro-CT fruit-fly eye
+//! baked with its real facet count). `cargo run --release -p renderer --example render_figures`
 
 use glam::DVec3;
 use renderer::{Camera, Gpu, HashedRenderer, Optics};
@@ -40,5 +41,16 @@ fn main() -> anyhow::Result<()> {
     let out = assets.join("pseudopupil.png");
     figure.save(&out)?;
     println!("wrote {} on {}", out.display(), gpu.describe());
+
+    // The fly's left eye: its outer side (facing +y), 750 lenses as a real Drosophila eye has.
+    let mut options = placement::BakeOptions::DEFAULT.with_count(750);
+    options.facing = Some((DVec3::Y, 0.0));
+    options.units = Some(placement::Units::Metre);
+    let fly = placement::bake(&assets.join("real/drosophila/LEye.stl"), &options, &mut |_| {})?.layout;
+    let camera = Camera::framing(&fly, 30.0);
+    let frame = renderer.render(&gpu, &fly, "LEye.stl", &camera, &Optics::DEFAULT, 2 * size, size)?;
+    let out = assets.join("drosophila.png");
+    frame.to_image().save(&out)?;
+    println!("wrote {}", out.display());
     Ok(())
 }
