@@ -204,6 +204,37 @@ pub(crate) struct Sites {
 }
 
 impl Sites {
+    /// Distance from site `i` to its nearest facing neighbour, searching out to `reach`.
+    pub fn nearest(&self, i: usize, reach: f64) -> Option<f64> {
+        self.grid
+            .nearest(
+                &self.positions,
+                self.positions[i],
+                Some(self.normals[i]),
+                Some(i as u32),
+                reach,
+            )
+            .map(|(_, d)| d)
+    }
+
+    /// The tangent-plane Voronoi cell of site `i`, searching from `search` out to four times it.
+    pub fn cell(
+        &self,
+        i: usize,
+        boundary: Option<&crate::surface::BoundaryIndex>,
+        search: f64,
+    ) -> crate::voronoi::TangentCell {
+        crate::voronoi::tangent_cell(
+            i as u32,
+            &self.positions,
+            self.normals[i],
+            &self.grid,
+            boundary,
+            search,
+            4.0 * search,
+        )
+    }
+
     pub fn new(surface: &Surface, points: &[SurfacePoint], cell: f64) -> Sites {
         let positions: Vec<DVec3> = points.iter().map(|p| p.position).collect();
         let normals = surface.normals_at(points);

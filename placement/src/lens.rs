@@ -2,7 +2,6 @@
 
 use crate::grid::Sites;
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
-use crate::voronoi::tangent_cell;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -53,33 +52,19 @@ pub fn build_lenses(
 ) -> Vec<Lens> {
     let spacing = surface.hex_spacing(points.len());
     let search = 2.5 * spacing;
-    let Sites {
-        positions: sites,
-        normals,
-        grid,
-    } = Sites::new(surface, points, search);
+    let sites = Sites::new(surface, points, search);
     let extent = surface.diagonal().max(search);
     (0..points.len())
         .into_par_iter()
         .map(|i| {
             let p = points[i];
-            let normal = normals[i];
+            let normal = sites.normals[i];
             let axis = axes.and_then(|a| a[i]).unwrap_or(normal);
-            let cell = tangent_cell(
-                i as u32,
-                &sites,
-                normal,
-                &grid,
-                boundary,
-                search,
-                4.0 * search,
-            );
-            let nearest = grid
-                .nearest(&sites, p.position, Some(normal), Some(i as u32), extent)
-                .map(|(_, d)| d);
+            let cell = sites.cell(i, boundary, search);
+            let nearest = sites.nearest(i, extent);
             let neighbour_distances: Vec<f64> = cell
                 .neighbours()
-                .map(|j| sites[j as usize].distance(p.position))
+                .map(|j| sites.positions[j as usize].distance(p.position))
                 .collect();
             let local = if neighbour_distances.is_empty() {
                 nearest.unwrap_or(spacing)

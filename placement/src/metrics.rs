@@ -4,7 +4,7 @@
 
 use crate::grid::{PointGrid, Sites};
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
-use crate::voronoi::{tangent_basis, tangent_cell, to_tangent};
+use crate::voronoi::{tangent_basis, to_tangent};
 use glam::DVec3;
 use rayon::prelude::*;
 use spade::{DelaunayTriangulation, Point2, Triangulation};
@@ -43,19 +43,13 @@ fn measure_each(
 ) -> Vec<LensMeasure> {
     let a = surface.hex_spacing(points.len());
     let search = 2.5 * a;
-    let Sites {
-        positions: sites,
-        normals,
-        grid,
-    } = Sites::new(surface, points, search);
+    let sites = Sites::new(surface, points, search);
     let extent = surface.diagonal().max(search);
     (0..points.len())
         .into_par_iter()
         .map(|i| {
-            let (p, normal) = (sites[i], normals[i]);
-            let nearest = grid
-                .nearest(&sites, p, Some(normal), Some(i as u32), extent)
-                .map_or(0.0, |(_, d)| d);
+            let (p, normal) = (sites.positions[i], sites.normals[i]);
+            let nearest = sites.nearest(i, extent).unwrap_or(0.0);
             let interior = boundary.is_none_or(|b| b.distance_within(p, 2.0 * a).is_none());
             if !interior {
                 return LensMeasure {
@@ -65,16 +59,8 @@ fn measure_each(
                     valence: 0,
                 };
             }
-            let cell = tangent_cell(
-                i as u32,
-                &sites,
-                normal,
-                &grid,
-                boundary,
-                search,
-                4.0 * search,
-            );
-            let valence = delaunay_valence(&sites, i, normal, &grid, search);
+            let cell = sites.cell(i, boundary, search);
+            let valence = delaunay_valence(&sites.positions, i, normal, &sites.grid, search);
             LensMeasure {
                 nearest,
                 interior,

@@ -46,9 +46,22 @@ fn main() -> anyhow::Result<()> {
     let mut options = placement::BakeOptions::DEFAULT.with_count(750);
     options.facing = Some((DVec3::Y, 0.0));
     options.units = Some(placement::Units::Metre);
-    let fly = placement::bake(&assets.join("real/drosophila/LEye.stl"), &options, &mut |_| {})?.layout;
+    let fly = placement::bake(
+        &assets.join("real/drosophila/LEye.stl"),
+        &options,
+        &mut |_| {},
+    )?
+    .layout;
     let camera = Camera::framing(&fly, 30.0);
-    let frame = renderer.render(&gpu, &fly, "LEye.stl", &camera, &Optics::DEFAULT, 2 * size, size)?;
+    let frame = renderer.render(
+        &gpu,
+        &fly,
+        "LEye.stl",
+        &camera,
+        &Optics::DEFAULT,
+        2 * size,
+        size,
+    )?;
     let out = assets.join("drosophila.png");
     frame.to_image().save(&out)?;
     println!("wrote {}", out.display());

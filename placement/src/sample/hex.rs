@@ -7,7 +7,6 @@
 
 use crate::grid::Sites;
 use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfacePoint};
-use crate::voronoi::tangent_cell;
 use rayon::prelude::*;
 
 /// A move whose target lies farther than this fraction of the spacing from the surface is refused.
@@ -104,11 +103,7 @@ pub fn relax_hex(
     // once moves have become small.
     let calm = 0.05;
     while stats.iterations < options.max_iterations {
-        let Sites {
-            positions: sites,
-            normals,
-            grid,
-        } = Sites::new(surface, &points, search);
+        let sites = Sites::new(surface, &points, search);
         let omega = if stats.iterations > 0 && stats.last_move < calm {
             options.over_relaxation
         } else {
@@ -118,8 +113,7 @@ pub fn relax_hex(
             .into_par_iter()
             .map(|i| {
                 let p = points[i as usize];
-                let normal = normals[i as usize];
-                let cell = tangent_cell(i, &sites, normal, &grid, boundary, search, 4.0 * search);
+                let cell = sites.cell(i as usize, boundary, search);
                 if !cell.is_closed() {
                     return (p, 0.0);
                 }
