@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use placement::{bake_mesh, procedural, BakeOptions};
-use renderer::{Camera, Gpu, HashedRenderer, Optics, UvGridRenderer};
+use renderer::{Camera, Gpu, HashedRenderer, Optics, Quality, UvGridRenderer};
 use std::time::Duration;
 
 fn methods(c: &mut Criterion) {
@@ -26,7 +26,16 @@ fn methods(c: &mut Criterion) {
     group.bench_function("hashed", |b| {
         b.iter(|| {
             hashed
-                .render(&gpu, &layout, "bench", &camera, &Optics::DEFAULT, 512, 512)
+                .render(
+                    &gpu,
+                    &layout,
+                    "bench",
+                    &camera,
+                    &Optics::DEFAULT,
+                    &Quality::DEFAULT,
+                    512,
+                    512,
+                )
                 .unwrap()
         })
     });
@@ -39,6 +48,7 @@ fn methods(c: &mut Criterion) {
                     "bench",
                     &camera,
                     &Optics::DEFAULT,
+                    &Quality::DEFAULT,
                     None,
                     512,
                     512,

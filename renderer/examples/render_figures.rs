@@ -3,7 +3,7 @@
 //! baked with its real facet count). `cargo run --release -p renderer --example render_figures`
 
 use glam::DVec3;
-use renderer::{Camera, Gpu, HashedRenderer, Optics};
+use renderer::{Camera, Gpu, HashedRenderer, Optics, Quality};
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {
@@ -33,6 +33,7 @@ fn main() -> anyhow::Result<()> {
             "default.lens",
             &camera,
             &Optics::DEFAULT,
+            &Quality::DEFAULT,
             size,
             size,
         )?;
@@ -59,6 +60,7 @@ fn main() -> anyhow::Result<()> {
         "LEye.stl",
         &camera,
         &Optics::DEFAULT,
+        &Quality::DEFAULT,
         2 * size,
         size,
     )?;

@@ -50,7 +50,18 @@ struct Globals {
     // How far the proxy is pushed out along the normals: the largest lens radius.
     proxy_offset: f32,
     fresnel: u32,
-    pad: u32,
+    // Camera samples per pixel.
+    spp: u32,
+    // Whether stages the scene does not need are skipped (Quality::shortcuts).
+    shortcuts: u32,
+    // Whether reflections are looked up (not when the environment is black).
+    reflections: u32,
+    pad0: u32,
+    pad1: u32,
+    // Colour of camera samples that miss the eye.
+    background: vec3<f32>,
+    // With shortcuts, no supersampling where the first lens spans more pixels than this.
+    facet_pixels: f32,
     grid: Grid,
 }
 const NO_LENS: u32 = 0xffffffffu;
@@ -153,6 +164,12 @@ fn camera_ray(pixel: vec2<f32>) -> vec3<f32> {
             + globals.right * (ndc.x * globals.tan_half_fov * globals.aspect)
             + globals.up * (ndc.y * globals.tan_half_fov),
     );
+}
+
+// Offset in [0, 1)^2 of sample i of spp from the pixel corner, as `sampling::sample_offset`:
+// Hammersley points shifted so that sample 0 is the pixel centre.
+fn sample_offset(i: u32, spp: u32) -> vec2<f32> {
+    return fract(vec2<f32>(f32(i) / f32(max(spp, 1u)), f32(reverseBits(i)) / 4294967296.0) + 0.5);
 }
 
 struct FragmentOut {

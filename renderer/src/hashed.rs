@@ -8,6 +8,7 @@ use crate::frame::{
 };
 use crate::gpu::{Gpu, RenderError};
 use crate::optics::Optics;
+use crate::quality::Quality;
 use crate::raw::GlobalsRaw;
 use placement::{LensLayout, Section};
 
@@ -57,6 +58,7 @@ impl HashedRenderer {
         path: &str,
         camera: &Camera,
         optics: &Optics,
+        quality: &Quality,
         width: u32,
         height: u32,
     ) -> Result<Frame, RenderError> {
@@ -85,7 +87,7 @@ impl HashedRenderer {
         let uniform = buffer(
             gpu,
             "globals",
-            bytemuck::bytes_of(&globals(layout, camera, optics, width, height)),
+            bytemuck::bytes_of(&globals(layout, camera, optics, quality, width, height)),
             wgpu::BufferUsages::UNIFORM,
         );
         let bind_group = bind_group(
@@ -112,6 +114,7 @@ pub fn globals(
     layout: &LensLayout,
     camera: &Camera,
     optics: &Optics,
+    quality: &Quality,
     width: u32,
     height: u32,
 ) -> GlobalsRaw {
@@ -132,10 +135,18 @@ pub fn globals(
         rhabdom: optics.rhabdom as f32,
         rhabdom_color: optics.rhabdom_color,
         depth: optics.depth_in_radii() as f32,
-        max_events: optics.max_events.max(1),
+        max_events: quality.max_events.max(1),
         proxy_offset: layout.lenses.iter().map(|l| l.radius).fold(0.0, f32::max),
-        fresnel: optics.fresnel as u32,
-        _pad: 0,
+        fresnel: quality.fresnel as u32,
+        spp: quality.spp.max(1),
+        shortcuts: quality.shortcuts as u32,
+        // Reflections of a black environment add nothing: with shortcuts they are not looked up.
+        reflections: (quality.fresnel && !(quality.shortcuts && optics.environment == [0.0; 3]))
+            as u32,
+        _pad0: 0,
+        _pad1: 0,
+        background: optics.background,
+        facet_pixels: quality.facet_pixels,
         grid: layout.hash.grid,
     }
 }

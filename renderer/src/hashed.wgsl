@@ -55,9 +55,8 @@ fn find_slot(cell: vec3<u32>) -> CellSlot {
     return CellSlot(EMPTY_KEY, 0u, 0u);
 }
 
-// Nearest entry (or, from inside, exit) of the ray with sphere `id`, beyond `t_min`.
-fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, id: u32, t_min: f32) -> f32 {
-    let lens = lenses[id];
+// Nearest entry of the ray into `lens` from outside, beyond `t_min`.
+fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> f32 {
     let oc = origin - lens.center;
     let b = dot(oc, dir);
     let c = dot(oc, oc) - lens.radius * lens.radius;
@@ -72,18 +71,30 @@ fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, id: u32, t_min: f32) -> f32 {
     return INFINITY;
 }
 
+// A camera ray that enters no sphere but passes between them sees the pigment layer: the plane
+// of the tested lens whose axis point it crosses nearest (in lens spacings), if within this.
+const FLOOR_REACH: f32 = 1.0;
+
+// With shortcuts, a ray leaving a lens is not walked to its neighbours when it stays within this
+// many lens spacings (less a radius) of the lens's axis all the way to the pigment plane: the
+// neighbouring spheres lie outside that cylinder (their centres are about a spacing away).
+const NEIGHBOUR_CLEARANCE: f32 = 0.9;
+
 struct Hit {
     t: f32,
     lens: u32,
     tests: u32,
+    // The lens whose pigment plane the ray crosses nearest its axis point (tracked on request).
+    floor: u32,
+    floor_distance: f32,
 }
 
 // First sphere entered along the ray in (t_min, t_max), skipping `skip`: a 3D DDA over the grid's
 // cells. A sphere entered at t contains the point at t, so it is listed in the cell visited at t:
 // once the best hit lies within the current cell, no later cell can beat it.
-fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u32) -> Hit {
+fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u32, track_floor: bool) -> Hit {
     let g = globals.grid;
-    var best = Hit(INFINITY, NO_LENS, 0u);
+    var best = Hit(INFINITY, NO_LENS, 0u, NO_LENS, FLOOR_REACH);
     let lo = g.origin;
     let hi = g.origin + vec3<f32>(g.dims) * g.cell_size;
     // A zero component would divide to NaN in the slab test; a tiny one gives the same traversal.
@@ -125,10 +136,20 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
             m1 = m0;
             m0 = id;
             best.tests = best.tests + 1u;
-            let t = sphere_hit(origin, dir, id, t_min);
+            let lens = lenses[id];
+            let t = sphere_hit(origin, dir, lens, t_min);
             if (t < best.t && t < t_max) {
                 best.t = t;
                 best.lens = id;
+            }
+            if (track_floor) {
+                let t_plane = plane_t(origin, dir, lens);
+                let foot = lens.center - lens.axis * (globals.depth * lens.radius);
+                let d = distance(origin + dir * t_plane, foot) / lens.spacing;
+                if (t_plane < INFINITY && d < best.floor_distance) {
+                    best.floor = id;
+                    best.floor_distance = d;
+                }
             }
         }
         let t_cell_exit = min(min(t_next.x, t_next.y), t_next.z);
@@ -152,11 +173,23 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
     return best;
 }
 
+// Whether a ray leaving `lens` at `origin` stays clear of its neighbours down to its pigment plane,
+// `t_plane` along the ray (lateral distance from the axis is convex along a segment).
+fn stays_in_own_column(origin: vec3<f32>, dir: vec3<f32>, t_plane: f32, lens: Lens) -> bool {
+    let e = origin - lens.center;
+    let p = e + dir * t_plane;
+    let lateral = max(length(e - lens.axis * dot(e, lens.axis)), length(p - lens.axis * dot(p, lens.axis)));
+    return lateral < NEIGHBOUR_CLEARANCE * lens.spacing - lens.radius;
+}
+
 struct Traced {
     color: vec3<f32>,
     tests: u32,
-    // The first lens the camera ray entered, or NO_LENS.
+    // The first lens the camera ray entered (NO_LENS if none), and where.
     first: u32,
+    t_first: f32,
+    // Whether the ray met the eye (a lens or the pigment between lenses).
+    on_eye: bool,
 }
 
 fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32) -> Traced {
@@ -168,26 +201,36 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32) -> Traced {
     var last = NO_LENS;
     var shaded_lens = NO_LENS;
     var first = NO_LENS;
+    var t_first = INFINITY;
+    var floor = NO_LENS;
     let eps = 1e-5 * globals.grid.cell_size;
     for (var event = 0u; event < globals.max_events; event = event + 1u) {
         // After a lens, only spheres before its pigment plane can intercept the ray.
         var t_max = INFINITY;
         if (shaded_lens != NO_LENS) {
-            t_max = plane_t(origin, dir, lenses[shaded_lens]);
+            let lens = lenses[shaded_lens];
+            t_max = plane_t(origin, dir, lens);
+            if (globals.shortcuts != 0u && t_max < INFINITY && stays_in_own_column(origin, dir, t_max, lens)) {
+                break;
+            }
         }
         // The camera ray starts a little before the proxy (which lies a largest radius outside the
         // lens centres, so a margin of two radii keeps every sphere entry ahead of it).
         let t_from = select(eps, max(eps, t_start), event == 0u);
-        let hit = first_hit(origin, dir, t_from, t_max, last);
+        let hit = first_hit(origin, dir, t_from, t_max, last, event == 0u);
         tests = tests + hit.tests;
         if (hit.lens == NO_LENS) {
+            floor = hit.floor;
             break;
         }
         if (first == NO_LENS) {
             first = hit.lens;
+            t_first = hit.t;
         }
         let passage = through_lens(lenses[hit.lens], origin + dir * hit.t, dir);
-        color = color + weight * passage.reflected * environment(passage.reflected_dir);
+        if (globals.reflections != 0u) {
+            color = color + weight * passage.reflected * environment(passage.reflected_dir);
+        }
         weight = weight * passage.transmitted;
         if (!passage.escaped) {
             break;
@@ -198,16 +241,41 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32) -> Traced {
         shaded_lens = hit.lens;
     }
     if (shaded_lens == NO_LENS) {
-        // The ray misses every sphere but crosses the envelope: it sees the pigment layer directly.
-        return Traced(color + weight * globals.pigment, tests, first);
+        if (floor == NO_LENS) {
+            return Traced(globals.background, tests, NO_LENS, INFINITY, false);
+        }
+        // Between the lenses: the pigment layer directly.
+        return Traced(pigment_at(origin, dir, lenses[floor]), tests, NO_LENS, INFINITY, true);
     }
-    return Traced(color + weight * pigment_at(origin, dir, lenses[shaded_lens]), tests, first);
+    return Traced(color + weight * pigment_at(origin, dir, lenses[shaded_lens]), tests, first, t_first, true);
 }
 
 @fragment
 fn fs_main(in: VertexOut) -> FragmentOut {
-    let dir = camera_ray(in.clip.xy);
-    let t_proxy = in.depth / dot(dir, globals.forward);
-    let traced = trace(globals.eye, dir, t_proxy - 3.0 * globals.proxy_offset);
-    return FragmentOut(vec4<f32>(traced.color, 1.0), vec2<u32>(traced.first, traced.tests));
+    let corner = floor(in.clip.xy);
+    let first_dir = camera_ray(corner + sample_offset(0u, globals.spp));
+    // Every sample starts from the proxy depth at the pixel centre: the margin covers the rest.
+    let t_start = in.depth / dot(first_dir, globals.forward) - 3.0 * globals.proxy_offset;
+    let first = trace(globals.eye, first_dir, t_start);
+    var spp = max(globals.spp, 1u);
+    if (globals.shortcuts != 0u && first.first != NO_LENS) {
+        // A facet many pixels wide is smooth inside; sampling it more only sharpens its rim.
+        let pixel = 2.0 * globals.tan_half_fov / globals.height * first.t_first;
+        if (2.0 * lenses[first.first].radius > globals.facet_pixels * pixel) {
+            spp = 1u;
+        }
+    }
+    var color = first.color;
+    var tests = first.tests;
+    var on_eye = first.on_eye;
+    for (var i = 1u; i < spp; i = i + 1u) {
+        let s = trace(globals.eye, camera_ray(corner + sample_offset(i, spp)), t_start);
+        color = color + s.color;
+        tests = tests + s.tests;
+        on_eye = on_eye || s.on_eye;
+    }
+    if (!on_eye) {
+        discard;
+    }
+    return FragmentOut(vec4<f32>(color / f32(spp), 1.0), vec2<u32>(first.first, tests));
 }

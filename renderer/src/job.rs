@@ -1,10 +1,12 @@
 //! One `render` run: read a layout, draw it, write the PNG and whatever else was asked for.
 
 use crate::camera::Camera;
+use crate::cpu::CpuRenderer;
 use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::HashedRenderer;
 use crate::optics::Optics;
+use crate::quality::{Backend, Quality};
 use crate::stats::{lens_stats, mean_tests_per_pixel, pupil};
 use crate::uv_grid::UvGridRenderer;
 use glam::DVec3;
@@ -33,6 +35,7 @@ pub struct RenderJob {
     pub up: Option<DVec3>,
     pub fov: f64,
     pub optics: Optics,
+    pub quality: Quality,
     pub method: Method,
     /// Write `id,px,py,pixels,brightness` per lens here.
     pub lens_stats: Option<PathBuf>,
@@ -75,6 +78,24 @@ fn median_min(mut seconds: Vec<f64>) -> (f64, f64) {
     (seconds[seconds.len() / 2], seconds[0])
 }
 
+enum Renderer {
+    Cpu(CpuRenderer),
+    Hashed(HashedRenderer, Gpu),
+    UvGrid(UvGridRenderer, Option<(u32, u32)>, Gpu),
+}
+
+impl Renderer {
+    fn describe(&self) -> String {
+        match self {
+            Renderer::Cpu(_) => format!(
+                "CPU reference tracer ({} threads)",
+                rayon::current_num_threads()
+            ),
+            Renderer::Hashed(_, gpu) | Renderer::UvGrid(_, _, gpu) => gpu.describe(),
+        }
+    }
+}
+
 pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let layout = LensLayout::read(&job.layout)?;
     let mut optics = job.optics.clone();
@@ -105,17 +126,34 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "--up is parallel to the view direction".into(),
         ));
     }
-    let gpu = Gpu::new()?;
     let name = job.layout.display().to_string();
-    let (hashed, uv_grid) = match job.method {
-        Method::Hashed => (Some(HashedRenderer::new(&gpu)), None),
-        Method::UvGrid { cells } => (None, Some((UvGridRenderer::new(&gpu), cells))),
-    };
-    let (w, h, optics) = (job.width, job.height, &optics);
-    let draw = || match (&hashed, &uv_grid) {
-        (Some(r), _) => r.render(&gpu, &layout, &name, &camera, optics, w, h),
-        (None, Some((r, cells))) => r.render(&gpu, &layout, &name, &camera, optics, *cells, w, h),
-        (None, None) => unreachable!("one renderer is always built"),
+    let (w, h, optics, quality) = (job.width, job.height, &optics, &job.quality);
+    let renderer =
+        match (quality.backend, job.method) {
+            (Backend::Cpu, Method::UvGrid { .. }) => return Err(JobError::Input(
+                "--backend cpu traces the baked lenses; --method uv-grid is a GPU baseline only"
+                    .into(),
+            )),
+            (Backend::Cpu, Method::Hashed) => Renderer::Cpu(CpuRenderer::new(&layout, optics)),
+            (Backend::Gpu, Method::Hashed) => {
+                let gpu = Gpu::new()?;
+                Renderer::Hashed(HashedRenderer::new(&gpu), gpu)
+            }
+            (Backend::Gpu, Method::UvGrid { cells }) => {
+                let gpu = Gpu::new()?;
+                Renderer::UvGrid(UvGridRenderer::new(&gpu), cells, gpu)
+            }
+        };
+    let draw = || -> Result<Frame, JobError> {
+        Ok(match &renderer {
+            Renderer::Cpu(r) => r.render(layout.origin, &camera, quality, w, h),
+            Renderer::Hashed(r, gpu) => {
+                r.render(gpu, &layout, &name, &camera, optics, quality, w, h)?
+            }
+            Renderer::UvGrid(r, cells, gpu) => {
+                r.render(gpu, &layout, &name, &camera, optics, quality, *cells, w, h)?
+            }
+        })
     };
     let frame: Frame = draw()?;
     let mut bench = serde_json::Value::Null;
@@ -129,8 +167,11 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "median_ms": 1e3 * median,
             "min_ms": 1e3 * min,
             "fps": 1.0 / median,
-            // No timestamp queries are used: this is submit-to-idle wall time, readback included.
-            "timing": "submit-to-idle wall time",
+            "timing": match quality.backend {
+                // No timestamp queries are used: this is submit-to-idle wall time, readback included.
+                Backend::Gpu => "submit-to-idle wall time",
+                Backend::Cpu => "CPU trace wall time",
+            },
         });
     }
     let stats = lens_stats(&frame, &layout, &camera);
@@ -140,7 +181,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         "lenses": layout.lenses.len(),
         "method": match job.method { Method::Hashed => "hashed", Method::UvGrid { .. } => "uv-grid" },
         "size": [job.width, job.height],
-        "adapter": gpu.describe(),
+        "adapter": renderer.describe(),
+        "backend": match quality.backend { Backend::Gpu => "gpu", Backend::Cpu => "cpu" },
+        "quality": {
+            "max_events": quality.max_events,
+            "spp": quality.spp,
+            "fresnel": quality.fresnel,
+            "path_depth": quality.path_depth,
+            "shortcuts": quality.shortcuts,
+        },
         "camera": { "from": camera.from.to_array(), "at": camera.at.to_array(), "up": camera.up.to_array(), "fov": camera.fov },
         "mean_sphere_tests_per_pixel": mean_tests_per_pixel(&frame),
         "pupil": {
@@ -176,7 +225,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         )?;
     }
     Ok(JobSummary {
-        adapter: gpu.describe(),
+        adapter: renderer.describe(),
         lenses: layout.lenses.len(),
         report,
     })

@@ -27,7 +27,7 @@
 //!   `ρ = 0.25 ×` the local lens spacing is centred on the axis; elsewhere it has the pigment colour.
 //! - A view ray takes the first sphere it meets (found by a 3D DDA over the hash grid's cells),
 //!   refracts in, leaves through the far wall (or is totally internally reflected), may enter
-//!   neighbouring spheres up to [`Optics::max_events`] entries in all, and is shaded by the pigment
+//!   neighbouring spheres up to [`Quality::max_events`] entries in all, and is shaded by the pigment
 //!   layer of the last lens it passed. Fresnel reflection at each interface adds the environment
 //!   colour. A ray that misses every sphere but crosses the eye's envelope sees the pigment directly.
 //!
@@ -35,20 +35,26 @@
 //! together they form the pseudopupil, which follows the viewer over the eye.
 
 mod camera;
+mod cpu;
 mod frame;
 mod gpu;
 mod hashed;
 mod job;
 mod optics;
+mod quality;
 pub mod raw;
+mod sampling;
 mod stats;
 mod uv_grid;
 
 pub use camera::Camera;
+pub use cpu::{decode_srgb, encode_srgb, CpuRenderer};
 pub use frame::{Frame, NO_LENS};
 pub use gpu::{Gpu, RenderError};
 pub use hashed::{globals, HashedRenderer, HASHED_WGSL};
 pub use job::{run, JobError, JobSummary, Method, RenderJob};
 pub use optics::Optics;
+pub use quality::{Backend, Preset, Quality};
+pub use sampling::sample_offset;
 pub use stats::{lens_stats, mean_tests_per_pixel, pupil, LensStat, Pupil};
 pub use uv_grid::{default_cells, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};

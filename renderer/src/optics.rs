@@ -1,4 +1,5 @@
-//! The optical model's parameters (see the crate docs for the model itself).
+//! The optical model's parameters (see the crate docs for the model itself); how much of it a
+//! render computes is [`crate::Quality`].
 
 /// Optical parameters of a render; colours are linear RGB.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,15 +38,6 @@ pub struct Optics {
     ///
     /// Default value: `[0.02, 0.02, 0.025]`.
     pub background: [f32; 3],
-    /// Most sphere entries a ray may make (1 = the first sphere only; more follows it into
-    /// neighbouring lenses).
-    ///
-    /// Default value: `4`.
-    pub max_events: u32,
-    /// Whether Fresnel reflection at each interface mixes in the environment.
-    ///
-    /// Default value: `true`.
-    pub fresnel: bool,
 }
 
 impl Optics {
@@ -58,8 +50,6 @@ impl Optics {
         environment: [0.60, 0.65, 0.72],
         environment_map: None,
         background: [0.02, 0.02, 0.025],
-        max_events: 4,
-        fresnel: true,
     };
 
     /// The pigment depth in lens radii that this model uses.
@@ -77,10 +67,6 @@ impl Optics {
     }
     pub fn with_rhabdom(mut self, rhabdom: f64) -> Self {
         self.rhabdom = rhabdom;
-        self
-    }
-    pub fn with_fresnel(mut self, fresnel: bool) -> Self {
-        self.fresnel = fresnel;
         self
     }
 }

@@ -26,7 +26,13 @@ pub struct GlobalsRaw {
     pub max_events: u32,
     pub proxy_offset: f32,
     pub fresnel: u32,
-    pub _pad: u32,
+    pub spp: u32,
+    pub shortcuts: u32,
+    pub reflections: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub background: [f32; 3],
+    pub facet_pixels: f32,
     pub grid: GridRaw,
 }
 

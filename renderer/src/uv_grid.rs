@@ -8,6 +8,7 @@ use crate::frame::{
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::globals;
 use crate::optics::Optics;
+use crate::quality::Quality;
 use crate::raw::UvGridRaw;
 use glam::{Vec2, Vec3};
 use placement::LensLayout;
@@ -99,6 +100,7 @@ impl UvGridRenderer {
         path: &str,
         camera: &Camera,
         optics: &Optics,
+        quality: &Quality,
         cells: Option<(u32, u32)>,
         width: u32,
         height: u32,
@@ -133,7 +135,7 @@ impl UvGridRenderer {
             _pad1: 0,
             _pad2: 0,
         };
-        let globals = globals(layout, camera, optics, width, height);
+        let globals = globals(layout, camera, optics, quality, width, height);
         let uniform = buffer(
             gpu,
             "globals",

@@ -113,7 +113,13 @@ fn globals_uniform_mirrors_its_rust_struct() {
             ("max_events", max_events),
             ("proxy_offset", proxy_offset),
             ("fresnel", fresnel),
-            ("pad", _pad),
+            ("spp", spp),
+            ("shortcuts", shortcuts),
+            ("reflections", reflections),
+            ("pad0", _pad0),
+            ("pad1", _pad1),
+            ("background", background),
+            ("facet_pixels", facet_pixels),
             ("grid", grid),
         ]
     );

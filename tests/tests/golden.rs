@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use placement::LensLayout;
-use renderer::{Camera, Frame, Gpu, HashedRenderer, Optics, UvGridRenderer};
+use renderer::{Camera, Frame, Gpu, HashedRenderer, Optics, Quality, UvGridRenderer};
 use std::path::{Path, PathBuf};
 
 const SIZE: u32 = 160;
@@ -65,6 +65,7 @@ fn default_eye_matches_its_golden_images_for_both_methods() {
             "default.lens",
             &camera(),
             &Optics::DEFAULT,
+            &Quality::DEFAULT,
             SIZE,
             SIZE,
         )
@@ -77,6 +78,7 @@ fn default_eye_matches_its_golden_images_for_both_methods() {
             "default.lens",
             &camera(),
             &Optics::DEFAULT,
+            &Quality::DEFAULT,
             None,
             SIZE,
             SIZE,

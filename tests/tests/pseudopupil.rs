@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use placement::{bake_mesh, procedural, BakeOptions, LensLayout};
-use renderer::{Camera, Frame, Gpu, HashedRenderer, Optics};
+use renderer::{Camera, Frame, Gpu, HashedRenderer, Optics, Quality};
 use std::sync::OnceLock;
 
 const SIZE: u32 = 256;
@@ -25,7 +25,16 @@ fn layout() -> &'static LensLayout {
 fn render(camera: &Camera, optics: &Optics) -> Frame {
     let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
     HashedRenderer::new(&gpu)
-        .render(&gpu, layout(), "hemisphere", camera, optics, SIZE, SIZE)
+        .render(
+            &gpu,
+            layout(),
+            "hemisphere",
+            camera,
+            optics,
+            &Quality::DEFAULT,
+            SIZE,
+            SIZE,
+        )
         .unwrap()
 }
 
@@ -206,6 +215,7 @@ fn uv_grid_baseline_also_shows_a_pupil_facing_the_camera_and_needs_uvs() {
             "hemisphere",
             &camera,
             &optics(),
+            &Quality::DEFAULT,
             None,
             SIZE,
             SIZE,
@@ -229,6 +239,7 @@ fn uv_grid_baseline_also_shows_a_pupil_facing_the_camera_and_needs_uvs() {
             "bare.lens",
             &camera,
             &optics(),
+            &Quality::DEFAULT,
             None,
             SIZE,
             SIZE,

@@ -3,7 +3,7 @@
 
 use clap::Parser;
 use glam::DVec3;
-use renderer::{Camera, JobError, Method, Optics, RenderError, RenderJob};
+use renderer::{Backend, Camera, JobError, Method, Optics, Preset, RenderError, RenderJob};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -14,6 +14,7 @@ use std::process::ExitCode;
 ///   render eye.lens -o eye.png                      (framed from the eye's mean axis)
 ///   render eye.lens -o side.png --look-from 2,0,1 --look-at 0,0,0.5 --size 800x600
 ///   render eye.lens -o eye.png --report eye.json --lens-stats lenses.csv --bench 20
+///   render eye.lens -o exact.png --preset exact     (the CPU reference tracer)
 #[derive(Parser, Debug)]
 #[command(name = "render", version, verbatim_doc_comment)]
 struct Args {
@@ -55,9 +56,28 @@ struct Args {
     /// Environment colour, linear R,G,B in [0, 1].
     #[arg(long, value_parser = parse_color)]
     env_color: Option<[f32; 3]>,
-    /// Most sphere entries per ray (1: first sphere only).
-    #[arg(long, default_value_t = Optics::DEFAULT.max_events)]
-    max_events: u32,
+    /// Quality preset: fast | balanced | high (GPU) | exact (the CPU reference tracer). The
+    /// options below override single knobs of it.
+    #[arg(long, default_value = "balanced", value_parser = ["fast", "balanced", "high", "exact"])]
+    preset: String,
+    /// Where to render: gpu, or cpu (the exact reference tracer) [default: the preset's].
+    #[arg(long, value_parser = ["gpu", "cpu"])]
+    backend: Option<String>,
+    /// Most sphere entries per ray on the GPU (1: first sphere only) [default: the preset's].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    max_events: Option<u32>,
+    /// Camera samples per pixel [default: the preset's].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    spp: Option<u32>,
+    /// Fresnel reflection at the lens surfaces: on or off [default: the preset's].
+    #[arg(long, value_parser = ["on", "off"])]
+    fresnel: Option<String>,
+    /// CPU backend: most interface events along a path [default: 16].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    path_depth: Option<u32>,
+    /// Compute every stage even where the scene does not need it (see the crate docs).
+    #[arg(long)]
+    no_shortcuts: bool,
     /// Which renderer: `hashed` finds lenses from the baked hash; `uv-grid` is the published
     /// baseline that derives them from the mesh's UVs (for comparison: it breaks at UV seams).
     #[arg(long, default_value = "hashed", value_parser = ["hashed", "uv-grid"])]
@@ -142,7 +162,21 @@ fn main() -> ExitCode {
         optics.environment
     };
     optics.environment = args.env_color.unwrap_or(untinted);
-    optics.max_events = args.max_events;
+    let mut quality = Preset::from_name(&args.preset)
+        .expect("clap checks the name")
+        .quality();
+    if let Some(backend) = &args.backend {
+        quality.backend = if backend == "cpu" {
+            Backend::Cpu
+        } else {
+            Backend::Gpu
+        };
+    }
+    quality.max_events = args.max_events.unwrap_or(quality.max_events);
+    quality.spp = args.spp.unwrap_or(quality.spp);
+    quality.fresnel = args.fresnel.map_or(quality.fresnel, |f| f == "on");
+    quality.path_depth = args.path_depth.unwrap_or(quality.path_depth);
+    quality.shortcuts &= !args.no_shortcuts;
     let job = RenderJob {
         layout: args.layout,
         output: args.output.clone(),
@@ -153,6 +187,7 @@ fn main() -> ExitCode {
         up: args.up,
         fov: args.fov,
         optics,
+        quality,
         method: match args.method.as_str() {
             "uv-grid" => Method::UvGrid {
                 cells: args.uv_grid,

@@ -1,0 +1,160 @@
+//! The exact reference tracer (`render --backend cpu`): the same optical model, camera and outputs
+//! as the GPU path, traced in f64 on the CPU without the GPU's shortcuts. It is the ground truth
+//! that every GPU preset's error is measured against.
+//!
+//! Where it is more exact than the GPU path:
+//! - every lens sits in an obvhs BVH (spheres by their boxes, intersected exactly), so no lens is
+//!   missed however large or small it is against the hash cells;
+//! - overlapping spheres are one glass body: a ray crossing from one into another is not refracted;
+//! - the pigment layer is a surface (the envelope offset inward by `D` lens radii, as triangles in
+//!   a second BVH), not one plane per lens, and rays through the gaps between lenses meet it too;
+//! - Fresnel splitting is followed on both branches, reflected and transmitted, at every interface,
+//!   to [`Quality::path_depth`] events or until a branch's weight falls below
+//!   [`Quality::min_weight`];
+//! - every camera sample of [`Quality::spp`] is traced, with the GPU's stratified pattern.
+
+mod bvh;
+mod scene;
+#[cfg(test)]
+mod tests;
+mod trace;
+
+use crate::camera::Camera;
+use crate::frame::{Frame, NO_LENS};
+use crate::optics::Optics;
+use crate::quality::Quality;
+use crate::sampling::sample_offset;
+use glam::DVec3;
+use placement::LensLayout;
+use rayon::prelude::*;
+use scene::Scene;
+
+/// The reference tracer's scene for one layout and optics; build once, render many views.
+pub struct CpuRenderer {
+    scene: Scene,
+    optics: Optics,
+}
+
+/// Linear to sRGB-encoded 8 bits, as an sRGB render target stores it.
+pub fn encode_srgb(linear: f64) -> u8 {
+    let c = linear.clamp(0.0, 1.0);
+    let s = if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0).round() as u8
+}
+
+/// sRGB-encoded 8 bits to linear.
+pub fn decode_srgb(encoded: u8) -> f64 {
+    let s = encoded as f64 / 255.0;
+    if s <= 0.04045 {
+        s / 12.92
+    } else {
+        ((s + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The environment seen along `dir`: the colour, times the equirectangular map (z up) sampled
+/// bilinearly as the GPU samples it (u repeats, v clamps, texels decoded from sRGB first).
+pub(crate) fn environment(optics: &Optics, dir: DVec3) -> DVec3 {
+    let tint = DVec3::from(optics.environment.map(f64::from));
+    let Some(map) = &optics.environment_map else {
+        return tint;
+    };
+    let d = dir.normalize();
+    let u = d.y.atan2(d.x) / std::f64::consts::TAU + 0.5;
+    let v = d.z.clamp(-1.0, 1.0).acos() / std::f64::consts::PI;
+    let (w, h) = (map.width() as i64, map.height() as i64);
+    let (x, y) = (u * w as f64 - 0.5, v * h as f64 - 0.5);
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let texel = |tx: i64, ty: i64| {
+        let p = map.get_pixel(tx.rem_euclid(w) as u32, ty.clamp(0, h - 1) as u32);
+        DVec3::new(decode_srgb(p[0]), decode_srgb(p[1]), decode_srgb(p[2]))
+    };
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let top = texel(x0, y0).lerp(texel(x0 + 1, y0), fx);
+    let bottom = texel(x0, y0 + 1).lerp(texel(x0 + 1, y0 + 1), fx);
+    tint * top.lerp(bottom, fy)
+}
+
+impl CpuRenderer {
+    pub fn new(layout: &LensLayout, optics: &Optics) -> CpuRenderer {
+        CpuRenderer {
+            scene: Scene::new(layout, optics),
+            optics: optics.clone(),
+        }
+    }
+
+    /// Renders from `camera` (world coordinates; `origin` is the layout's) into a frame whose
+    /// `gpu_seconds` is the wall time of the trace.
+    pub fn render(
+        &self,
+        origin: DVec3,
+        camera: &Camera,
+        quality: &Quality,
+        width: u32,
+        height: u32,
+    ) -> Frame {
+        let start = std::time::Instant::now();
+        let optics = &self.optics;
+        let tracer = trace::Tracer {
+            scene: &self.scene,
+            optics,
+            quality,
+        };
+        let (right, up, forward) = camera.basis();
+        let eye = camera.from - origin;
+        let tan = (0.5 * camera.fov.to_radians()).tan();
+        let aspect = width as f64 / height as f64;
+        let spp = quality.spp.max(1);
+        let background = DVec3::from(optics.background.map(f64::from));
+        let rows: Vec<(Vec<u8>, Vec<u32>, Vec<u32>)> = (0..height)
+            .into_par_iter()
+            .map(|y| {
+                let mut rgba = Vec::with_capacity(4 * width as usize);
+                let (mut ids, mut tests) = (Vec::new(), Vec::new());
+                for x in 0..width {
+                    let mut sum = DVec3::ZERO;
+                    let (mut first, mut pixel_tests) = (NO_LENS, 0);
+                    for i in 0..spp {
+                        let (ox, oy) = sample_offset(i, spp);
+                        // The GPU's camera_ray, from the same pixel position.
+                        let ndc_x = (x as f64 + ox) / width as f64 * 2.0 - 1.0;
+                        let ndc_y = 1.0 - (y as f64 + oy) / height as f64 * 2.0;
+                        let dir = (forward + right * (ndc_x * tan * aspect) + up * (ndc_y * tan))
+                            .normalize();
+                        let s = tracer.camera(eye, dir);
+                        sum += if s.on_eye { s.color } else { background };
+                        pixel_tests += s.tests;
+                        if i == 0 {
+                            first = s.first.unwrap_or(NO_LENS);
+                        }
+                    }
+                    let c = sum / spp as f64;
+                    rgba.extend([encode_srgb(c.x), encode_srgb(c.y), encode_srgb(c.z), 255]);
+                    ids.push(first);
+                    tests.push(pixel_tests);
+                }
+                (rgba, ids, tests)
+            })
+            .collect();
+        let mut frame = Frame {
+            width,
+            height,
+            rgba: Vec::with_capacity(4 * (width * height) as usize),
+            lens_ids: Vec::with_capacity((width * height) as usize),
+            tests: Vec::with_capacity((width * height) as usize),
+            gpu_seconds: 0.0,
+        };
+        for (rgba, ids, tests) in rows {
+            frame.rgba.extend(rgba);
+            frame.lens_ids.extend(ids);
+            frame.tests.extend(tests);
+        }
+        frame.gpu_seconds = start.elapsed().as_secs_f64();
+        frame
+    }
+}

@@ -1,0 +1,152 @@
+//! What the reference tracer intersects, built once per layout and optics: the lens spheres, the
+//! pigment layer as a surface (the envelope offset inward, as triangles), and the rhabdom disks on
+//! it. All in f64, relative to the layout origin.
+
+use super::bvh::BoxBvh;
+use crate::optics::Optics;
+use glam::{DVec3, Vec3};
+use placement::{LensLayout, PointGrid};
+
+pub(crate) struct Sphere {
+    pub center: DVec3,
+    pub radius: f64,
+}
+
+/// A rhabdom disk: the points of the pigment layer within `radius` of a lens's axis line, near
+/// where the axis meets the layer.
+struct Rhabdom {
+    center: DVec3,
+    axis: DVec3,
+    radius: f64,
+    /// How far along the axis from `center` the layer may lie and still count as this disk.
+    reach: f64,
+}
+
+pub(crate) struct Scene {
+    pub spheres: Vec<Sphere>,
+    pub sphere_bvh: BoxBvh,
+    /// Pigment-layer triangles (corners).
+    pub pigment: Vec<[DVec3; 3]>,
+    pub pigment_bvh: BoxBvh,
+    rhabdoms: Vec<Rhabdom>,
+    rhabdom_bvh: BoxBvh,
+    /// Scale of the scene, for distance tolerances: the largest lens radius.
+    pub scale: f64,
+}
+
+fn dvec(v: [f32; 3]) -> DVec3 {
+    Vec3::from(v).as_dvec3()
+}
+
+impl Scene {
+    pub fn new(layout: &LensLayout, optics: &Optics) -> Scene {
+        let depth = optics.depth_in_radii();
+        let spheres: Vec<Sphere> = layout
+            .lenses
+            .iter()
+            .map(|l| Sphere {
+                center: dvec(l.center),
+                radius: l.radius as f64,
+            })
+            .collect();
+        let scale = spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
+        let sphere_bvh = BoxBvh::new(
+            &spheres
+                .iter()
+                .map(|s| (s.center - s.radius, s.center + s.radius))
+                .collect::<Vec<_>>(),
+        );
+        // The pigment layer lies D radii below the envelope: each vertex moves inward along its
+        // normal by D times the radius of its nearest lens.
+        let centers: Vec<DVec3> = spheres.iter().map(|s| s.center).collect();
+        let mean_spacing = layout.lenses.iter().map(|l| l.spacing as f64).sum::<f64>()
+            / layout.lenses.len().max(1) as f64;
+        let grid = PointGrid::new(&centers, mean_spacing.max(f64::MIN_POSITIVE));
+        let inward: Vec<DVec3> = layout
+            .mesh
+            .positions
+            .iter()
+            .zip(&layout.mesh.normals)
+            .map(|(&p, &n)| {
+                let p = dvec(p);
+                let radius = grid
+                    .nearest(&centers, p, None, None, f64::INFINITY)
+                    .map_or(scale, |(i, _)| spheres[i as usize].radius);
+                p - dvec(n).normalize_or_zero() * depth * radius
+            })
+            .collect();
+        let pigment: Vec<[DVec3; 3]> = layout
+            .mesh
+            .indices
+            .iter()
+            .map(|t| t.map(|i| inward[i as usize]))
+            .collect();
+        let pigment_bvh = BoxBvh::new(
+            &pigment
+                .iter()
+                .map(|[a, b, c]| (a.min(*b).min(*c), a.max(*b).max(*c)))
+                .collect::<Vec<_>>(),
+        );
+        let rhabdoms: Vec<Rhabdom> = layout
+            .lenses
+            .iter()
+            .map(|l| {
+                let axis = dvec(l.axis).normalize_or_zero();
+                let radius = l.radius as f64;
+                Rhabdom {
+                    center: dvec(l.center) - axis * depth * radius,
+                    axis,
+                    radius: optics.rhabdom * l.spacing as f64,
+                    reach: radius,
+                }
+            })
+            .collect();
+        let rhabdom_bvh = BoxBvh::new(
+            &rhabdoms
+                .iter()
+                .map(|r| {
+                    let half = DVec3::splat(r.radius.max(r.reach));
+                    (r.center - half, r.center + half)
+                })
+                .collect::<Vec<_>>(),
+        );
+        Scene {
+            spheres,
+            sphere_bvh,
+            pigment,
+            pigment_bvh,
+            rhabdoms,
+            rhabdom_bvh,
+            scale,
+        }
+    }
+
+    /// Whether pigment-layer point `q` lies on a rhabdom disk.
+    pub fn in_rhabdom(&self, q: DVec3) -> bool {
+        let mut dark = false;
+        self.rhabdom_bvh.containing(q, |i| {
+            let r = &self.rhabdoms[i as usize];
+            let d = q - r.center;
+            let along = d.dot(r.axis);
+            if along.abs() <= r.reach && (d - r.axis * along).length_squared() < r.radius * r.radius
+            {
+                dark = true;
+            }
+        });
+        dark
+    }
+
+    /// A sphere other than `except` that holds `p` strictly inside (overlapping spheres form one
+    /// glass body).
+    pub fn sphere_containing(&self, p: DVec3, except: u32) -> Option<u32> {
+        let mut found = None;
+        self.sphere_bvh.containing(p, |i| {
+            let s = &self.spheres[i as usize];
+            let inside = p.distance_squared(s.center) < s.radius * s.radius * (1.0 - 1e-9);
+            if i != except && inside && found.is_none_or(|f| i < f) {
+                found = Some(i);
+            }
+        });
+        found
+    }
+}

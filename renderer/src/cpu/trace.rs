@@ -1,0 +1,276 @@
+//! The reference tracer's light transport: Whitted-style splitting at every glass interface
+//! (Fresnel reflection and transmission both followed), total internal reflection, overlapping
+//! spheres as one glass body, the pigment layer as a surface with rhabdom disks.
+
+use super::scene::Scene;
+use crate::optics::Optics;
+use crate::quality::Quality;
+use glam::DVec3;
+
+/// Unpolarised Fresnel reflectance at cos_i from index n1 into n2 (1 past the critical angle).
+pub fn fresnel(cos_i: f64, n1: f64, n2: f64) -> f64 {
+    let cos_i = cos_i.clamp(0.0, 1.0);
+    let sin_t = n1 / n2 * (1.0 - cos_i * cos_i).max(0.0).sqrt();
+    if sin_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin_t * sin_t).sqrt();
+    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
+    let rp = (n1 * cos_t - n2 * cos_i) / (n1 * cos_t + n2 * cos_i);
+    0.5 * (rs * rs + rp * rp)
+}
+
+/// Snell refraction of unit `d` through a surface with unit normal `n` facing against `d`, for
+/// the index ratio `eta` = n1 / n2; `None` past the critical angle (total internal reflection).
+pub fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
+    let cos_i = -d.dot(n);
+    let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
+    (k >= 0.0).then(|| (eta * d + (eta * cos_i - k.sqrt()) * n).normalize())
+}
+
+pub fn reflect(d: DVec3, n: DVec3) -> DVec3 {
+    (d - 2.0 * d.dot(n) * n).normalize()
+}
+
+/// Distance along the unit ray to where it enters the sphere from outside, beyond `t_min`.
+/// The chord's half-length comes from the ray's closest approach (not b² − c), which keeps its
+/// precision when the ray starts far from the sphere.
+pub fn sphere_entry(
+    origin: DVec3,
+    dir: DVec3,
+    center: DVec3,
+    radius: f64,
+    t_min: f64,
+) -> Option<f64> {
+    let oc = origin - center;
+    let b = oc.dot(dir);
+    let closest = oc - b * dir;
+    let h = radius * radius - closest.length_squared();
+    if h < 0.0 || oc.length_squared() < radius * radius {
+        return None;
+    }
+    let t = -b - h.sqrt();
+    (t > t_min).then_some(t)
+}
+
+/// Distance along the unit ray from a point inside (or on) the sphere to where it leaves.
+pub fn sphere_exit(origin: DVec3, dir: DVec3, center: DVec3, radius: f64) -> f64 {
+    let oc = origin - center;
+    let b = oc.dot(dir);
+    let closest = oc - b * dir;
+    let h = (radius * radius - closest.length_squared()).max(0.0);
+    (-b + h.sqrt()).max(0.0)
+}
+
+/// Möller–Trumbore, in f64; hits from either side.
+fn triangle_hit(origin: DVec3, dir: DVec3, [a, b, c]: &[DVec3; 3], t_min: f64) -> Option<f64> {
+    let (e1, e2) = (*b - *a, *c - *a);
+    let p = dir.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = origin - *a;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = dir.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = e2.dot(q) * inv;
+    (t > t_min).then_some(t)
+}
+
+/// One camera sample's result.
+pub(crate) struct Sample {
+    pub color: DVec3,
+    /// The first lens the camera ray entered.
+    pub first: Option<u32>,
+    /// Whether the camera ray met the eye at all (a lens or the pigment layer).
+    pub on_eye: bool,
+    pub tests: u32,
+}
+
+pub(crate) struct Tracer<'a> {
+    pub scene: &'a Scene,
+    pub optics: &'a Optics,
+    pub quality: &'a Quality,
+}
+
+enum Surface {
+    Lens(u32),
+    Pigment,
+}
+
+impl Tracer<'_> {
+    fn eps(&self) -> f64 {
+        1e-9 * self.scene.scale
+    }
+
+    /// The nearest surface along the ray, not counting sphere `skip` (just left: a convex sphere
+    /// cannot be re-entered at once).
+    fn nearest(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        skip: Option<u32>,
+        tests: &mut u32,
+    ) -> Option<(f64, Surface)> {
+        let scene = self.scene;
+        let eps = self.eps();
+        let lens = scene.sphere_bvh.closest(origin, dir, f64::INFINITY, |i| {
+            if Some(i) == skip {
+                return None;
+            }
+            *tests += 1;
+            let s = &scene.spheres[i as usize];
+            sphere_entry(origin, dir, s.center, s.radius, eps)
+        });
+        let t_lens = lens.map_or(f64::INFINITY, |(t, _)| t);
+        let pigment = scene.pigment_bvh.closest(origin, dir, t_lens, |f| {
+            triangle_hit(origin, dir, &scene.pigment[f as usize], eps)
+        });
+        match (lens, pigment) {
+            (_, Some((t, _))) => Some((t, Surface::Pigment)),
+            (Some((t, i)), None) => Some((t, Surface::Lens(i))),
+            (None, None) => None,
+        }
+    }
+
+    fn pigment_color(&self, q: DVec3) -> DVec3 {
+        let color = if self.scene.in_rhabdom(q) {
+            self.optics.rhabdom_color
+        } else {
+            self.optics.pigment
+        };
+        DVec3::from(color.map(f64::from))
+    }
+
+    /// Radiance along a ray outside the glass. `depth` counts interface events so far.
+    fn outside(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        skip: Option<u32>,
+        depth: u32,
+        weight: f64,
+        tests: &mut u32,
+    ) -> DVec3 {
+        match self.nearest(origin, dir, skip, tests) {
+            None => super::environment(self.optics, dir),
+            Some((t, Surface::Pigment)) => self.pigment_color(origin + dir * t),
+            Some((t, Surface::Lens(i))) => {
+                self.enter(i, origin + dir * t, dir, depth, weight, tests)
+            }
+        }
+    }
+
+    fn stop(&self, depth: u32, weight: f64) -> bool {
+        depth >= self.quality.path_depth || weight < self.quality.min_weight
+    }
+
+    /// A ray meeting lens `i` from outside at `p`: reflected part and refracted part.
+    fn enter(
+        &self,
+        i: u32,
+        p: DVec3,
+        dir: DVec3,
+        depth: u32,
+        weight: f64,
+        tests: &mut u32,
+    ) -> DVec3 {
+        if self.stop(depth, weight) {
+            return DVec3::ZERO;
+        }
+        let s = &self.scene.spheres[i as usize];
+        let n = (p - s.center) / s.radius;
+        let ior = self.optics.ior;
+        let r = if self.quality.fresnel {
+            fresnel(-dir.dot(n), 1.0, ior)
+        } else {
+            0.0
+        };
+        let mut color = DVec3::ZERO;
+        if r > 0.0 {
+            color += r * self.outside(p, reflect(dir, n), Some(i), depth + 1, weight * r, tests);
+        }
+        // At grazing entry the refracted ray may come out tangent; it then leaves at once.
+        let inward = refract(dir, n, 1.0 / ior).unwrap_or(dir);
+        color + (1.0 - r) * self.inside(i, p, inward, depth + 1, weight * (1.0 - r), tests)
+    }
+
+    /// A ray inside the glass body, in sphere `i`, at `p`.
+    fn inside(
+        &self,
+        mut i: u32,
+        mut p: DVec3,
+        mut dir: DVec3,
+        mut depth: u32,
+        weight: f64,
+        tests: &mut u32,
+    ) -> DVec3 {
+        let ior = self.optics.ior;
+        // Each pass either crosses into an overlapping sphere, reflects totally, or returns.
+        for _ in 0..4 * self.quality.path_depth.max(1) {
+            if self.stop(depth, weight) {
+                return DVec3::ZERO;
+            }
+            let s = &self.scene.spheres[i as usize];
+            let q = p + dir * sphere_exit(p, dir, s.center, s.radius);
+            if let Some(j) = self.scene.sphere_containing(q, i) {
+                // Still glass: no interface between overlapping spheres.
+                (i, p) = (j, q);
+                continue;
+            }
+            let m = ((q - s.center) / s.radius).normalize();
+            match refract(dir, -m, ior) {
+                None => {
+                    (p, dir, depth) = (q, reflect(dir, m), depth + 1);
+                }
+                Some(out) => {
+                    let r = if self.quality.fresnel {
+                        fresnel(dir.dot(m), ior, 1.0)
+                    } else {
+                        0.0
+                    };
+                    let mut color = (1.0 - r)
+                        * self.outside(q, out, Some(i), depth + 1, weight * (1.0 - r), tests);
+                    if r > 0.0 {
+                        color +=
+                            r * self.inside(i, q, reflect(dir, m), depth + 1, weight * r, tests);
+                    }
+                    return color;
+                }
+            }
+        }
+        DVec3::ZERO
+    }
+
+    /// One camera ray.
+    pub fn camera(&self, origin: DVec3, dir: DVec3) -> Sample {
+        let mut tests = 0;
+        let (color, first, on_eye) = match self.nearest(origin, dir, None, &mut tests) {
+            None => (
+                DVec3::from(self.optics.background.map(f64::from)),
+                None,
+                false,
+            ),
+            Some((t, Surface::Pigment)) => (self.pigment_color(origin + dir * t), None, true),
+            Some((t, Surface::Lens(i))) => (
+                self.enter(i, origin + dir * t, dir, 0, 1.0, &mut tests),
+                Some(i),
+                true,
+            ),
+        };
+        Sample {
+            color,
+            first,
+            on_eye,
+            tests,
+        }
+    }
+}

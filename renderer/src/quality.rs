@@ -1,0 +1,136 @@
+//! How much of the optical model a render computes: the speed–accuracy knobs, and the presets that
+//! set them together (`render --preset`). Each knob can also be set on its own.
+
+/// Where a frame is computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Backend {
+    /// The WGSL fragment shader (real time).
+    #[default]
+    Gpu,
+    /// The exact reference tracer in f64 on the CPU (the ground truth).
+    Cpu,
+}
+
+/// Named sets of knobs, from the fastest image that still shows the pseudopupil to the exact one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Preset {
+    /// First sphere only, its local pigment plane, no Fresnel, one sample.
+    Fast,
+    /// Neighbouring spheres up to 4 events, Fresnel, one sample.
+    #[default]
+    Balanced,
+    /// Up to 8 events, Fresnel, 4 samples a pixel, on the GPU's per-lens pigment planes.
+    High,
+    /// The CPU reference tracer: full Fresnel splitting to depth 16, 16 samples a pixel.
+    Exact,
+}
+
+impl Preset {
+    pub const ALL: [Preset; 4] = [Preset::Fast, Preset::Balanced, Preset::High, Preset::Exact];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Fast => "fast",
+            Preset::Balanced => "balanced",
+            Preset::High => "high",
+            Preset::Exact => "exact",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Preset> {
+        Preset::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    pub fn quality(self) -> Quality {
+        let q = Quality::DEFAULT;
+        match self {
+            Preset::Fast => q.with_max_events(1).with_fresnel(false),
+            Preset::Balanced => q,
+            Preset::High => q.with_max_events(8).with_spp(4),
+            Preset::Exact => q.with_backend(Backend::Cpu).with_spp(16),
+        }
+    }
+}
+
+/// The speed–accuracy knobs of one render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quality {
+    /// Default value: [`Backend::Gpu`].
+    pub backend: Backend,
+    /// GPU: most sphere entries a ray may make (1 = the first sphere only; more follows it into
+    /// neighbouring lenses).
+    ///
+    /// Default value: `4`.
+    pub max_events: u32,
+    /// Camera samples per pixel (stratified, sample 0 at the pixel centre; see `sampling`).
+    ///
+    /// Default value: `1`.
+    pub spp: u32,
+    /// Whether Fresnel reflection at each interface is modelled (the GPU mixes in the environment
+    /// seen in the reflection; the CPU traces the reflected ray).
+    ///
+    /// Default value: `true`.
+    pub fresnel: bool,
+    /// CPU: most interface events along one path before it is cut off.
+    ///
+    /// Default value: `16`.
+    pub path_depth: u32,
+    /// CPU: a branch whose weight falls below this is cut off.
+    ///
+    /// Default value: `1e-4`.
+    pub min_weight: f64,
+    /// GPU: skip the stages a scene does not need (see the crate docs, "Model only what a scene
+    /// requires").
+    ///
+    /// Default value: `true`.
+    pub shortcuts: bool,
+    /// GPU, with shortcuts: no supersampling in pixels whose first lens spans more than this many
+    /// pixels across (its edges are then a small part of the image).
+    ///
+    /// Default value: `24`.
+    pub facet_pixels: f32,
+}
+
+impl Quality {
+    pub const DEFAULT: Quality = Quality {
+        backend: Backend::Gpu,
+        max_events: 4,
+        spp: 1,
+        fresnel: true,
+        path_depth: 16,
+        min_weight: 1e-4,
+        shortcuts: true,
+        facet_pixels: 24.0,
+    };
+
+    pub fn with_backend(mut self, backend: Backend) -> Self {
+        self.backend = backend;
+        self
+    }
+    pub fn with_max_events(mut self, max_events: u32) -> Self {
+        self.max_events = max_events;
+        self
+    }
+    pub fn with_spp(mut self, spp: u32) -> Self {
+        self.spp = spp;
+        self
+    }
+    pub fn with_fresnel(mut self, fresnel: bool) -> Self {
+        self.fresnel = fresnel;
+        self
+    }
+    pub fn with_path_depth(mut self, path_depth: u32) -> Self {
+        self.path_depth = path_depth;
+        self
+    }
+    pub fn with_shortcuts(mut self, shortcuts: bool) -> Self {
+        self.shortcuts = shortcuts;
+        self
+    }
+}
+
+impl Default for Quality {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
