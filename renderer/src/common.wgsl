@@ -56,8 +56,10 @@ struct Globals {
     shortcuts: u32,
     // Whether reflections are looked up (not when the environment is black).
     reflections: u32,
-    pad0: u32,
-    pad1: u32,
+    // Whether a ray landing far from its lens's axis is checked against the neighbours' rhabdoms.
+    neighbour_rhabdoms: u32,
+    // Whether the light reflected inside the first lens at its exit is traced as a second path.
+    traced_reflections: u32,
     // Colour of camera samples that miss the eye.
     background: vec3<f32>,
     // With shortcuts, no supersampling where the first lens spans more pixels than this.
@@ -86,6 +88,14 @@ fn plane_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
     return select(INFINITY, t, facing < -1e-6 && t >= 0.0);
 }
 
+// Whether point `q` of a pigment layer lies on the rhabdom disk of `lens`: within the disk's radius
+// of the lens axis, and within a lens radius of the axis's foot on the layer.
+fn on_rhabdom(q: vec3<f32>, lens: Lens) -> bool {
+    let v = q - (lens.center - lens.axis * (globals.depth * lens.radius));
+    let along = dot(v, lens.axis);
+    return abs(along) <= lens.radius && length(v - lens.axis * along) < globals.rhabdom * lens.spacing;
+}
+
 // Colour of the pigment layer of `lens` where the ray (origin, dir) meets it: the rhabdom disk on
 // the axis is dark, the rest has the pigment colour. A ray that never reaches the layer (it leaves
 // the eye) sees the environment.
@@ -94,24 +104,26 @@ fn pigment_at(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> vec3<f32> {
     if (t == INFINITY) {
         return environment(dir);
     }
-    let q = origin + dir * t - lens.center;
-    let off_axis = length(q - lens.axis * dot(q, lens.axis));
-    if (off_axis < globals.rhabdom * lens.spacing) {
-        return globals.rhabdom_color;
-    }
-    return globals.pigment;
+    return select(globals.pigment, globals.rhabdom_color, on_rhabdom(origin + dir * t, lens));
 }
 
 // A ray's passage through one lens it entered at `p`: refraction in (Snell), then out through the
-// far wall or, past the critical angle, total internal reflection and another try.
+// far wall or, past the critical angle, total internal reflection and another try. With Fresnel,
+// the part reflected back inside at the exit is followed one chord to where it leaves the lens
+// (mostly back toward the viewer: the ball lens's retro-reflection), for the caller to trace on.
 struct Passage {
     origin: vec3<f32>,
     dir: vec3<f32>,
     // Where the light reflected at entry comes from (it shows the environment).
     reflected_dir: vec3<f32>,
-    // Fractions of the incoming ray reflected at entry and transmitted through both walls.
+    // Where the light reflected inside at the exit leaves the lens, and its direction.
+    internal_origin: vec3<f32>,
+    internal_dir: vec3<f32>,
+    // Fractions of the incoming ray reflected at entry, transmitted through both walls, and
+    // reflected once inside before leaving.
     reflected: f32,
     transmitted: f32,
+    internal: f32,
     escaped: bool,
 }
 
@@ -131,14 +143,25 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
         let m = normalize(q - lens.center);
         let out = refract(d, -m, globals.ior);
         if (dot(out, out) > 0.0) {
+            var internal = 0.0;
+            var q2 = q;
+            var out2 = out;
             if (globals.fresnel != 0u) {
-                transmitted = transmitted * (1.0 - fresnel(dot(d, m), globals.ior, 1.0));
+                let r_exit = fresnel(dot(d, m), globals.ior, 1.0);
+                let back = reflect(d, m);
+                q2 = q + back * max(-2.0 * dot(q - lens.center, back), 0.0);
+                let m2 = normalize(q2 - lens.center);
+                out2 = refract(back, -m2, globals.ior);
+                if (dot(out2, out2) > 0.0) {
+                    internal = transmitted * r_exit * (1.0 - fresnel(dot(back, m2), globals.ior, 1.0));
+                }
+                transmitted = transmitted * (1.0 - r_exit);
             }
-            return Passage(q, out, reflect(dir, n), reflected, transmitted, true);
+            return Passage(q, out, reflect(dir, n), q2, out2, reflected, transmitted, internal, true);
         }
         d = reflect(d, -m);
     }
-    return Passage(q, d, reflect(dir, n), reflected, transmitted, false);
+    return Passage(q, d, reflect(dir, n), q, d, reflected, transmitted, 0.0, false);
 }
 
 // Clip position of world point `p` (relative to the layout origin), by a perspective projection

@@ -19,8 +19,11 @@ pub struct Frame {
     pub rgba: Vec<u8>,
     /// Per pixel: the first layout lens its camera ray entered, or [`NO_LENS`] (also off the eye).
     pub lens_ids: Vec<u32>,
-    /// Per pixel: ray–sphere (or, for the UV grid, plane-step) tests the shader made.
+    /// Per pixel: ray–sphere (or, for the UV grid, plane-step) tests the shader made, all told.
     pub tests: Vec<u32>,
+    /// Per pixel: those of `tests` made walking the camera rays' paths through the hash (not
+    /// tracing their reflections); the same as `tests` where nothing else is traced.
+    pub walk_tests: Vec<u32>,
     /// Wall time from submitting the frame to the GPU going idle.
     pub gpu_seconds: f64,
 }
@@ -328,13 +331,18 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
     let rgba = color_rows.read(device)?;
     let gpu_seconds = start.elapsed().as_secs_f64();
     let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
-    let (lens_ids, tests) = info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
+    let (lens_ids, packed): (Vec<u32>, Vec<u32>) =
+        info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
+    // The shader packs walk tests in the low 16 bits and reflection tests in the high 16.
+    let walk_tests: Vec<u32> = packed.iter().map(|t| t & 0xffff).collect();
+    let tests = packed.iter().map(|t| (t & 0xffff) + (t >> 16)).collect();
     Ok(Frame {
         width,
         height,
         rgba,
         lens_ids,
         tests,
+        walk_tests,
         gpu_seconds,
     })
 }

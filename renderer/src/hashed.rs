@@ -143,8 +143,8 @@ pub fn globals(
         // Reflections of a black environment add nothing: with shortcuts they are not looked up.
         reflections: (quality.fresnel && !(quality.shortcuts && optics.environment == [0.0; 3]))
             as u32,
-        _pad0: 0,
-        _pad1: 0,
+        neighbour_rhabdoms: quality.neighbour_rhabdoms as u32,
+        traced_reflections: (quality.fresnel && quality.traced_reflections) as u32,
         background: optics.background,
         facet_pixels: quality.facet_pixels,
         grid: layout.hash.grid,

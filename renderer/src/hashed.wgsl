@@ -182,54 +182,157 @@ fn stays_in_own_column(origin: vec3<f32>, dir: vec3<f32>, t_plane: f32, lens: Le
     return lateral < NEIGHBOUR_CLEARANCE * lens.spacing - lens.radius;
 }
 
+// With neighbour rhabdoms, a ray landing on its lens's pigment plane farther than this many lens
+// spacings from the axis has crossed into another ommatidium: it is followed onto the pigment
+// plane of the lens nearest the landing point (the layer curves with the eye), at most
+// LANDING_HOPS times.
+const CROSSTALK_REACH: f32 = 0.5;
+const LANDING_HOPS: u32 = 3u;
+
+// Where a ray that last passed lens `id` meets the pigment layer: distance, the lens whose plane
+// it lands on, and whether it left the eye (no lens around the landing point).
+struct Landing {
+    t: f32,
+    lens: u32,
+    off_eye: bool,
+}
+
+// The lens whose centre is nearest `p` among those the hash lists in p's cell, or NO_LENS.
+fn lens_near(p: vec3<f32>) -> u32 {
+    let g = globals.grid;
+    let at = (p - g.origin) / g.cell_size;
+    if (any(at < vec3<f32>(0.0)) || any(at >= vec3<f32>(g.dims))) {
+        return NO_LENS;
+    }
+    let slot = find_slot(vec3<u32>(at));
+    var best = NO_LENS;
+    var best_d = INFINITY;
+    for (var k = 0u; k < slot.count; k = k + 1u) {
+        let id = lens_ids[slot.start + k];
+        let d = distance(p, lenses[id].center);
+        if (d < best_d) {
+            best = id;
+            best_d = d;
+        }
+    }
+    return best;
+}
+
+fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
+    var lens_id = id;
+    var t = plane_t(origin, dir, lenses[id]);
+    for (var hop = 0u; hop < LANDING_HOPS; hop = hop + 1u) {
+        let lens = lenses[lens_id];
+        if (t == INFINITY || globals.neighbour_rhabdoms == 0u) {
+            break;
+        }
+        let q = origin + dir * t;
+        let lift = lens.axis * (globals.depth * lens.radius);
+        if (distance(q + lift, lens.center) < CROSSTALK_REACH * lens.spacing) {
+            break;
+        }
+        // Lift the landing point back to the lens layer, where the hash lists the lenses around it.
+        let near = lens_near(q + lift);
+        if (near == NO_LENS) {
+            return Landing(t, lens_id, true);
+        }
+        if (near == lens_id) {
+            break;
+        }
+        lens_id = near;
+        t = plane_t(origin, dir, lenses[near]);
+    }
+    return Landing(t, lens_id, false);
+}
+
+// The pigment layer where the ray lands: dark on the rhabdom, the environment when the ray never
+// reaches the layer or has passed beyond the eye's edge.
+fn shade(origin: vec3<f32>, dir: vec3<f32>, at: Landing) -> vec3<f32> {
+    if (at.t == INFINITY || at.off_eye) {
+        return environment(dir);
+    }
+    return select(globals.pigment, globals.rhabdom_color, on_rhabdom(origin + dir * at.t, lenses[at.lens]));
+}
+
+// How far (in lens spacings) a secondary ray leaving the first lens is followed looking for another
+// lens before it is taken to have left the eye.
+const SECONDARY_REACH: f32 = 2.0;
+
 struct Traced {
     color: vec3<f32>,
+    // Sphere tests of the path's walk through the hash, and of its traced reflections.
     tests: u32,
+    reflection_tests: u32,
     // The first lens the camera ray entered (NO_LENS if none), and where.
     first: u32,
     t_first: f32,
     // Whether the ray met the eye (a lens or the pigment between lenses).
     on_eye: bool,
+    // The light reflected inside the first lens at its exit, to be traced on: where it leaves
+    // the lens, its direction and weight (0 when not followed), and that lens.
+    split_origin: vec3<f32>,
+    split_dir: vec3<f32>,
+    split_weight: f32,
+    split_lens: u32,
+    entry_origin: vec3<f32>,
+    entry_dir: vec3<f32>,
+    entry_weight: f32,
 }
 
-fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32) -> Traced {
+// One path: a camera ray (from t_start, met by the proxy) or a secondary ray leaving lens `skip`.
+fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool) -> Traced {
+    var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
     var origin = origin_in;
     var dir = dir_in;
     var weight = 1.0;
-    var color = vec3<f32>(0.0);
-    var tests = 0u;
-    var last = NO_LENS;
+    var last = skip;
     var shaded_lens = NO_LENS;
-    var first = NO_LENS;
-    var t_first = INFINITY;
     var floor = NO_LENS;
     let eps = 1e-5 * globals.grid.cell_size;
     for (var event = 0u; event < globals.max_events; event = event + 1u) {
-        // After a lens, only spheres before its pigment plane can intercept the ray.
-        var t_max = INFINITY;
+        // After a lens, only spheres before the pigment layer can intercept the ray.
+        // A secondary ray that meets no lens within a few spacings of where it left has left the
+        // eye's lens layer.
+        var t_max = select(INFINITY, SECONDARY_REACH * lenses[skip].spacing, !camera && event == 0u);
         if (shaded_lens != NO_LENS) {
             let lens = lenses[shaded_lens];
-            t_max = plane_t(origin, dir, lens);
-            if (globals.shortcuts != 0u && t_max < INFINITY && stays_in_own_column(origin, dir, t_max, lens)) {
+            let t_plane = plane_t(origin, dir, lens);
+            if (globals.shortcuts != 0u && t_plane < INFINITY && stays_in_own_column(origin, dir, t_plane, lens)) {
                 break;
             }
+            t_max = landing(origin, dir, shaded_lens).t;
         }
         // The camera ray starts a little before the proxy (which lies a largest radius outside the
         // lens centres, so a margin of two radii keeps every sphere entry ahead of it).
         let t_from = select(eps, max(eps, t_start), event == 0u);
-        let hit = first_hit(origin, dir, t_from, t_max, last, event == 0u);
-        tests = tests + hit.tests;
+        let hit = first_hit(origin, dir, t_from, t_max, last, camera && event == 0u);
+        out.tests = out.tests + hit.tests;
         if (hit.lens == NO_LENS) {
             floor = hit.floor;
             break;
         }
-        if (first == NO_LENS) {
-            first = hit.lens;
-            t_first = hit.t;
+        if (out.first == NO_LENS) {
+            out.first = hit.lens;
+            out.t_first = hit.t;
         }
-        let passage = through_lens(lenses[hit.lens], origin + dir * hit.t, dir);
-        if (globals.reflections != 0u) {
-            color = color + weight * passage.reflected * environment(passage.reflected_dir);
+        let entry = origin + dir * hit.t;
+        let passage = through_lens(lenses[hit.lens], entry, dir);
+        // The first lens's two reflections can be traced on as second paths; otherwise the
+        // reflection at entry is taken to see the environment and the internal one is lost.
+        let split = camera && event == 0u && globals.traced_reflections != 0u;
+        if (!split) {
+            if (globals.reflections != 0u) {
+                out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
+            }
+        }
+        if (split) {
+            out.split_origin = passage.internal_origin;
+            out.split_dir = passage.internal_dir;
+            out.split_weight = passage.internal;
+            out.split_lens = hit.lens;
+            out.entry_origin = entry;
+            out.entry_dir = passage.reflected_dir;
+            out.entry_weight = passage.reflected;
         }
         weight = weight * passage.transmitted;
         if (!passage.escaped) {
@@ -240,14 +343,36 @@ fn trace(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32) -> Traced {
         last = hit.lens;
         shaded_lens = hit.lens;
     }
-    if (shaded_lens == NO_LENS) {
-        if (floor == NO_LENS) {
-            return Traced(globals.background, tests, NO_LENS, INFINITY, false);
-        }
+    out.on_eye = true;
+    if (shaded_lens != NO_LENS) {
+        out.color = out.color + weight * shade(origin, dir, landing(origin, dir, shaded_lens));
+    } else if (!camera) {
+        // A secondary ray that meets no lens leaves the eye.
+        out.color = out.color + weight * environment(dir);
+    } else if (floor != NO_LENS) {
         // Between the lenses: the pigment layer directly.
-        return Traced(pigment_at(origin, dir, lenses[floor]), tests, NO_LENS, INFINITY, true);
+        out.color = shade(origin, dir, landing(origin, dir, floor));
+    } else {
+        out.color = globals.background;
+        out.on_eye = false;
     }
-    return Traced(color + weight * pigment_at(origin, dir, lenses[shaded_lens]), tests, first, t_first, true);
+    return out;
+}
+
+// A camera ray, with the first lens's internal reflection traced on where asked for.
+fn trace(origin: vec3<f32>, dir: vec3<f32>, t_start: f32) -> Traced {
+    var path = trace_path(origin, dir, t_start, NO_LENS, true);
+    if (path.split_weight > 0.0) {
+        let split = trace_path(path.split_origin, path.split_dir, 0.0, path.split_lens, false);
+        path.color = path.color + path.split_weight * split.color;
+        path.reflection_tests = path.reflection_tests + split.tests;
+    }
+    if (path.entry_weight > 0.0) {
+        let split = trace_path(path.entry_origin, path.entry_dir, 0.0, path.split_lens, false);
+        path.color = path.color + path.entry_weight * split.color;
+        path.reflection_tests = path.reflection_tests + split.tests;
+    }
+    return path;
 }
 
 @fragment
@@ -267,15 +392,19 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     }
     var color = first.color;
     var tests = first.tests;
+    var reflection_tests = first.reflection_tests;
     var on_eye = first.on_eye;
     for (var i = 1u; i < spp; i = i + 1u) {
         let s = trace(globals.eye, camera_ray(corner + sample_offset(i, spp)), t_start);
         color = color + s.color;
         tests = tests + s.tests;
+        reflection_tests = reflection_tests + s.reflection_tests;
         on_eye = on_eye || s.on_eye;
     }
     if (!on_eye) {
         discard;
     }
-    return FragmentOut(vec4<f32>(color / f32(spp), 1.0), vec2<u32>(first.first, tests));
+    // Walk tests in the low 16 bits, reflection tests in the high 16 (each saturating).
+    let packed = min(tests, 0xffffu) | (min(reflection_tests, 0xffffu) << 16u);
+    return FragmentOut(vec4<f32>(color / f32(spp), 1.0), vec2<u32>(first.first, packed));
 }

@@ -175,6 +175,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         });
     }
     let stats = lens_stats(&frame, &layout, &camera);
+    let tests = mean_tests_per_pixel(&frame);
     let pupil = pupil(&stats, &layout, &camera);
     let report = serde_json::json!({
         "layout": name,
@@ -191,7 +192,10 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "shortcuts": quality.shortcuts,
         },
         "camera": { "from": camera.from.to_array(), "at": camera.at.to_array(), "up": camera.up.to_array(), "fov": camera.fov },
-        "mean_sphere_tests_per_pixel": mean_tests_per_pixel(&frame),
+        "mean_sphere_tests_per_pixel": tests.0,
+        // Of those, the tests walking the camera rays' paths (neighbouring lenses followed),
+        // without the first lens's traced reflections.
+        "mean_walk_tests_per_pixel": tests.1,
         "pupil": {
             "dark_lenses": pupil.dark_lenses.len(),
             "mean_axis": pupil.mean_axis.map(|a| a.to_array()),

@@ -35,6 +35,8 @@
 //! together they form the pseudopupil, which follows the viewer over the eye.
 
 mod camera;
+mod color;
+mod compare;
 mod cpu;
 mod frame;
 mod gpu;
@@ -44,11 +46,14 @@ mod optics;
 mod quality;
 pub mod raw;
 mod sampling;
+mod scenes;
 mod stats;
 mod uv_grid;
 
 pub use camera::Camera;
-pub use cpu::{decode_srgb, encode_srgb, CpuRenderer};
+pub use color::{decode_srgb, encode_srgb, luminance};
+pub use compare::{jaccard, luminance_error, LuminanceError};
+pub use cpu::CpuRenderer;
 pub use frame::{Frame, NO_LENS};
 pub use gpu::{Gpu, RenderError};
 pub use hashed::{globals, HashedRenderer, HASHED_WGSL};
@@ -56,5 +61,6 @@ pub use job::{run, JobError, JobSummary, Method, RenderJob};
 pub use optics::Optics;
 pub use quality::{Backend, Preset, Quality};
 pub use sampling::sample_offset;
+pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};
 pub use stats::{lens_stats, mean_tests_per_pixel, pupil, LensStat, Pupil};
 pub use uv_grid::{default_cells, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};

@@ -14,12 +14,13 @@ pub enum Backend {
 /// Named sets of knobs, from the fastest image that still shows the pseudopupil to the exact one.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Preset {
-    /// First sphere only, its local pigment plane, no Fresnel, one sample.
+    /// First sphere only, its own rhabdom on its local pigment plane, no Fresnel, one sample.
     Fast,
-    /// Neighbouring spheres up to 4 events, Fresnel, one sample.
+    /// Neighbouring spheres up to 4 events, neighbouring rhabdoms, Fresnel with the first lens's
+    /// reflections traced, one sample.
     #[default]
     Balanced,
-    /// Up to 8 events, Fresnel, 4 samples a pixel, on the GPU's per-lens pigment planes.
+    /// As balanced with up to 8 events and 8 samples a pixel.
     High,
     /// The CPU reference tracer: full Fresnel splitting to depth 16, 16 samples a pixel.
     Exact,
@@ -44,9 +45,14 @@ impl Preset {
     pub fn quality(self) -> Quality {
         let q = Quality::DEFAULT;
         match self {
-            Preset::Fast => q.with_max_events(1).with_fresnel(false),
+            Preset::Fast => {
+                let mut q = q.with_max_events(1).with_fresnel(false);
+                q.neighbour_rhabdoms = false;
+                q.traced_reflections = false;
+                q
+            }
             Preset::Balanced => q,
-            Preset::High => q.with_max_events(8).with_spp(4),
+            Preset::High => q.with_max_events(8).with_spp(8),
             Preset::Exact => q.with_backend(Backend::Cpu).with_spp(16),
         }
     }
@@ -71,6 +77,21 @@ pub struct Quality {
     ///
     /// Default value: `true`.
     pub fresnel: bool,
+    /// GPU: a ray that lands on its lens's pigment plane more than half a lens spacing from the
+    /// axis is checked against the rhabdoms of the lenses around the landing point (light crossing
+    /// into a neighbour's ommatidium, which the CPU tracer always models); where no lens lies
+    /// around the landing point, the ray has left the eye and sees the environment.
+    ///
+    /// Default value: `true`.
+    pub neighbour_rhabdoms: bool,
+    /// GPU: the two reflections at the first lens a camera ray enters — at its surface, and back
+    /// inside at its exit (about 4% each at normal incidence, much more near grazing) — are traced
+    /// on as second paths through the hash, looking for neighbouring lenses within two spacings.
+    /// Without it the surface reflection is taken to see the environment and the internal one is
+    /// lost, which darkens the eye by a few percent against the exact tracer. Needs `fresnel`.
+    ///
+    /// Default value: `true`.
+    pub traced_reflections: bool,
     /// CPU: most interface events along one path before it is cut off.
     ///
     /// Default value: `16`.
@@ -97,6 +118,8 @@ impl Quality {
         max_events: 4,
         spp: 1,
         fresnel: true,
+        neighbour_rhabdoms: true,
+        traced_reflections: true,
         path_depth: 16,
         min_weight: 1e-4,
         shortcuts: true,

@@ -2,13 +2,15 @@
 //! report's `pupil`).
 //!
 //! A lens's *brightness* is the mean linear luminance of the pixels whose camera ray entered it
-//! first. The *dark lenses* are the lit lenses (those with pixels) darker than half the median lit
-//! lens: the lenses that form the pseudopupil. The pupil's *mean axis* is the normalised sum of their
+//! first. The *dark lenses* are the judged lenses darker than half the median judged lens: the
+//! lenses that form the pseudopupil. A lens is judged when it covers at least a quarter of the
+//! median lens's pixels (edge-on lenses at the silhouette are not). The pupil's *mean axis* is the normalised sum of their
 //! optical axes; its *angle to the camera* is the angle between that axis and the direction from
 //! their mean centre to the camera; its *angular radius* is √2 × the RMS angle between each dark
 //! lens's axis and the mean axis (exact for axes filling a disk uniformly).
 
 use crate::camera::Camera;
+use crate::color::luminance;
 use crate::frame::{Frame, NO_LENS};
 use glam::{DVec3, Vec3};
 use placement::LensLayout;
@@ -37,14 +39,12 @@ pub struct Pupil {
     pub angular_radius: Option<f64>,
 }
 
-fn srgb_to_linear(c: u8) -> f64 {
-    let c = c as f64 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
+/// A lens is judged only when it covers at least this fraction of the median lit lens's pixels:
+/// lenses seen edge-on at the silhouette, a pixel or two each, say nothing reliable.
+pub const MIN_PIXEL_FRACTION: f64 = 0.25;
+
+/// A judged lens is dark when its brightness is below this fraction of the median judged lens.
+pub const DARK_FRACTION: f64 = 0.5;
 
 /// Statistics of every lens of `layout` in `frame`, rendered from `camera`.
 pub fn lens_stats(frame: &Frame, layout: &LensLayout, camera: &Camera) -> Vec<LensStat> {
@@ -54,9 +54,8 @@ pub fn lens_stats(frame: &Frame, layout: &LensLayout, camera: &Camera) -> Vec<Le
             .then(|| sums.get_mut(*id as usize))
             .flatten()
         {
-            let [r, g, b] = [px[0], px[1], px[2]].map(srgb_to_linear);
             sum.0 += 1;
-            sum.1 += 0.2126 * r + 0.7152 * g + 0.0722 * b;
+            sum.1 += luminance(px);
         }
     }
     sums.iter()
@@ -82,19 +81,20 @@ pub fn lens_stats(frame: &Frame, layout: &LensLayout, camera: &Camera) -> Vec<Le
 
 /// The pseudopupil: the dark lenses and where their axes point.
 pub fn pupil(stats: &[LensStat], layout: &LensLayout, camera: &Camera) -> Pupil {
-    let mut lit: Vec<f64> = stats
-        .iter()
-        .filter(|s| s.pixels > 0)
-        .map(|s| s.brightness)
-        .collect();
-    if lit.is_empty() {
+    let mut pixels: Vec<u32> = stats.iter().map(|s| s.pixels).filter(|&p| p > 0).collect();
+    if pixels.is_empty() {
         return Pupil::default();
     }
+    pixels.sort_unstable();
+    let min_pixels = (pixels[pixels.len() / 2] as f64 * MIN_PIXEL_FRACTION).max(1.0) as u32;
+    let judged = |s: &&LensStat| s.pixels >= min_pixels;
+    let mut lit: Vec<f64> = stats.iter().filter(judged).map(|s| s.brightness).collect();
     lit.sort_by(f64::total_cmp);
     let median = lit[lit.len() / 2];
     let dark_lenses: Vec<u32> = stats
         .iter()
-        .filter(|s| s.pixels > 0 && s.brightness < 0.5 * median)
+        .filter(judged)
+        .filter(|s| s.brightness < DARK_FRACTION * median)
         .map(|s| s.id)
         .collect();
     if dark_lenses.is_empty() {
@@ -129,8 +129,13 @@ pub fn pupil(stats: &[LensStat], layout: &LensLayout, camera: &Camera) -> Pupil 
     }
 }
 
-/// Mean sphere tests per pixel over the pixels on the eye (those whose ray made any test).
-pub fn mean_tests_per_pixel(frame: &Frame) -> f64 {
-    let on_eye: Vec<u32> = frame.tests.iter().copied().filter(|&t| t > 0).collect();
-    on_eye.iter().map(|&t| t as f64).sum::<f64>() / on_eye.len().max(1) as f64
+/// Mean sphere tests per pixel over the pixels on the eye (those whose ray made any test), all
+/// told and of the walk alone (see [`Frame::walk_tests`]).
+pub fn mean_tests_per_pixel(frame: &Frame) -> (f64, f64) {
+    let on_eye: Vec<usize> = (0..frame.tests.len())
+        .filter(|&i| frame.tests[i] > 0)
+        .collect();
+    let n = on_eye.len().max(1) as f64;
+    let mean = |v: &[u32]| on_eye.iter().map(|&i| v[i] as f64).sum::<f64>() / n;
+    (mean(&frame.tests), mean(&frame.walk_tests))
 }

@@ -20,6 +20,7 @@ mod tests;
 mod trace;
 
 use crate::camera::Camera;
+use crate::color::{decode_srgb, encode_srgb};
 use crate::frame::{Frame, NO_LENS};
 use crate::optics::Optics;
 use crate::quality::Quality;
@@ -33,27 +34,6 @@ use scene::Scene;
 pub struct CpuRenderer {
     scene: Scene,
     optics: Optics,
-}
-
-/// Linear to sRGB-encoded 8 bits, as an sRGB render target stores it.
-pub fn encode_srgb(linear: f64) -> u8 {
-    let c = linear.clamp(0.0, 1.0);
-    let s = if c <= 0.0031308 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0).round() as u8
-}
-
-/// sRGB-encoded 8 bits to linear.
-pub fn decode_srgb(encoded: u8) -> f64 {
-    let s = encoded as f64 / 255.0;
-    if s <= 0.04045 {
-        s / 12.92
-    } else {
-        ((s + 0.055) / 1.055).powf(2.4)
-    }
 }
 
 /// The environment seen along `dir`: the colour, times the equirectangular map (z up) sampled
@@ -99,62 +79,105 @@ impl CpuRenderer {
         height: u32,
     ) -> Frame {
         let start = std::time::Instant::now();
-        let optics = &self.optics;
-        let tracer = trace::Tracer {
-            scene: &self.scene,
-            optics,
-            quality,
-        };
-        let (right, up, forward) = camera.basis();
-        let eye = camera.from - origin;
-        let tan = (0.5 * camera.fov.to_radians()).tan();
-        let aspect = width as f64 / height as f64;
-        let spp = quality.spp.max(1);
-        let background = DVec3::from(optics.background.map(f64::from));
-        let rows: Vec<(Vec<u8>, Vec<u32>, Vec<u32>)> = (0..height)
+        let rays = Rays::new(origin, camera, width, height);
+        let rows: Vec<Vec<Pixel>> = (0..height)
             .into_par_iter()
             .map(|y| {
-                let mut rgba = Vec::with_capacity(4 * width as usize);
-                let (mut ids, mut tests) = (Vec::new(), Vec::new());
-                for x in 0..width {
-                    let mut sum = DVec3::ZERO;
-                    let (mut first, mut pixel_tests) = (NO_LENS, 0);
-                    for i in 0..spp {
-                        let (ox, oy) = sample_offset(i, spp);
-                        // The GPU's camera_ray, from the same pixel position.
-                        let ndc_x = (x as f64 + ox) / width as f64 * 2.0 - 1.0;
-                        let ndc_y = 1.0 - (y as f64 + oy) / height as f64 * 2.0;
-                        let dir = (forward + right * (ndc_x * tan * aspect) + up * (ndc_y * tan))
-                            .normalize();
-                        let s = tracer.camera(eye, dir);
-                        sum += if s.on_eye { s.color } else { background };
-                        pixel_tests += s.tests;
-                        if i == 0 {
-                            first = s.first.unwrap_or(NO_LENS);
-                        }
-                    }
-                    let c = sum / spp as f64;
-                    rgba.extend([encode_srgb(c.x), encode_srgb(c.y), encode_srgb(c.z), 255]);
-                    ids.push(first);
-                    tests.push(pixel_tests);
-                }
-                (rgba, ids, tests)
+                (0..width)
+                    .map(|x| self.pixel(&rays, quality, x, y))
+                    .collect()
             })
             .collect();
+        let pixels = rows.into_iter().flatten();
         let mut frame = Frame {
             width,
             height,
             rgba: Vec::with_capacity(4 * (width * height) as usize),
             lens_ids: Vec::with_capacity((width * height) as usize),
             tests: Vec::with_capacity((width * height) as usize),
+            walk_tests: Vec::new(),
             gpu_seconds: 0.0,
         };
-        for (rgba, ids, tests) in rows {
-            frame.rgba.extend(rgba);
-            frame.lens_ids.extend(ids);
-            frame.tests.extend(tests);
+        for p in pixels {
+            frame.rgba.extend(p.rgba);
+            frame.lens_ids.push(p.first);
+            frame.tests.push(p.tests);
         }
+        // The reference tracer has no hash walk: every test counts as walking.
+        frame.walk_tests = frame.tests.clone();
         frame.gpu_seconds = start.elapsed().as_secs_f64();
         frame
+    }
+
+    /// One pixel: every sample of `quality.spp` averaged (samples off the eye see the background).
+    fn pixel(&self, rays: &Rays, quality: &Quality, x: u32, y: u32) -> Pixel {
+        let optics = &self.optics;
+        let tracer = trace::Tracer {
+            scene: &self.scene,
+            optics,
+            quality,
+        };
+        let background = DVec3::from(optics.background.map(f64::from));
+        let spp = quality.spp.max(1);
+        let (mut sum, mut first, mut tests) = (DVec3::ZERO, NO_LENS, 0);
+        for i in 0..spp {
+            let (ox, oy) = sample_offset(i, spp);
+            let s = tracer.camera(rays.eye, rays.dir(x as f64 + ox, y as f64 + oy));
+            sum += if s.on_eye { s.color } else { background };
+            tests += s.tests;
+            if i == 0 {
+                first = s.first.unwrap_or(NO_LENS);
+            }
+        }
+        let c = sum / spp as f64;
+        Pixel {
+            rgba: [encode_srgb(c.x), encode_srgb(c.y), encode_srgb(c.z), 255],
+            first,
+            tests,
+        }
+    }
+}
+
+struct Pixel {
+    rgba: [u8; 4],
+    first: u32,
+    tests: u32,
+}
+
+/// Camera rays through pixel positions, as the GPU's `camera_ray` makes them.
+struct Rays {
+    eye: DVec3,
+    right: DVec3,
+    up: DVec3,
+    forward: DVec3,
+    tan: f64,
+    aspect: f64,
+    width: f64,
+    height: f64,
+}
+
+impl Rays {
+    fn new(origin: DVec3, camera: &Camera, width: u32, height: u32) -> Rays {
+        let (right, up, forward) = camera.basis();
+        Rays {
+            eye: camera.from - origin,
+            right,
+            up,
+            forward,
+            tan: (0.5 * camera.fov.to_radians()).tan(),
+            aspect: width as f64 / height as f64,
+            width: width as f64,
+            height: height as f64,
+        }
+    }
+
+    /// Unit direction through pixel position (x, y) (x right, y down, pixel centres at +0.5).
+    fn dir(&self, x: f64, y: f64) -> DVec3 {
+        let ndc_x = x / self.width * 2.0 - 1.0;
+        let ndc_y = 1.0 - y / self.height * 2.0;
+        (self.forward
+            + self.right * (ndc_x * self.tan * self.aspect)
+            + self.up * (ndc_y * self.tan))
+            .normalize()
     }
 }

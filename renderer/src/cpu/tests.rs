@@ -1,1 +1,94 @@
+use super::trace::{fresnel, reflect, refract, sphere_entry, sphere_exit};
+use crate::color::{decode_srgb, encode_srgb};
+use glam::DVec3;
 
+const N: f64 = 1.491;
+
+#[test]
+fn snell_matches_hand_computed_angles() {
+    // 30° incidence from air into n = 1.491: sin t = 0.5 / 1.491, t = 19.594°.
+    let i = 30f64.to_radians();
+    let d = DVec3::new(i.sin(), 0.0, -i.cos());
+    let t = refract(d, DVec3::Z, 1.0 / N).unwrap();
+    let angle = t.x.atan2(-t.z).to_degrees();
+    assert!((angle - 19.594).abs() < 1e-3, "{angle}");
+    // Normal incidence passes straight through.
+    assert!(refract(-DVec3::Z, DVec3::Z, 1.0 / N)
+        .unwrap()
+        .abs_diff_eq(-DVec3::Z, 1e-15));
+}
+
+#[test]
+fn total_internal_reflection_starts_at_the_critical_angle() {
+    let critical = (1.0 / N).asin();
+    let ray = |a: f64| DVec3::new(a.sin(), 0.0, a.cos());
+    // From glass to air, the surface normal pointing back into the glass.
+    assert!(refract(ray(critical - 1e-6), -DVec3::Z, N).is_some());
+    assert!(refract(ray(critical + 1e-6), -DVec3::Z, N).is_none());
+    assert_eq!(fresnel((critical + 1e-6).cos(), N, 1.0), 1.0);
+    assert!(fresnel((critical - 1e-3).cos(), N, 1.0) < 1.0);
+}
+
+#[test]
+fn fresnel_at_normal_incidence_is_the_textbook_value() {
+    let expected = ((N - 1.0) / (N + 1.0)).powi(2);
+    assert!((fresnel(1.0, 1.0, N) - expected).abs() < 1e-15);
+    assert!((fresnel(1.0, N, 1.0) - expected).abs() < 1e-15);
+    // Grazing incidence reflects everything.
+    assert!((fresnel(0.0, 1.0, N) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn tangent_and_grazing_rays_neither_nan_nor_escape_through_the_wall() {
+    let (c, r) = (DVec3::ZERO, 1.0);
+    // Exactly tangent: enters at the touching point and leaves there at once.
+    let o = DVec3::new(1.0, 0.0, 10.0);
+    let t = sphere_entry(o, -DVec3::Z, c, r, 0.0).unwrap();
+    assert!((t - 10.0).abs() < 1e-12);
+    let p = o - DVec3::Z * t;
+    let inward = refract(-DVec3::Z, (p - c).normalize(), 1.0 / N).unwrap_or(-DVec3::Z);
+    assert!(inward.is_finite());
+    let exit = sphere_exit(p, inward, c, r);
+    assert!(exit.is_finite() && exit >= 0.0);
+    // Grazing: every point of the chord stays inside, and the exit lies on the sphere.
+    for k in 1..=6 {
+        let b = 1.0 - 10f64.powi(-2 * k);
+        let o = DVec3::new(b, 0.0, 10.0);
+        let t = sphere_entry(o, -DVec3::Z, c, r, 0.0).unwrap();
+        let p = o - DVec3::Z * t;
+        let d = refract(-DVec3::Z, p.normalize(), 1.0 / N).unwrap();
+        let q = p + d * sphere_exit(p, d, c, r);
+        assert!(
+            (q.length() - 1.0).abs() < 1e-9,
+            "exit off the sphere at b = {b}"
+        );
+        for s in 1..10 {
+            assert!((p + (q - p) * (s as f64 / 10.0)).length() <= 1.0 + 1e-12);
+        }
+    }
+    // A miss by a hair is a miss.
+    assert!(sphere_entry(DVec3::new(1.0 + 1e-9, 0.0, 10.0), -DVec3::Z, c, r, 0.0).is_none());
+}
+
+#[test]
+fn a_far_origin_keeps_the_entry_point_on_the_sphere() {
+    let c = DVec3::new(0.3, -0.2, 0.1);
+    let o = c + DVec3::new(0.5, 0.0, 1e7);
+    let d = (c + DVec3::new(0.5, 0.0, 0.0) - o).normalize();
+    let t = sphere_entry(o, d, c, 1.0, 0.0).unwrap();
+    // b² − c would lose everything here; the closest-approach form keeps micro-precision.
+    assert!(((o + d * t - c).length() - 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn reflection_is_mirror_symmetric() {
+    let d = DVec3::new(1.0, 0.0, -1.0).normalize();
+    assert!(reflect(d, DVec3::Z).abs_diff_eq(DVec3::new(1.0, 0.0, 1.0).normalize(), 1e-15));
+}
+
+#[test]
+fn srgb_round_trips_every_code() {
+    for v in 0..=255u8 {
+        assert_eq!(encode_srgb(decode_srgb(v)), v);
+    }
+}

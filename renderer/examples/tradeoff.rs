@@ -1,0 +1,220 @@
+//! The measured speed–accuracy trade: every preset on every standard scene, timed and compared with
+//! the exact CPU image. Writes `tradeoff.csv` and `tradeoff.png` (error against frame time).
+//!
+//! `cargo run --release -p renderer --example tradeoff [-- OUT_DIR [SIZE]]` (default `assets`, 256)
+
+use plotters::prelude::*;
+use renderer::{
+    jaccard, lens_stats, luminance_error, pupil, standard_scenes, Backend, CpuRenderer, Frame, Gpu,
+    HashedRenderer, Optics, Preset, StandardScene, STANDARD_LENSES,
+};
+use std::path::PathBuf;
+
+/// GPU frames timed per preset and scene, after one warm-up frame.
+const FRAMES: usize = 7;
+
+struct Row {
+    scene: &'static str,
+    preset: Preset,
+    frame_ms: f64,
+    mean: f64,
+    p99: f64,
+    jaccard: f64,
+    dark: usize,
+    tests: f64,
+    walk_tests: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn measure(
+    gpu: &Gpu,
+    hashed: &HashedRenderer,
+    scene: &StandardScene,
+    size: u32,
+) -> anyhow::Result<Vec<Row>> {
+    let optics = Optics::DEFAULT;
+    let exact_quality = Preset::Exact.quality();
+    let cpu = CpuRenderer::new(&scene.layout, &optics);
+    let exact = cpu.render(
+        scene.layout.origin,
+        &scene.camera,
+        &exact_quality,
+        size,
+        size,
+    );
+    let dark = |frame: &Frame| {
+        pupil(
+            &lens_stats(frame, &scene.layout, &scene.camera),
+            &scene.layout,
+            &scene.camera,
+        )
+        .dark_lenses
+    };
+    let exact_dark = dark(&exact);
+    let mut rows = vec![Row {
+        scene: scene.name,
+        preset: Preset::Exact,
+        frame_ms: 1e3 * exact.gpu_seconds,
+        mean: 0.0,
+        p99: 0.0,
+        jaccard: 1.0,
+        dark: exact_dark.len(),
+        tests: renderer::mean_tests_per_pixel(&exact).0,
+        walk_tests: renderer::mean_tests_per_pixel(&exact).1,
+    }];
+    for preset in [Preset::Fast, Preset::Balanced, Preset::High] {
+        let quality = preset.quality();
+        assert_eq!(quality.backend, Backend::Gpu);
+        let draw = || {
+            hashed.render(
+                gpu,
+                &scene.layout,
+                scene.name,
+                &scene.camera,
+                &optics,
+                &quality,
+                size,
+                size,
+            )
+        };
+        let frame = draw()?;
+        let times = (0..FRAMES)
+            .map(|_| draw().map(|f| f.gpu_seconds))
+            .collect::<Result<Vec<_>, _>>()?;
+        let error = luminance_error(&frame, &exact, optics.background);
+        let frame_dark = dark(&frame);
+        rows.push(Row {
+            scene: scene.name,
+            preset,
+            frame_ms: 1e3 * median(times),
+            mean: error.mean,
+            p99: error.p99,
+            jaccard: jaccard(&frame_dark, &exact_dark),
+            dark: frame_dark.len(),
+            tests: renderer::mean_tests_per_pixel(&frame).0,
+            walk_tests: renderer::mean_tests_per_pixel(&frame).1,
+        });
+    }
+    Ok(rows)
+}
+
+fn plot(rows: &[Row], path: &std::path::Path, adapter: &str) -> anyhow::Result<()> {
+    plotters::style::register_font(
+        "sans-serif",
+        FontStyle::Normal,
+        include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
+    )
+    .map_err(|_| anyhow::anyhow!("the embedded font does not parse"))?;
+    let (w, h) = (900u32, 600u32);
+    let mut pixels = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let gpu_rows: Vec<&Row> = rows.iter().filter(|r| r.preset != Preset::Exact).collect();
+        let t_lo = gpu_rows
+            .iter()
+            .map(|r| r.frame_ms)
+            .fold(f64::INFINITY, f64::min)
+            * 0.7;
+        let t_hi = rows.iter().map(|r| r.frame_ms).fold(0.0, f64::max) * 1.4;
+        let e_hi = rows.iter().map(|r| r.mean).fold(0.0, f64::max) * 1.15 + 1e-3;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("Mean luminance error against the exact CPU image ({adapter})"),
+                ("sans-serif", 18),
+            )
+            .margin(16)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d((t_lo..t_hi).log_scale(), 0.0..e_hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("frame time (ms, log scale; exact = CPU trace time)")
+            .y_desc("mean |error| of linear luminance")
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        let colors = [RED, BLUE, GREEN, BLACK];
+        for (preset, color) in Preset::ALL.into_iter().zip(colors) {
+            let points: Vec<&Row> = rows.iter().filter(|r| r.preset == preset).collect();
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|r| Circle::new((r.frame_ms, r.mean), 6, color.filled())),
+                )?
+                .label(preset.name())
+                .legend(move |(x, y)| Circle::new((x, y), 6, color.filled()));
+            chart.draw_series(points.iter().map(|r| {
+                Text::new(
+                    r.scene.to_string(),
+                    (r.frame_ms, r.mean),
+                    ("sans-serif", 12),
+                )
+            }))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()?;
+        root.present()?;
+    }
+    let image = image::RgbImage::from_raw(w, h, pixels).expect("sized w x h");
+    let mut png = Vec::new();
+    image.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
+    placement::write_atomically(path, &png)?;
+    Ok(())
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let out = PathBuf::from(args.first().map_or("assets", String::as_str));
+    let size: u32 = args.get(1).map_or(Ok(256), |s| s.parse())?;
+    let gpu = Gpu::new()?;
+    let hashed = HashedRenderer::new(&gpu);
+    let mut rows = Vec::new();
+    for scene in standard_scenes(STANDARD_LENSES)? {
+        eprintln!(
+            "{}: tracing the exact image on the CPU, then timing the presets",
+            scene.name
+        );
+        rows.extend(measure(&gpu, &hashed, &scene, size)?);
+    }
+    let mut csv = String::from(
+        "scene,preset,backend,size,frame_ms,mean_abs_error,p99_abs_error,pupil_jaccard,dark_lenses,tests_per_pixel,walk_tests_per_pixel\n",
+    );
+    for r in &rows {
+        let backend = if r.preset == Preset::Exact {
+            "cpu"
+        } else {
+            "gpu"
+        };
+        csv += &format!(
+            "{},{},{backend},{size},{:.3},{:.5},{:.5},{:.3},{},{:.2},{:.2}\n",
+            r.scene,
+            r.preset.name(),
+            r.frame_ms,
+            r.mean,
+            r.p99,
+            r.jaccard,
+            r.dark,
+            r.tests,
+            r.walk_tests
+        );
+    }
+    print!("{csv}");
+    std::fs::create_dir_all(&out)?;
+    placement::write_atomically(&out.join("tradeoff.csv"), csv.as_bytes())?;
+    plot(&rows, &out.join("tradeoff.png"), &gpu.info.name)?;
+    eprintln!(
+        "wrote {} and {}",
+        out.join("tradeoff.csv").display(),
+        out.join("tradeoff.png").display()
+    );
+    Ok(())
+}

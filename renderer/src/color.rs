@@ -1,0 +1,27 @@
+//! sRGB encoding and luminance, shared by the CPU tracer, the statistics and the comparisons.
+
+/// Linear to sRGB-encoded 8 bits, as an sRGB render target stores it.
+pub fn encode_srgb(linear: f64) -> u8 {
+    let c = linear.clamp(0.0, 1.0);
+    let s = if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0).round() as u8
+}
+
+/// sRGB-encoded 8 bits to linear.
+pub fn decode_srgb(encoded: u8) -> f64 {
+    let s = encoded as f64 / 255.0;
+    if s <= 0.04045 {
+        s / 12.92
+    } else {
+        ((s + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Linear luminance (Rec. 709 weights) of an sRGB-encoded pixel.
+pub fn luminance(rgba: &[u8]) -> f64 {
+    0.2126 * decode_srgb(rgba[0]) + 0.7152 * decode_srgb(rgba[1]) + 0.0722 * decode_srgb(rgba[2])
+}
