@@ -58,7 +58,7 @@ struct Globals {
     reflections: u32,
     // Whether a ray landing far from its lens's axis is checked against the neighbours' rhabdoms.
     neighbour_rhabdoms: u32,
-    // Whether the light reflected inside the first lens at its exit is traced as a second path.
+    // How many of the first lens's reflections are traced as second paths (0, 1: internal, 2: both).
     traced_reflections: u32,
     // Colour of camera samples that miss the eye.
     background: vec3<f32>,

@@ -24,6 +24,9 @@ pub struct Frame {
     /// Per pixel: those of `tests` made walking the camera rays' paths through the hash (not
     /// tracing their reflections); the same as `tests` where nothing else is traced.
     pub walk_tests: Vec<u32>,
+    /// Pixels whose colour came out NaN or infinite (before the 8-bit target clamped it); always 0
+    /// unless something is wrong.
+    pub non_finite_pixels: usize,
     /// Wall time from submitting the frame to the GPU going idle.
     pub gpu_seconds: f64,
 }
@@ -333,9 +336,14 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
     let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
     let (lens_ids, packed): (Vec<u32>, Vec<u32>) =
         info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
-    // The shader packs walk tests in the low 16 bits and reflection tests in the high 16.
+    // The shader packs walk tests in bits 0-15, reflection tests in 16-30, a non-finite colour
+    // in bit 31.
     let walk_tests: Vec<u32> = packed.iter().map(|t| t & 0xffff).collect();
-    let tests = packed.iter().map(|t| (t & 0xffff) + (t >> 16)).collect();
+    let tests = packed
+        .iter()
+        .map(|t| (t & 0xffff) + ((t >> 16) & 0x7fff))
+        .collect();
+    let non_finite_pixels = packed.iter().filter(|&&t| t >> 31 == 1).count();
     Ok(Frame {
         width,
         height,
@@ -343,6 +351,7 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         lens_ids,
         tests,
         walk_tests,
+        non_finite_pixels,
         gpu_seconds,
     })
 }

@@ -144,7 +144,11 @@ pub fn globals(
         reflections: (quality.fresnel && !(quality.shortcuts && optics.environment == [0.0; 3]))
             as u32,
         neighbour_rhabdoms: quality.neighbour_rhabdoms as u32,
-        traced_reflections: (quality.fresnel && quality.traced_reflections) as u32,
+        traced_reflections: if quality.fresnel {
+            quality.traced_reflections.min(2)
+        } else {
+            0
+        },
         background: optics.background,
         facet_pixels: quality.facet_pixels,
         grid: layout.hash.grid,

@@ -55,24 +55,24 @@ fn find_slot(cell: vec3<u32>) -> CellSlot {
     return CellSlot(EMPTY_KEY, 0u, 0u);
 }
 
-// Nearest entry of the ray into `lens` from outside, beyond `t_min`.
-fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> f32 {
+// Nearest entry of the ray into `lens` from outside beyond `t_min` (INFINITY if none), and how
+// near the ray's line passes the centre, as (distance / radius)^2.
+fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> vec2<f32> {
     let oc = origin - lens.center;
     let b = dot(oc, dir);
-    let c = dot(oc, oc) - lens.radius * lens.radius;
-    let h = b * b - c;
+    let r2 = lens.radius * lens.radius;
+    let h = b * b - (dot(oc, oc) - r2);
+    let approach = (r2 - h) / r2;
     if (h < 0.0) {
-        return INFINITY;
+        return vec2<f32>(INFINITY, approach);
     }
     let s = sqrt(h);
-    if (-b - s > t_min) {
-        return -b - s;
-    }
-    return INFINITY;
+    return vec2<f32>(select(INFINITY, -b - s, -b - s > t_min), approach);
 }
 
 // A camera ray that enters no sphere but passes between them sees the pigment layer: the plane
-// of the tested lens whose axis point it crosses nearest (in lens spacings), if within this.
+// of the tested lens whose centre its line passes nearest, if it lands within this many lens
+// spacings of that lens's axis.
 const FLOOR_REACH: f32 = 1.0;
 
 // With shortcuts, a ray leaving a lens is not walked to its neighbours when it stays within this
@@ -84,9 +84,10 @@ struct Hit {
     t: f32,
     lens: u32,
     tests: u32,
-    // The lens whose pigment plane the ray crosses nearest its axis point (tracked on request).
+    // The tested lens whose centre the ray's line passes nearest, relative to its radius
+    // (tracked on request).
     floor: u32,
-    floor_distance: f32,
+    floor_approach: f32,
 }
 
 // First sphere entered along the ray in (t_min, t_max), skipping `skip`: a 3D DDA over the grid's
@@ -94,7 +95,7 @@ struct Hit {
 // once the best hit lies within the current cell, no later cell can beat it.
 fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u32, track_floor: bool) -> Hit {
     let g = globals.grid;
-    var best = Hit(INFINITY, NO_LENS, 0u, NO_LENS, FLOOR_REACH);
+    var best = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
     let lo = g.origin;
     let hi = g.origin + vec3<f32>(g.dims) * g.cell_size;
     // A zero component would divide to NaN in the slab test; a tiny one gives the same traversal.
@@ -136,20 +137,14 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
             m1 = m0;
             m0 = id;
             best.tests = best.tests + 1u;
-            let lens = lenses[id];
-            let t = sphere_hit(origin, dir, lens, t_min);
-            if (t < best.t && t < t_max) {
-                best.t = t;
+            let hit = sphere_hit(origin, dir, lenses[id], t_min);
+            if (hit.x < best.t && hit.x < t_max) {
+                best.t = hit.x;
                 best.lens = id;
             }
-            if (track_floor) {
-                let t_plane = plane_t(origin, dir, lens);
-                let foot = lens.center - lens.axis * (globals.depth * lens.radius);
-                let d = distance(origin + dir * t_plane, foot) / lens.spacing;
-                if (t_plane < INFINITY && d < best.floor_distance) {
-                    best.floor = id;
-                    best.floor_distance = d;
-                }
+            if (track_floor && hit.y < best.floor_approach) {
+                best.floor = id;
+                best.floor_approach = hit.y;
             }
         }
         let t_cell_exit = min(min(t_next.x, t_next.y), t_next.z);
@@ -245,6 +240,15 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
     return Landing(t, lens_id, false);
 }
 
+// Whether a ray that missed every lens lands on the pigment plane of `floor`, the lens it passed
+// nearest, within FLOOR_REACH spacings of its axis (otherwise it passed outside the eye).
+fn floor_reached(origin: vec3<f32>, dir: vec3<f32>, floor: u32) -> bool {
+    let lens = lenses[floor];
+    let t = plane_t(origin, dir, lens);
+    let foot = lens.center - lens.axis * (globals.depth * lens.radius);
+    return t < INFINITY && distance(origin + dir * t, foot) < FLOOR_REACH * lens.spacing;
+}
+
 // The pigment layer where the ray lands: dark on the rhabdom, the environment when the ray never
 // reaches the layer or has passed beyond the eye's edge.
 fn shade(origin: vec3<f32>, dir: vec3<f32>, at: Landing) -> vec3<f32> {
@@ -317,19 +321,22 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         }
         let entry = origin + dir * hit.t;
         let passage = through_lens(lenses[hit.lens], entry, dir);
-        // The first lens's two reflections can be traced on as second paths; otherwise the
-        // reflection at entry is taken to see the environment and the internal one is lost.
-        let split = camera && event == 0u && globals.traced_reflections != 0u;
-        if (!split) {
-            if (globals.reflections != 0u) {
-                out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
-            }
+        // The first lens's reflections can be traced on as second paths: with one, the light
+        // reflected back inside at its exit; with two, also the reflection at its surface.
+        // Otherwise the surface reflection is taken to see the environment and the internal one
+        // is lost.
+        let split = camera && event == 0u && globals.traced_reflections >= 1u;
+        let trace_entry = split && globals.traced_reflections >= 2u;
+        if (globals.reflections != 0u && !trace_entry) {
+            out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
         }
         if (split) {
             out.split_origin = passage.internal_origin;
             out.split_dir = passage.internal_dir;
             out.split_weight = passage.internal;
             out.split_lens = hit.lens;
+        }
+        if (trace_entry) {
             out.entry_origin = entry;
             out.entry_dir = passage.reflected_dir;
             out.entry_weight = passage.reflected;
@@ -349,7 +356,7 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
     } else if (!camera) {
         // A secondary ray that meets no lens leaves the eye.
         out.color = out.color + weight * environment(dir);
-    } else if (floor != NO_LENS) {
+    } else if (floor != NO_LENS && floor_reached(origin, dir, floor)) {
         // Between the lenses: the pigment layer directly.
         out.color = shade(origin, dir, landing(origin, dir, floor));
     } else {
@@ -359,52 +366,75 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
     return out;
 }
 
-// A camera ray, with the first lens's internal reflection traced on where asked for.
-fn trace(origin: vec3<f32>, dir: vec3<f32>, t_start: f32) -> Traced {
-    var path = trace_path(origin, dir, t_start, NO_LENS, true);
-    if (path.split_weight > 0.0) {
-        let split = trace_path(path.split_origin, path.split_dir, 0.0, path.split_lens, false);
-        path.color = path.color + path.split_weight * split.color;
-        path.reflection_tests = path.reflection_tests + split.tests;
-    }
-    if (path.entry_weight > 0.0) {
-        let split = trace_path(path.entry_origin, path.entry_dir, 0.0, path.split_lens, false);
-        path.color = path.color + path.entry_weight * split.color;
-        path.reflection_tests = path.reflection_tests + split.tests;
-    }
-    return path;
-}
-
+// Every sample of the pixel, each the camera ray's path and then, where traced, the two
+// reflections at its first lens. One loop runs every path, so the shader holds one copy of the
+// walk (SIMD rasterisers such as llvmpipe run every branch of divergent code).
 @fragment
 fn fs_main(in: VertexOut) -> FragmentOut {
     let corner = floor(in.clip.xy);
-    let first_dir = camera_ray(corner + sample_offset(0u, globals.spp));
+    let centre_dir = camera_ray(corner + sample_offset(0u, globals.spp));
     // Every sample starts from the proxy depth at the pixel centre: the margin covers the rest.
-    let t_start = in.depth / dot(first_dir, globals.forward) - 3.0 * globals.proxy_offset;
-    let first = trace(globals.eye, first_dir, t_start);
+    let t_start = in.depth / dot(centre_dir, globals.forward) - 3.0 * globals.proxy_offset;
     var spp = max(globals.spp, 1u);
-    if (globals.shortcuts != 0u && first.first != NO_LENS) {
-        // A facet many pixels wide is smooth inside; sampling it more only sharpens its rim.
-        let pixel = 2.0 * globals.tan_half_fov / globals.height * first.t_first;
-        if (2.0 * lenses[first.first].radius > globals.facet_pixels * pixel) {
-            spp = 1u;
+    var color = vec3<f32>(0.0);
+    var tests = 0u;
+    var reflection_tests = 0u;
+    var on_eye = false;
+    var first = NO_LENS;
+    for (var i = 0u; i < spp; i = i + 1u) {
+        var origin = globals.eye;
+        var dir = camera_ray(corner + sample_offset(i, spp));
+        var weight = 1.0;
+        var skip = NO_LENS;
+        var camera = true;
+        var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+        for (var k = 0u; k < 3u; k = k + 1u) {
+            let path = trace_path(origin, dir, select(0.0, t_start, camera), skip, camera);
+            color = color + weight * path.color;
+            if (!camera) {
+                reflection_tests = reflection_tests + path.tests;
+                if (k == 2u || entry.entry_weight == 0.0) {
+                    break;
+                }
+                // Then the reflection at the first lens's surface.
+                origin = entry.entry_origin;
+                dir = entry.entry_dir;
+                weight = entry.entry_weight;
+                continue;
+            }
+            tests = tests + path.tests;
+            on_eye = on_eye || path.on_eye;
+            if (i == 0u) {
+                first = path.first;
+                if (globals.shortcuts != 0u && first != NO_LENS) {
+                    // A facet many pixels wide is smooth inside; sampling it more only sharpens
+                    // its rim.
+                    let pixel = 2.0 * globals.tan_half_fov / globals.height * path.t_first;
+                    if (2.0 * lenses[first].radius > globals.facet_pixels * pixel) {
+                        spp = 1u;
+                    }
+                }
+            }
+            if (path.split_weight == 0.0 && path.entry_weight == 0.0) {
+                break;
+            }
+            // First the light reflected inside the first lens (a zero weight adds nothing).
+            entry = path;
+            origin = path.split_origin;
+            dir = path.split_dir;
+            weight = path.split_weight;
+            skip = path.split_lens;
+            camera = false;
         }
-    }
-    var color = first.color;
-    var tests = first.tests;
-    var reflection_tests = first.reflection_tests;
-    var on_eye = first.on_eye;
-    for (var i = 1u; i < spp; i = i + 1u) {
-        let s = trace(globals.eye, camera_ray(corner + sample_offset(i, spp)), t_start);
-        color = color + s.color;
-        tests = tests + s.tests;
-        reflection_tests = reflection_tests + s.reflection_tests;
-        on_eye = on_eye || s.on_eye;
     }
     if (!on_eye) {
         discard;
     }
-    // Walk tests in the low 16 bits, reflection tests in the high 16 (each saturating).
-    let packed = min(tests, 0xffffu) | (min(reflection_tests, 0xffffu) << 16u);
-    return FragmentOut(vec4<f32>(color / f32(spp), 1.0), vec2<u32>(first.first, packed));
+    let rgb = color / f32(spp);
+    // Walk tests in bits 0-15, reflection tests in bits 16-30 (each saturating), and bit 31 set
+    // when the colour is not finite (exponent bits all ones: NaN or infinity).
+    let bits = bitcast<vec3<u32>>(rgb) & vec3<u32>(0x7f800000u);
+    let non_finite = select(0u, 0x80000000u, any(bits == vec3<u32>(0x7f800000u)));
+    let packed = min(tests, 0xffffu) | (min(reflection_tests, 0x7fffu) << 16u) | non_finite;
+    return FragmentOut(vec4<f32>(rgb, 1.0), vec2<u32>(first, packed));
 }

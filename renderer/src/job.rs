@@ -196,6 +196,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         // Of those, the tests walking the camera rays' paths (neighbouring lenses followed),
         // without the first lens's traced reflections.
         "mean_walk_tests_per_pixel": tests.1,
+        "non_finite_pixels": frame.non_finite_pixels,
         "pupil": {
             "dark_lenses": pupil.dark_lenses.len(),
             "mean_axis": pupil.mean_axis.map(|a| a.to_array()),

@@ -27,12 +27,39 @@
 //!   `ρ = 0.25 ×` the local lens spacing is centred on the axis; elsewhere it has the pigment colour.
 //! - A view ray takes the first sphere it meets (found by a 3D DDA over the hash grid's cells),
 //!   refracts in, leaves through the far wall (or is totally internally reflected), may enter
-//!   neighbouring spheres up to [`Quality::max_events`] entries in all, and is shaded by the pigment
-//!   layer of the last lens it passed. Fresnel reflection at each interface adds the environment
-//!   colour. A ray that misses every sphere but crosses the eye's envelope sees the pigment directly.
+//!   neighbouring spheres up to [`Quality::max_events`] entries in all, and lands on the pigment
+//!   layer behind the last lens it passed. Where it lands more than half a spacing off that lens's
+//!   axis it has crossed into another ommatidium: it is followed onto the plane of the lens nearest
+//!   the landing point (so the layer curves with the eye) and shaded by that lens's rhabdom; where
+//!   no lens lies around the landing point it has left the eye and sees the environment. Fresnel
+//!   reflection at the lens surface shows the environment; the light reflected back inside at the
+//!   first lens's exit (and, in `high`, its surface reflection) is traced on as a second path
+//!   ([`Quality::traced_reflections`]). A ray that misses every sphere but passes between them
+//!   sees the pigment layer directly.
 //!
 //! Rays nearly parallel to a lens's axis focus inside its rhabdom disk: those lenses look dark, and
 //! together they form the pseudopupil, which follows the viewer over the eye.
+//!
+//! ## Backends, presets and the measured trade
+//!
+//! [`CpuRenderer`] (`render --backend cpu`, the `exact` preset) traces the same model exactly, in
+//! f64: every lens in a BVH, overlapping spheres as one glass body, the pigment layer as a surface
+//! (the envelope offset inward), Fresnel splitting on every branch to depth 16. It is the ground
+//! truth. The GPU presets ([`Preset`]) trade accuracy for speed; `cargo run --release -p renderer
+//! --example tradeoff` measures each one's frame time and its error against the exact image on the
+//! standard scenes ([`standard_scenes`]), and the accuracy tests hold `high` and `balanced` to
+//! their budgets (mean luminance error 0.02 and 0.04, pupil Jaccard 0.9 and 0.85).
+//!
+//! ## Model only what a scene requires
+//!
+//! With [`Quality::shortcuts`] (the default) the GPU skips what a scene does not need; each is
+//! tested to change the image by less than the preset's error budget:
+//! - **no reflection lookups when the environment is black** (they would add zero);
+//! - **no neighbour walk where the refracted ray cannot reach another lens**: a ray leaving a lens
+//!   that stays within 0.9 spacings (less its radius) of the lens's axis all the way down to the
+//!   pigment plane cannot meet a neighbouring sphere, whose centre lies about a spacing away;
+//! - **no supersampling where a facet covers many pixels**: when the first lens of a pixel spans
+//!   more than [`Quality::facet_pixels`] pixels, one sample is taken.
 
 mod camera;
 mod color;

@@ -17,10 +17,10 @@ pub enum Preset {
     /// First sphere only, its own rhabdom on its local pigment plane, no Fresnel, one sample.
     Fast,
     /// Neighbouring spheres up to 4 events, neighbouring rhabdoms, Fresnel with the first lens's
-    /// reflections traced, one sample.
+    /// internal reflection traced, one sample.
     #[default]
     Balanced,
-    /// As balanced with up to 8 events and 8 samples a pixel.
+    /// As balanced with up to 8 events, both first-lens reflections traced, 8 samples a pixel.
     High,
     /// The CPU reference tracer: full Fresnel splitting to depth 16, 16 samples a pixel.
     Exact,
@@ -48,11 +48,15 @@ impl Preset {
             Preset::Fast => {
                 let mut q = q.with_max_events(1).with_fresnel(false);
                 q.neighbour_rhabdoms = false;
-                q.traced_reflections = false;
+                q.traced_reflections = 0;
                 q
             }
             Preset::Balanced => q,
-            Preset::High => q.with_max_events(8).with_spp(8),
+            Preset::High => {
+                let mut q = q.with_max_events(8).with_spp(8);
+                q.traced_reflections = 2;
+                q
+            }
             Preset::Exact => q.with_backend(Backend::Cpu).with_spp(16),
         }
     }
@@ -84,14 +88,15 @@ pub struct Quality {
     ///
     /// Default value: `true`.
     pub neighbour_rhabdoms: bool,
-    /// GPU: the two reflections at the first lens a camera ray enters — at its surface, and back
-    /// inside at its exit (about 4% each at normal incidence, much more near grazing) — are traced
-    /// on as second paths through the hash, looking for neighbouring lenses within two spacings.
-    /// Without it the surface reflection is taken to see the environment and the internal one is
-    /// lost, which darkens the eye by a few percent against the exact tracer. Needs `fresnel`.
+    /// GPU: how many of the reflections at the first lens a camera ray enters are traced on as
+    /// second paths through the hash (looking for neighbouring lenses within two spacings): 1
+    /// traces the light reflected back inside at its exit, 2 also the reflection at its surface
+    /// (about 4% each at normal incidence, much more near grazing). An untraced surface reflection
+    /// is taken to see the environment; an untraced internal one is lost, which darkens the eye by
+    /// a few percent against the exact tracer. Needs `fresnel`.
     ///
-    /// Default value: `true`.
-    pub traced_reflections: bool,
+    /// Default value: `1`.
+    pub traced_reflections: u32,
     /// CPU: most interface events along one path before it is cut off.
     ///
     /// Default value: `16`.
@@ -119,7 +124,7 @@ impl Quality {
         spp: 1,
         fresnel: true,
         neighbour_rhabdoms: true,
-        traced_reflections: true,
+        traced_reflections: 1,
         path_depth: 16,
         min_weight: 1e-4,
         shortcuts: true,

@@ -96,12 +96,14 @@ impl CpuRenderer {
             lens_ids: Vec::with_capacity((width * height) as usize),
             tests: Vec::with_capacity((width * height) as usize),
             walk_tests: Vec::new(),
+            non_finite_pixels: 0,
             gpu_seconds: 0.0,
         };
         for p in pixels {
             frame.rgba.extend(p.rgba);
             frame.lens_ids.push(p.first);
             frame.tests.push(p.tests);
+            frame.non_finite_pixels += !p.finite as usize;
         }
         // The reference tracer has no hash walk: every test counts as walking.
         frame.walk_tests = frame.tests.clone();
@@ -132,6 +134,7 @@ impl CpuRenderer {
         let c = sum / spp as f64;
         Pixel {
             rgba: [encode_srgb(c.x), encode_srgb(c.y), encode_srgb(c.z), 255],
+            finite: c.is_finite(),
             first,
             tests,
         }
@@ -140,6 +143,7 @@ impl CpuRenderer {
 
 struct Pixel {
     rgba: [u8; 4],
+    finite: bool,
     first: u32,
     tests: u32,
 }
