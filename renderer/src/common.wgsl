@@ -64,6 +64,11 @@ struct Globals {
     background: vec3<f32>,
     // With shortcuts, no supersampling where the first lens spans more pixels than this.
     facet_pixels: f32,
+    // View-space depth range of the projection: it holds the whole eye.
+    near: f32,
+    far: f32,
+    pad0: u32,
+    pad1: u32,
     grid: Grid,
 }
 const NO_LENS: u32 = 0xffffffffu;
@@ -165,13 +170,13 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
 }
 
 // Clip position of world point `p` (relative to the layout origin), by a perspective projection
-// built from the same basis the fragment rays use; `scale` sets the depth range (near 1e-4, far
-// 1e7 of it).
-fn project(p: vec3<f32>, scale: f32) -> vec4<f32> {
+// built from the same basis the fragment rays use, over the depth range [near, far] that holds the
+// eye (set per view, so that depth keeps its precision however far the camera stands).
+fn project(p: vec3<f32>) -> vec4<f32> {
     let d = p - globals.eye;
     let view = vec3<f32>(dot(d, globals.right), dot(d, globals.up), dot(d, globals.forward));
-    let near = 1e-4 * scale;
-    let far = 1e7 * scale;
+    let near = globals.near;
+    let far = globals.far;
     return vec4<f32>(
         view.x / (globals.tan_half_fov * globals.aspect),
         view.y / globals.tan_half_fov,

@@ -120,6 +120,14 @@ pub fn globals(
 ) -> GlobalsRaw {
     let (right, up, forward) = camera.basis();
     let f = |v: glam::DVec3| v.as_vec3().to_array();
+    // The depth range: the eye's bounding sphere (the grid's, which holds every lens and the
+    // proxy) seen from the camera, with room either side.
+    let g = &layout.hash.grid;
+    let half = glam::DVec3::from(g.dims.map(f64::from)) * (0.5 * g.cell_size as f64);
+    let centre = layout.origin + glam::Vec3::from(g.origin).as_dvec3() + half;
+    let (distance, radius) = (camera.from.distance(centre), 2.0 * half.length());
+    let near = (0.5 * (distance - radius)).max(1e-4 * g.cell_size as f64);
+    let far = 2.0 * (distance + radius);
     GlobalsRaw {
         eye: f(camera.from - layout.origin),
         tan_half_fov: (0.5 * camera.fov.to_radians()).tan() as f32,
@@ -151,6 +159,10 @@ pub fn globals(
         },
         background: optics.background,
         facet_pixels: quality.facet_pixels,
+        near: near as f32,
+        far: far as f32,
+        _pad0: 0,
+        _pad1: 0,
         grid: layout.hash.grid,
     }
 }

@@ -19,7 +19,7 @@ struct VertexOut {
 fn vs_main(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>) -> VertexOut {
     // The proxy: the envelope pushed out by the largest radius, so it covers every sphere.
     var out: VertexOut;
-    out.clip = project(position + normal * globals.proxy_offset, globals.grid.cell_size);
+    out.clip = project(position + normal * globals.proxy_offset);
     out.depth = out.clip.w;
     return out;
 }
@@ -57,12 +57,15 @@ fn find_slot(cell: vec3<u32>) -> CellSlot {
 
 // Nearest entry of the ray into `lens` from outside beyond `t_min` (INFINITY if none), and how
 // near the ray's line passes the centre, as (distance / radius)^2.
+// The half-chord comes from the ray's closest approach to the centre, not b^2 - c: from a camera
+// thousands of radii away, b^2 - c cancels every bit of f32 that r^2 needs.
 fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> vec2<f32> {
     let oc = origin - lens.center;
     let b = dot(oc, dir);
     let r2 = lens.radius * lens.radius;
-    let h = b * b - (dot(oc, oc) - r2);
-    let approach = (r2 - h) / r2;
+    let closest = oc - b * dir;
+    let approach = dot(closest, closest) / r2;
+    let h = r2 - dot(closest, closest);
     if (h < 0.0) {
         return vec2<f32>(INFINITY, approach);
     }

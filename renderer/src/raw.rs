@@ -33,6 +33,10 @@ pub struct GlobalsRaw {
     pub traced_reflections: u32,
     pub background: [f32; 3],
     pub facet_pixels: f32,
+    pub near: f32,
+    pub far: f32,
+    pub _pad0: u32,
+    pub _pad1: u32,
     pub grid: GridRaw,
 }
 

@@ -38,7 +38,7 @@ fn vs_main(
     @location(4) tangent_v: vec3<f32>,
 ) -> VertexOut {
     var out: VertexOut;
-    out.clip = project(position + normal * uv_grid.radius, uv_grid.spacing);
+    out.clip = project(position + normal * uv_grid.radius);
     out.surface = position;
     out.normal = normal;
     out.uv = uv;

@@ -120,6 +120,10 @@ fn globals_uniform_mirrors_its_rust_struct() {
             ("traced_reflections", traced_reflections),
             ("background", background),
             ("facet_pixels", facet_pixels),
+            ("near", near),
+            ("far", far),
+            ("pad0", _pad0),
+            ("pad1", _pad1),
             ("grid", grid),
         ]
     );
