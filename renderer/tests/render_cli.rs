@@ -134,3 +134,78 @@ fn report_lens_stats_and_bench() {
         "most eye pixels enter a lens first: {seen}"
     );
 }
+
+#[test]
+fn the_exact_preset_traces_on_the_cpu_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("exact.png"), dir.path().join("r.json"));
+    let run = render(&[
+        &default_layout(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "48",
+        "--preset",
+        "exact",
+        "--spp",
+        "1",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["backend"], "cpu");
+    assert_eq!(r["quality"]["spp"], 1);
+    assert_eq!(r["quality"]["path_depth"], 16);
+    assert_eq!(r["non_finite_pixels"], 0);
+    assert_eq!(image::open(&out).unwrap().width(), 48);
+}
+
+#[test]
+fn single_knobs_override_the_preset() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("x.png"), dir.path().join("r.json"));
+    let run = render(&[
+        &default_layout(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "32",
+        "--preset",
+        "high",
+        "--max-events",
+        "2",
+        "--fresnel",
+        "off",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["backend"], "gpu");
+    assert_eq!(r["quality"]["max_events"], 2);
+    assert_eq!(r["quality"]["spp"], 8, "high's own samples stay");
+    assert_eq!(r["quality"]["fresnel"], false);
+}
+
+#[test]
+fn the_cpu_backend_refuses_the_uv_grid_baseline_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.png");
+    let run = render(&[
+        &default_layout(),
+        "-o",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--method",
+        "uv-grid",
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("uv-grid"), "{stderr}");
+    assert!(!out.exists());
+}
