@@ -1,7 +1,8 @@
 //! The measured speed–accuracy trade: every preset on every standard scene, timed and compared with
 //! the exact CPU image. Writes `tradeoff.csv` and `tradeoff.png` (error against frame time).
 //!
-//! `cargo run --release -p renderer --example tradeoff [-- OUT_DIR [SIZE]]` (default `assets`, 256)
+//! `cargo run --release -p renderer --example tradeoff [-- OUT_DIR [SIZE]]` (default `assets`, 512:
+//! lenses about 16 pixels across; the exact images take about 8 minutes on 2 cores)
 
 use plotters::prelude::*;
 use renderer::{
@@ -102,7 +103,16 @@ fn measure(
     Ok(rows)
 }
 
-fn plot(rows: &[Row], path: &std::path::Path, adapter: &str) -> anyhow::Result<()> {
+fn scene_tag(scene: &str) -> &'static str {
+    match scene {
+        "hemisphere head-on" => "H0",
+        "hemisphere 40deg" => "H40",
+        "ellipsoid cap" => "cap",
+        _ => "head",
+    }
+}
+
+fn plot(rows: &[Row], path: &std::path::Path, adapter: &str, size: u32) -> anyhow::Result<()> {
     plotters::style::register_font(
         "sans-serif",
         FontStyle::Normal,
@@ -120,11 +130,11 @@ fn plot(rows: &[Row], path: &std::path::Path, adapter: &str) -> anyhow::Result<(
             .map(|r| r.frame_ms)
             .fold(f64::INFINITY, f64::min)
             * 0.7;
-        let t_hi = rows.iter().map(|r| r.frame_ms).fold(0.0, f64::max) * 1.4;
+        let t_hi = rows.iter().map(|r| r.frame_ms).fold(0.0, f64::max) * 1.6;
         let e_hi = rows.iter().map(|r| r.mean).fold(0.0, f64::max) * 1.15 + 1e-3;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("Mean luminance error against the exact CPU image ({adapter})"),
+                format!("Error against the exact CPU image, {size}x{size} ({adapter})"),
                 ("sans-serif", 18),
             )
             .margin(16)
@@ -133,7 +143,7 @@ fn plot(rows: &[Row], path: &std::path::Path, adapter: &str) -> anyhow::Result<(
             .build_cartesian_2d((t_lo..t_hi).log_scale(), 0.0..e_hi)?;
         chart
             .configure_mesh()
-            .x_desc("frame time (ms, log scale; exact = CPU trace time)")
+            .x_desc("frame time, ms (log; exact = CPU trace time). H0/H40: hemisphere head-on/40deg, cap: ellipsoid cap, head: insect head")
             .y_desc("mean |error| of linear luminance")
             .label_style(("sans-serif", 14))
             .draw()?;
@@ -148,13 +158,13 @@ fn plot(rows: &[Row], path: &std::path::Path, adapter: &str) -> anyhow::Result<(
                 )?
                 .label(preset.name())
                 .legend(move |(x, y)| Circle::new((x, y), 6, color.filled()));
-            chart.draw_series(points.iter().map(|r| {
-                Text::new(
-                    r.scene.to_string(),
-                    (r.frame_ms, r.mean),
-                    ("sans-serif", 12),
-                )
-            }))?;
+            if preset != Preset::Exact {
+                // Scenes by short tag, beside each point.
+                chart.draw_series(points.iter().map(|r| {
+                    EmptyElement::at((r.frame_ms, r.mean))
+                        + Text::new(scene_tag(r.scene), (8, -6), ("sans-serif", 12))
+                }))?;
+            }
         }
         chart
             .configure_series_labels()
@@ -174,7 +184,7 @@ fn plot(rows: &[Row], path: &std::path::Path, adapter: &str) -> anyhow::Result<(
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let out = PathBuf::from(args.first().map_or("assets", String::as_str));
-    let size: u32 = args.get(1).map_or(Ok(256), |s| s.parse())?;
+    let size: u32 = args.get(1).map_or(Ok(512), |s| s.parse())?;
     let gpu = Gpu::new()?;
     let hashed = HashedRenderer::new(&gpu);
     let mut rows = Vec::new();
@@ -210,7 +220,7 @@ fn main() -> anyhow::Result<()> {
     print!("{csv}");
     std::fs::create_dir_all(&out)?;
     placement::write_atomically(&out.join("tradeoff.csv"), csv.as_bytes())?;
-    plot(&rows, &out.join("tradeoff.png"), &gpu.info.name)?;
+    plot(&rows, &out.join("tradeoff.png"), &gpu.info.name, size)?;
     eprintln!(
         "wrote {} and {}",
         out.join("tradeoff.csv").display(),
