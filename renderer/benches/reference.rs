@@ -23,7 +23,10 @@ fn reference(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(10))
         .throughput(Throughput::Elements((SIZE * SIZE) as u64));
     for (name, quality) in [
-        ("exact, 1 sample (samples/s)", Preset::Exact.quality().with_spp(1)),
+        (
+            "exact, 1 sample (samples/s)",
+            Preset::Exact.quality().with_spp(1),
+        ),
         (
             "no Fresnel, 1 sample (rays/s)",
             Preset::Exact.quality().with_spp(1).with_fresnel(false),

@@ -238,41 +238,68 @@ pub(crate) fn pipeline(
 pub(crate) struct Draw<'a> {
     pub pipeline: &'a wgpu::RenderPipeline,
     pub bind_group: &'a wgpu::BindGroup,
-    pub vertex_buffers: &'a [&'a wgpu::Buffer],
+    pub vertex_buffers: Vec<&'a wgpu::Buffer>,
     /// Indexed: the index buffer; otherwise `count` vertices.
     pub indices: Option<&'a wgpu::Buffer>,
     pub count: u32,
     pub background: [f32; 3],
 }
 
-/// Draws once into fresh `width × height` targets and reads both back.
-pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
-    let device = &gpu.device;
-    let extent = wgpu::Extent3d {
-        width,
-        height,
-        depth_or_array_layers: 1,
-    };
-    let target = |format, usage| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: None,
-            size: extent,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
-    };
-    let readable = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
-    let (color, info) = (
-        target(COLOR_FORMAT, readable),
-        target(INFO_FORMAT, readable),
-    );
-    let depth = target(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+/// The render targets of one view size: colour (sRGB), info (first lens and tests per pixel) and
+/// depth.
+pub(crate) struct Targets {
+    width: u32,
+    height: u32,
+    color: wgpu::Texture,
+    info: wgpu::Texture,
+    depth: wgpu::Texture,
+}
+
+impl Targets {
+    fn new(gpu: &Gpu, width: u32, height: u32) -> Targets {
+        let target = |format, usage| {
+            gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: None,
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let readable = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        Targets {
+            width,
+            height,
+            color: target(COLOR_FORMAT, readable),
+            info: target(INFO_FORMAT, readable),
+            depth: target(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
+        }
+    }
+
+    fn extent(&self) -> wgpu::Extent3d {
+        wgpu::Extent3d {
+            width: self.width,
+            height: self.height,
+            depth_or_array_layers: 1,
+        }
+    }
+}
+
+/// Records one draw into `targets` (cleared first).
+fn encode(encoder: &mut wgpu::CommandEncoder, d: &Draw<'_>, targets: &Targets) {
     let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-    let (color_view, info_view, depth_view) = (view(&color), view(&info), view(&depth));
+    let (color_view, info_view, depth_view) = (
+        view(&targets.color),
+        view(&targets.info),
+        view(&targets.depth),
+    );
     let attachment = |view, clear| {
         Some(wgpu::RenderPassColorAttachment {
             view,
@@ -285,50 +312,56 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         })
     };
     let [r, g, b] = d.background.map(f64::from);
-    let mut encoder = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: None,
-            color_attachments: &[
-                attachment(&color_view, wgpu::Color { r, g, b, a: 1.0 }),
-                // Integer targets clear to exact values: no lens, no tests.
-                attachment(
-                    &info_view,
-                    wgpu::Color {
-                        r: NO_LENS as f64,
-                        g: 0.0,
-                        b: 0.0,
-                        a: 0.0,
-                    },
-                ),
-            ],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: None,
+        color_attachments: &[
+            attachment(&color_view, wgpu::Color { r, g, b, a: 1.0 }),
+            // Integer targets clear to exact values: no lens, no tests.
+            attachment(
+                &info_view,
+                wgpu::Color {
+                    r: NO_LENS as f64,
+                    g: 0.0,
+                    b: 0.0,
+                    a: 0.0,
+                },
+            ),
+        ],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
             }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(d.pipeline);
-        pass.set_bind_group(0, d.bind_group, &[]);
-        for (slot, vb) in d.vertex_buffers.iter().enumerate() {
-            pass.set_vertex_buffer(slot as u32, vb.slice(..));
-        }
-        match d.indices {
-            Some(ib) => {
-                pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..d.count, 0, 0..1);
-            }
-            None => pass.draw(0..d.count, 0..1),
-        }
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(d.pipeline);
+    pass.set_bind_group(0, d.bind_group, &[]);
+    for (slot, vb) in d.vertex_buffers.iter().enumerate() {
+        pass.set_vertex_buffer(slot as u32, vb.slice(..));
     }
-    let color_rows = Readback::new(device, &mut encoder, &color, 4, extent);
-    let info_rows = Readback::new(device, &mut encoder, &info, 8, extent);
+    match d.indices {
+        Some(ib) => {
+            pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..d.count, 0, 0..1);
+        }
+        None => pass.draw(0..d.count, 0..1),
+    }
+}
+
+/// Draws once into fresh `width × height` targets and reads both back.
+pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
+    let device = &gpu.device;
+    let targets = Targets::new(gpu, width, height);
+    let extent = targets.extent();
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encode(&mut encoder, d, &targets);
+    let color_rows = Readback::new(device, &mut encoder, &targets.color, 4, extent);
+    let info_rows = Readback::new(device, &mut encoder, &targets.info, 8, extent);
     let start = std::time::Instant::now();
     gpu.queue.submit([encoder.finish()]);
     let rgba = color_rows.read(device)?;

@@ -31,18 +31,34 @@ pub struct Gpu {
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
+    /// Kept for a window's surface configuration.
+    pub adapter: wgpu::Adapter,
 }
 
 impl Gpu {
-    /// The first adapter of `WGPU_BACKEND`'s backends (default Vulkan, then GL), with the limits it
-    /// offers (software drivers offer large storage bindings; so do real GPUs).
-    pub fn new() -> Result<Gpu, RenderError> {
+    /// The instance options every GPU here starts from: `WGPU_BACKEND`'s backends (default
+    /// Vulkan, then GL). A window adds its display handle.
+    pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends =
             wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL);
-        let instance = wgpu::Instance::new(desc);
+        desc
+    }
+
+    /// The first adapter of `WGPU_BACKEND`'s backends (default Vulkan, then GL), with the limits it
+    /// offers (software drivers offer large storage bindings; so do real GPUs).
+    pub fn new() -> Result<Gpu, RenderError> {
+        Gpu::from_instance(&wgpu::Instance::new(Gpu::instance_descriptor()), None)
+    }
+
+    /// The first adapter of `instance` (able to present to `surface`, if given) and its device.
+    pub fn from_instance(
+        instance: &wgpu::Instance,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Gpu, RenderError> {
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
+            compatible_surface: surface,
             ..Default::default()
         }))
         .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
@@ -58,6 +74,7 @@ impl Gpu {
             queue,
             info: adapter.get_info(),
             limits,
+            adapter,
         })
     }
 

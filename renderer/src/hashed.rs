@@ -62,6 +62,101 @@ impl HashedRenderer {
         width: u32,
         height: u32,
     ) -> Result<Frame, RenderError> {
+        let uploaded = UploadedLayout::new(gpu, layout, path)?;
+        let view = View {
+            camera,
+            optics,
+            quality,
+            width,
+            height,
+        };
+        self.render_uploaded(gpu, &uploaded, &view)
+    }
+
+    /// Renders a layout uploaded once (for many views, as a window draws them).
+    pub fn render_uploaded(
+        &self,
+        gpu: &Gpu,
+        uploaded: &UploadedLayout,
+        view: &View<'_>,
+    ) -> Result<Frame, RenderError> {
+        let bind_group = self.bind_group(gpu, uploaded, view);
+        draw(
+            gpu,
+            &uploaded.draw(&self.pipeline, &bind_group, view.optics),
+            view.width,
+            view.height,
+        )
+    }
+
+    fn bind_group(&self, gpu: &Gpu, uploaded: &UploadedLayout, v: &View<'_>) -> wgpu::BindGroup {
+        let uniform = buffer(
+            gpu,
+            "globals",
+            bytemuck::bytes_of(&globals(
+                &uploaded.frame,
+                v.camera,
+                v.optics,
+                v.quality,
+                v.width,
+                v.height,
+            )),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let u = uploaded;
+        bind_group(
+            gpu,
+            &self.layout,
+            "hashed",
+            &[&uniform, &u.lenses, &u.slots, &u.ids],
+            v.optics,
+        )
+    }
+}
+
+/// One view of a layout: camera, optics, quality and image size.
+pub struct View<'a> {
+    pub camera: &'a Camera,
+    pub optics: &'a Optics,
+    pub quality: &'a Quality,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// A layout's sections in GPU buffers, uploaded once and drawn from many views.
+pub struct UploadedLayout {
+    lenses: wgpu::Buffer,
+    slots: wgpu::Buffer,
+    ids: wgpu::Buffer,
+    positions: wgpu::Buffer,
+    normals: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    frame: LayoutFrame,
+}
+
+/// What the uniforms need from a layout: where it sits and its hash grid, not its sections.
+#[derive(Clone, Copy, Debug)]
+pub struct LayoutFrame {
+    pub origin: glam::DVec3,
+    pub grid: placement::GridRaw,
+    pub max_radius: f32,
+}
+
+impl LayoutFrame {
+    pub fn of(layout: &LensLayout) -> LayoutFrame {
+        LayoutFrame {
+            origin: layout.origin,
+            grid: layout.hash.grid,
+            max_radius: layout.lenses.iter().map(|l| l.radius).fold(0.0, f32::max),
+        }
+    }
+}
+
+impl UploadedLayout {
+    /// Uploads `layout`'s sections as they are; refuses a section larger than one storage binding
+    /// may hold (`path` names the layout in the error).
+    pub fn new(gpu: &Gpu, layout: &LensLayout, path: &str) -> Result<UploadedLayout, RenderError> {
         let limit = gpu.limits.max_storage_buffer_binding_size as u64;
         for section in [Section::Lenses, Section::HashSlots, Section::HashIds] {
             let size = layout.section_bytes(section).len() as u64;
@@ -76,42 +171,38 @@ impl HashedRenderer {
         }
         let section = |s: Section, usage| buffer(gpu, s.name(), layout.section_bytes(s), usage);
         let storage = wgpu::BufferUsages::STORAGE;
-        let (lenses, slots, ids) = (
-            section(Section::Lenses, storage),
-            section(Section::HashSlots, storage),
-            section(Section::HashIds, storage),
-        );
-        let positions = section(Section::Positions, wgpu::BufferUsages::VERTEX);
-        let normals = section(Section::Normals, wgpu::BufferUsages::VERTEX);
-        let indices = section(Section::Indices, wgpu::BufferUsages::INDEX);
-        let uniform = buffer(
-            gpu,
-            "globals",
-            bytemuck::bytes_of(&globals(layout, camera, optics, quality, width, height)),
-            wgpu::BufferUsages::UNIFORM,
-        );
-        let bind_group = bind_group(
-            gpu,
-            &self.layout,
-            "hashed",
-            &[&uniform, &lenses, &slots, &ids],
-            optics,
-        );
-        let d = Draw {
-            pipeline: &self.pipeline,
-            bind_group: &bind_group,
-            vertex_buffers: &[&positions, &normals],
-            indices: Some(&indices),
-            count: 3 * layout.mesh.indices.len() as u32,
+        Ok(UploadedLayout {
+            lenses: section(Section::Lenses, storage),
+            slots: section(Section::HashSlots, storage),
+            ids: section(Section::HashIds, storage),
+            positions: section(Section::Positions, wgpu::BufferUsages::VERTEX),
+            normals: section(Section::Normals, wgpu::BufferUsages::VERTEX),
+            indices: section(Section::Indices, wgpu::BufferUsages::INDEX),
+            index_count: 3 * layout.mesh.indices.len() as u32,
+            frame: LayoutFrame::of(layout),
+        })
+    }
+
+    fn draw<'a>(
+        &'a self,
+        pipeline: &'a wgpu::RenderPipeline,
+        bind_group: &'a wgpu::BindGroup,
+        optics: &Optics,
+    ) -> Draw<'a> {
+        Draw {
+            pipeline,
+            bind_group,
+            vertex_buffers: vec![&self.positions, &self.normals],
+            indices: Some(&self.indices),
+            count: self.index_count,
             background: optics.background,
-        };
-        draw(gpu, &d, width, height)
+        }
     }
 }
 
 /// The uniform block for one view, with the camera relative to the layout origin for f32 precision.
 pub fn globals(
-    layout: &LensLayout,
+    layout: &LayoutFrame,
     camera: &Camera,
     optics: &Optics,
     quality: &Quality,
@@ -122,7 +213,7 @@ pub fn globals(
     let f = |v: glam::DVec3| v.as_vec3().to_array();
     // The depth range: the eye's bounding sphere (the grid's, which holds every lens and the
     // proxy) seen from the camera, with room either side.
-    let g = &layout.hash.grid;
+    let g = &layout.grid;
     let half = glam::DVec3::from(g.dims.map(f64::from)) * (0.5 * g.cell_size as f64);
     let centre = layout.origin + glam::Vec3::from(g.origin).as_dvec3() + half;
     let (distance, radius) = (camera.from.distance(centre), 2.0 * half.length());
@@ -144,7 +235,7 @@ pub fn globals(
         rhabdom_color: optics.rhabdom_color,
         depth: optics.depth_in_radii() as f32,
         max_events: quality.max_events.max(1),
-        proxy_offset: layout.lenses.iter().map(|l| l.radius).fold(0.0, f32::max),
+        proxy_offset: layout.max_radius,
         fresnel: quality.fresnel as u32,
         spp: quality.spp.max(1),
         shortcuts: quality.shortcuts as u32,
@@ -163,6 +254,6 @@ pub fn globals(
         far: far as f32,
         _pad0: 0,
         _pad1: 0,
-        grid: layout.hash.grid,
+        grid: layout.grid,
     }
 }

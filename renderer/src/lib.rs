@@ -83,7 +83,7 @@ pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
 pub use frame::{Frame, NO_LENS};
 pub use gpu::{Gpu, RenderError};
-pub use hashed::{globals, HashedRenderer, HASHED_WGSL};
+pub use hashed::{globals, HashedRenderer, LayoutFrame, UploadedLayout, View, HASHED_WGSL};
 pub use job::{run, JobError, JobSummary, Method, RenderJob};
 pub use optics::Optics;
 pub use quality::{Backend, Preset, Quality};

@@ -6,7 +6,7 @@ use crate::frame::{
     bind_group, buffer, draw, environment_entries, pipeline, uniform_entry, Draw, Frame,
 };
 use crate::gpu::{Gpu, RenderError};
-use crate::hashed::globals;
+use crate::hashed::{globals, LayoutFrame};
 use crate::optics::Optics;
 use crate::quality::Quality;
 use crate::raw::UvGridRaw;
@@ -135,7 +135,14 @@ impl UvGridRenderer {
             _pad1: 0,
             _pad2: 0,
         };
-        let globals = globals(layout, camera, optics, quality, width, height);
+        let globals = globals(
+            &LayoutFrame::of(layout),
+            camera,
+            optics,
+            quality,
+            width,
+            height,
+        );
         let uniform = buffer(
             gpu,
             "globals",
@@ -164,7 +171,7 @@ impl UvGridRenderer {
         let d = Draw {
             pipeline: &self.pipeline,
             bind_group: &bind_group,
-            vertex_buffers: &[&vertex_buffer],
+            vertex_buffers: vec![&vertex_buffer],
             indices: None,
             count: vertices.len() as u32,
             background: optics.background,

@@ -1,0 +1,22 @@
+//! # viewer
+//!
+//! An interactive window onto a baked `.lens` layout (winit + wgpu + egui): orbit the eye and watch
+//! the pseudopupil slide over it. Every frame is drawn by the same [`renderer::HashedRenderer`]
+//! (or the UV-grid baseline) that `render` uses and read back, so a screenshot is exactly what
+//! `render` writes for the same camera and parameters, and the pupil read-out comes from the same
+//! lens statistics.
+//!
+//! Controls: drag to orbit, right- or middle-drag (or shift-drag) to pan, scroll to zoom; arrow keys
+//! orbit, `+`/`-` zoom, `R` resets the view, `F` frames the eye, `P` writes a screenshot, `T` a
+//! turntable. A layout or a mesh can be dropped on the window (a mesh is baked in the background).
+
+mod app;
+mod options;
+mod orbit;
+mod overlay;
+mod panel;
+
+pub use app::run;
+pub use options::{ViewerError, ViewerOptions};
+pub use orbit::Orbit;
+pub use overlay::uv_seam_edges;

@@ -1,0 +1,103 @@
+//! `viewer`: orbit a baked eye and watch its pseudopupil move. A thin command line over
+//! [`viewer::run`].
+
+use clap::Parser;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use viewer::{ViewerError, ViewerOptions};
+
+/// Open a .lens layout (or the embedded default eye) in a window: drag to orbit, right-drag to
+/// pan, scroll to zoom; every optical parameter live in the side panel.
+///
+/// Examples:
+///   viewer                                   (the default eye)
+///   viewer eye.lens
+///   viewer eye.lens --frames 5 --screenshot shot.png --size 256   (for scripts)
+#[derive(Parser, Debug)]
+#[command(name = "viewer", version, verbatim_doc_comment)]
+struct Args {
+    /// The layout to open [default: the embedded default eye].
+    layout: Option<PathBuf>,
+    /// Camera position, as `render` takes it.
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    look_from: Option<glam::DVec3>,
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    look_at: Option<glam::DVec3>,
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    up: Option<glam::DVec3>,
+    /// Vertical field of view in degrees.
+    #[arg(long, default_value_t = renderer::Camera::DEFAULT_FOV)]
+    fov: f64,
+    /// Quality preset: fast | balanced | high.
+    #[arg(long, default_value = "balanced", value_parser = ["fast", "balanced", "high"])]
+    preset: String,
+    /// Eye view size, WxH or N [default: the window's central panel].
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
+    /// Exit after this many frames.
+    #[arg(long)]
+    frames: Option<u64>,
+    /// With --frames: write the view here (a PNG identical to `render` of the same view) on exit.
+    #[arg(long, requires = "frames")]
+    screenshot: Option<PathBuf>,
+    /// With --frames: write the whole window (panel included) here on exit.
+    #[arg(long, requires = "frames", value_name = "PNG")]
+    capture_window: Option<PathBuf>,
+    /// Do not wait for the display's refresh between frames.
+    #[arg(long)]
+    no_vsync: bool,
+}
+
+fn parse_vec3(text: &str) -> Result<glam::DVec3, String> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("'{text}': {e}"))?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(glam::DVec3::new(x, y, z)),
+        _ => Err(format!(
+            "'{text}': expected 3 comma-separated finite numbers"
+        )),
+    }
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let parse = |t: &str| t.parse::<u32>().ok().filter(|v| (1..=8192).contains(v));
+    let parts: Vec<&str> = text.split('x').collect();
+    match parts[..] {
+        [s] => parse(s).map(|s| (s, s)),
+        [w, h] => parse(w).zip(parse(h)),
+        _ => None,
+    }
+    .ok_or_else(|| format!("'{text}': expected WxH or N, each 1 to 8192"))
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+    let options = ViewerOptions {
+        layout: args.layout,
+        look_from: args.look_from,
+        look_at: args.look_at,
+        up: args.up,
+        fov: args.fov,
+        preset: renderer::Preset::from_name(&args.preset).expect("clap checks the name"),
+        frames: args.frames,
+        screenshot: args.screenshot,
+        capture_window: args.capture_window,
+        view_size: args.size,
+        vsync: !args.no_vsync,
+        ..ViewerOptions::DEFAULT
+    };
+    match viewer::run(options) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error}");
+            let input = matches!(error, ViewerError::Layout(_));
+            ExitCode::from(if input { 2 } else { 1 })
+        }
+    }
+}

@@ -1,0 +1,91 @@
+//! What the viewer is started with, and what can go wrong.
+
+use renderer::Preset;
+use std::path::PathBuf;
+
+/// The viewer's start-up options (`viewer --help`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViewerOptions {
+    /// The layout to open; `None` shows the embedded default eye.
+    ///
+    /// Default value: `None`.
+    pub layout: Option<PathBuf>,
+    /// Camera fields as `render` takes them; `None` frames the eye from its mean axis.
+    ///
+    /// Default value: `None` (each).
+    pub look_from: Option<glam::DVec3>,
+    pub look_at: Option<glam::DVec3>,
+    pub up: Option<glam::DVec3>,
+    /// Vertical field of view in degrees.
+    ///
+    /// Default value: `30`.
+    pub fov: f64,
+    /// Quality preset at start.
+    ///
+    /// Default value: [`Preset::Balanced`].
+    pub preset: Preset,
+    /// Inner size of the window in logical pixels.
+    ///
+    /// Default value: `(1200, 800)`.
+    pub window: (u32, u32),
+    /// Exit after this many frames (with `screenshot`, after writing it): for scripts and tests.
+    ///
+    /// Default value: `None`.
+    pub frames: Option<u64>,
+    /// Write the view as a PNG here when exiting after `frames`.
+    ///
+    /// Default value: `None`.
+    pub screenshot: Option<PathBuf>,
+    /// Write the whole window (panel included) as a PNG here when exiting after `frames`.
+    ///
+    /// Default value: `None`.
+    pub capture_window: Option<PathBuf>,
+    /// Size of the eye view (the image `render` would write), overriding the window's panel.
+    ///
+    /// Default value: `None`.
+    pub view_size: Option<(u32, u32)>,
+    /// Wait for the display's refresh (vsync) between frames.
+    ///
+    /// Default value: `true`.
+    pub vsync: bool,
+}
+
+impl ViewerOptions {
+    pub const DEFAULT: ViewerOptions = ViewerOptions {
+        layout: None,
+        look_from: None,
+        look_at: None,
+        up: None,
+        fov: renderer::Camera::DEFAULT_FOV,
+        preset: Preset::Balanced,
+        window: (1200, 800),
+        frames: None,
+        screenshot: None,
+        capture_window: None,
+        view_size: None,
+        vsync: true,
+    };
+}
+
+impl Default for ViewerOptions {
+    fn default() -> Self {
+        Self::DEFAULT.clone()
+    }
+}
+
+/// Why the viewer stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum ViewerError {
+    /// No window system to open a window on.
+    #[error("no display to open a window on ({0}); `render LAYOUT -o OUT.png` draws without one")]
+    NoDisplay(String),
+    #[error(transparent)]
+    Layout(#[from] placement::LayoutError),
+    #[error(transparent)]
+    Render(#[from] renderer::RenderError),
+    /// A screenshot, turntable or other output that could not be written.
+    #[error("{0}")]
+    Output(String),
+    #[error("the window system failed: {0}")]
+    Window(String),
+}

@@ -1,0 +1,150 @@
+//! Debug views drawn from a rendered frame and the layout (no shader of their own): hash-cell
+//! occupancy and sphere tests per pixel as heat maps, lens centres and the mesh's UV seams as marks.
+
+use placement::{LayoutMesh, LensLayout};
+use renderer::{Frame, NO_LENS};
+use std::collections::HashMap;
+
+/// What is drawn over (or instead of) the eye.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DebugView {
+    #[default]
+    Eye,
+    /// A dot on every lens centre.
+    LensCentres,
+    /// Each pixel coloured by how many lenses its first lens's hash cell lists.
+    HashOccupancy,
+    /// Each pixel coloured by the sphere tests its ray made.
+    TestsPerPixel,
+    /// The mesh's UV seams, where the UV-grid baseline breaks.
+    UvSeams,
+}
+
+impl DebugView {
+    pub const ALL: [DebugView; 5] = [
+        DebugView::Eye,
+        DebugView::LensCentres,
+        DebugView::HashOccupancy,
+        DebugView::TestsPerPixel,
+        DebugView::UvSeams,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            DebugView::Eye => "eye",
+            DebugView::LensCentres => "lens centres",
+            DebugView::HashOccupancy => "hash-cell occupancy",
+            DebugView::TestsPerPixel => "sphere tests per pixel",
+            DebugView::UvSeams => "UV seams",
+        }
+    }
+}
+
+/// Blue (0) through green to red (1).
+pub fn heat(v: f64) -> [u8; 4] {
+    let v = v.clamp(0.0, 1.0);
+    let r = (255.0 * (2.0 * v - 1.0).clamp(0.0, 1.0)) as u8;
+    let g = (255.0 * (1.0 - (2.0 * v - 1.0).abs())) as u8;
+    let b = (255.0 * (1.0 - 2.0 * v).clamp(0.0, 1.0)) as u8;
+    [r, g, b, 255]
+}
+
+/// The frame's pixels as RGBA, replaced by a heat map for the heat-map views; the scale's top
+/// value comes back with it.
+pub fn pixels(frame: &Frame, layout: &LensLayout, view: DebugView) -> (Vec<u8>, Option<f64>) {
+    match view {
+        DebugView::TestsPerPixel => {
+            let top = frame.tests.iter().copied().max().unwrap_or(0).max(1) as f64;
+            let rgba = frame
+                .tests
+                .iter()
+                .flat_map(|&t| heat(t as f64 / top))
+                .collect();
+            (rgba, Some(top))
+        }
+        DebugView::HashOccupancy => {
+            let top = layout.hash.grid.max_cell_count.max(1) as f64;
+            let rgba = frame
+                .lens_ids
+                .iter()
+                .flat_map(|&id| {
+                    if id == NO_LENS || id as usize >= layout.lenses.len() {
+                        return [0, 0, 0, 255];
+                    }
+                    let centre = glam::Vec3::from(layout.lenses[id as usize].center);
+                    let count = layout
+                        .hash
+                        .cell_of(centre)
+                        .and_then(|c| layout.hash.slot(layout.hash.key(c)))
+                        .map_or(0, |s| s.count);
+                    heat(count as f64 / top)
+                })
+                .collect();
+            (rgba, Some(top))
+        }
+        _ => (frame.rgba.clone(), None),
+    }
+}
+
+/// Edges (vertex index pairs) of `mesh` that lie on a UV seam: the same edge in space reached
+/// through different vertices, that is with different UVs on either side.
+pub fn uv_seam_edges(mesh: &LayoutMesh) -> Vec<(u32, u32)> {
+    if mesh.uvs.is_none() {
+        return Vec::new();
+    }
+    let key = |i: u32| mesh.positions[i as usize].map(f32::to_bits);
+    let mut by_place: HashMap<([u32; 3], [u32; 3]), Vec<(u32, u32)>> = HashMap::new();
+    for t in &mesh.indices {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let (ka, kb) = (key(a), key(b));
+            let place = if ka <= kb { (ka, kb) } else { (kb, ka) };
+            let edge = if ka <= kb { (a, b) } else { (b, a) };
+            let list = by_place.entry(place).or_default();
+            if !list.contains(&edge) {
+                list.push(edge);
+            }
+        }
+    }
+    let mut seams: Vec<(u32, u32)> = by_place
+        .into_values()
+        .filter(|edges| edges.len() > 1)
+        .map(|edges| edges[0])
+        .collect();
+    seams.sort_unstable();
+    seams
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_split_edge_is_a_seam_and_a_shared_one_is_not() {
+        // Two triangles sharing edge (0, 1); a third reaches the same place through copies 3, 4.
+        let mesh = LayoutMesh {
+            positions: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, -1.0, 0.0],
+                [1.0, 1.0, 0.0],
+            ],
+            normals: vec![[0.0, 0.0, 1.0]; 7],
+            uvs: Some(vec![[0.0; 2]; 7]),
+            indices: vec![[0, 1, 2], [3, 5, 4], [1, 6, 2]],
+        };
+        assert_eq!(uv_seam_edges(&mesh), vec![(0, 1)]);
+        let no_uvs = LayoutMesh { uvs: None, ..mesh };
+        assert!(uv_seam_edges(&no_uvs).is_empty());
+    }
+
+    #[test]
+    fn the_heat_ramp_runs_blue_to_red() {
+        assert_eq!(heat(0.0), [0, 0, 255, 255]);
+        assert_eq!(heat(1.0), [255, 0, 0, 255]);
+        assert_eq!(heat(0.5)[1], 255);
+    }
+}

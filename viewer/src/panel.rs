@@ -1,0 +1,205 @@
+//! The side panel: every parameter live, the read-outs, and the actions they ask for.
+
+use crate::overlay::DebugView;
+use renderer::{Optics, Preset, Quality};
+
+/// Everything the panel edits.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    pub uv_grid: bool,
+    pub preset: Preset,
+    pub optics: Optics,
+    pub quality: Quality,
+    /// Lens radii are multiplied by this (the hash is rebuilt to match).
+    pub radius_scale: f32,
+    pub debug: DebugView,
+    pub vsync: bool,
+    /// The camera as text, in `render`'s terms: look-from, look-at, up, fov.
+    pub camera_text: [String; 4],
+    pub open_path: String,
+    pub turntable_frames: u32,
+}
+
+impl Settings {
+    pub fn new(preset: Preset, vsync: bool) -> Settings {
+        Settings {
+            uv_grid: false,
+            preset,
+            optics: Optics::DEFAULT,
+            quality: preset.quality(),
+            radius_scale: 1.0,
+            debug: DebugView::Eye,
+            vsync,
+            camera_text: Default::default(),
+            open_path: String::new(),
+            turntable_frames: 36,
+        }
+    }
+}
+
+/// What the panel asks the viewer to do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    ResetView,
+    FrameEye,
+    ApplyCamera,
+    Screenshot,
+    Turntable,
+    Open(std::path::PathBuf),
+    RadiusScaled,
+    VsyncToggled,
+}
+
+/// What the panel shows.
+#[derive(Clone, Debug, Default)]
+pub struct Readout {
+    pub adapter: String,
+    pub layout: String,
+    pub lenses: usize,
+    pub fps: f64,
+    pub frame_ms: f64,
+    pub view_size: (u32, u32),
+    pub dark_lenses: usize,
+    pub pupil_angle: Option<f64>,
+    pub command: String,
+    pub status: String,
+    /// A bake in progress: what it is doing and how far (0-1).
+    pub baking: Option<(String, f32)>,
+    pub scale_top: Option<f64>,
+}
+
+fn color_edit(ui: &mut egui::Ui, label: &str, rgb: &mut [f32; 3]) -> bool {
+    ui.horizontal(|ui| {
+        let changed = ui.color_edit_button_rgb(rgb).changed();
+        ui.label(label);
+        changed
+    })
+    .inner
+}
+
+pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Action> {
+    let mut actions = Vec::new();
+    ui.heading("compound-eye");
+    ui.label(format!("{} — {} lenses", r.layout, r.lenses));
+    ui.label(&r.adapter);
+    ui.label(format!(
+        "{:.1} fps, {:.1} ms a frame, view {}x{}",
+        r.fps, r.frame_ms, r.view_size.0, r.view_size.1
+    ));
+    match r.pupil_angle {
+        Some(a) => ui.label(format!(
+            "pupil: {} dark lenses, {a:.1}° from the view direction",
+            r.dark_lenses
+        )),
+        None => ui.label("pupil: none found"),
+    };
+    if let Some((stage, fraction)) = &r.baking {
+        ui.add(egui::ProgressBar::new(*fraction).text(stage.as_str()));
+    }
+    if !r.status.is_empty() {
+        ui.label(&r.status);
+    }
+    ui.separator();
+    ui.horizontal(|ui| {
+        ui.label("method");
+        ui.selectable_value(&mut s.uv_grid, false, "hashed");
+        ui.selectable_value(&mut s.uv_grid, true, "uv-grid");
+    });
+    egui::ComboBox::from_label("preset")
+        .selected_text(s.preset.name())
+        .show_ui(ui, |ui| {
+            // The exact preset is the CPU tracer: far too slow to orbit with.
+            for p in [Preset::Fast, Preset::Balanced, Preset::High] {
+                if ui.selectable_value(&mut s.preset, p, p.name()).changed() {
+                    s.quality = p.quality();
+                }
+            }
+        });
+    let o = &mut s.optics;
+    ui.add(egui::Slider::new(&mut o.ior, 1.01..=2.5).text("ior"));
+    let mut auto_depth = o.depth.is_none();
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut auto_depth, "focal depth");
+        let mut depth = o.depth_in_radii();
+        if !auto_depth {
+            ui.add(egui::Slider::new(&mut depth, 0.5..=4.0).text("depth (radii)"));
+        }
+        o.depth = (!auto_depth).then_some(depth);
+    });
+    ui.add(egui::Slider::new(&mut o.rhabdom, 0.0..=0.6).text("rhabdom (spacings)"));
+    color_edit(ui, "pigment", &mut o.pigment);
+    color_edit(ui, "environment", &mut o.environment);
+    let q = &mut s.quality;
+    ui.add(egui::Slider::new(&mut q.max_events, 1..=16).text("max events"));
+    ui.add(egui::Slider::new(&mut q.spp, 1..=16).text("samples / pixel"));
+    ui.checkbox(&mut q.fresnel, "Fresnel");
+    ui.checkbox(&mut q.shortcuts, "shortcuts");
+    if ui
+        .add(egui::Slider::new(&mut s.radius_scale, 0.5..=1.5).text("lens radius scale"))
+        .drag_stopped()
+    {
+        actions.push(Action::RadiusScaled);
+    }
+    egui::ComboBox::from_label("debug view")
+        .selected_text(s.debug.name())
+        .show_ui(ui, |ui| {
+            for d in DebugView::ALL {
+                ui.selectable_value(&mut s.debug, d, d.name());
+            }
+        });
+    if let Some(top) = r.scale_top {
+        ui.label(format!("heat map: blue 0 … red {top:.0}"));
+    }
+    if ui.checkbox(&mut s.vsync, "vsync").changed() {
+        actions.push(Action::VsyncToggled);
+    }
+    ui.separator();
+    ui.label("camera (as render takes it)");
+    for (text, label) in s
+        .camera_text
+        .iter_mut()
+        .zip(["look-from", "look-at", "up", "fov"])
+    {
+        ui.horizontal(|ui| {
+            ui.label(label);
+            ui.text_edit_singleline(text);
+        });
+    }
+    ui.horizontal(|ui| {
+        if ui.button("apply").clicked() {
+            actions.push(Action::ApplyCamera);
+        }
+        if ui.button("reset (R)").clicked() {
+            actions.push(Action::ResetView);
+        }
+        if ui.button("frame (F)").clicked() {
+            actions.push(Action::FrameEye);
+        }
+    });
+    ui.label("the same view from the command line:");
+    let mut command = r.command.clone();
+    ui.add(egui::TextEdit::multiline(&mut command).desired_rows(3));
+    if ui.button("copy render command").clicked() {
+        ui.ctx().copy_text(r.command.clone());
+    }
+    ui.separator();
+    ui.horizontal(|ui| {
+        if ui.button("screenshot (P)").clicked() {
+            actions.push(Action::Screenshot);
+        }
+        if ui.button("turntable (T)").clicked() {
+            actions.push(Action::Turntable);
+        }
+        ui.add(egui::DragValue::new(&mut s.turntable_frames).range(2..=360));
+        ui.label("frames");
+    });
+    ui.horizontal(|ui| {
+        ui.label("open");
+        ui.text_edit_singleline(&mut s.open_path);
+        if ui.button("open").clicked() && !s.open_path.is_empty() {
+            actions.push(Action::Open(s.open_path.clone().into()));
+        }
+    });
+    ui.label("or drop a .lens layout or a mesh (OBJ, glTF, GLB, STL) on the window");
+    actions
+}

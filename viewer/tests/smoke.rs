@@ -1,0 +1,101 @@
+//! The viewer in a real (virtual) window: under Xvfb it draws a few frames, writes a screenshot and
+//! exits, and the screenshot is what `render` draws for the same view. Needs `xvfb-run` (Debian:
+//! `apt-get install xvfb xauth`; `.ci/run` installs it) and a GPU adapter (llvmpipe will do).
+
+use glam::DVec3;
+use placement::LensLayout;
+use renderer::{Camera, Gpu, HashedRenderer, Optics, Preset};
+use std::path::Path;
+use std::process::Command;
+
+fn default_layout() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/default.lens")
+}
+
+#[test]
+fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("shot.png");
+    let camera = Camera {
+        from: DVec3::new(0.8, -1.2, 3.0),
+        at: DVec3::new(0.0, 0.0, 0.4),
+        up: DVec3::Z,
+        fov: 35.0,
+    };
+    let v = |p: DVec3| format!("{},{},{}", p.x, p.y, p.z);
+    let viewer = env!("CARGO_BIN_EXE_viewer");
+    let args = [
+        viewer.to_string(),
+        default_layout().display().to_string(),
+        "--frames".into(),
+        "3".into(),
+        "--screenshot".into(),
+        shot.display().to_string(),
+        "--size".into(),
+        "160x120".into(),
+        "--look-from".into(),
+        v(camera.from),
+        "--look-at".into(),
+        v(camera.at),
+        "--up".into(),
+        v(camera.up),
+        "--fov".into(),
+        "35".into(),
+    ];
+    let run = Command::new("xvfb-run")
+        .arg("-a")
+        .args(&args)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap_or_else(|e| panic!("xvfb-run: {e}; install it (apt-get install xvfb xauth)"));
+    assert!(
+        run.status.success(),
+        "the viewer under Xvfb failed: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let shot = image::open(&shot).unwrap().to_rgba8();
+    assert_eq!(shot.dimensions(), (160, 120));
+
+    let layout = LensLayout::read(&default_layout()).unwrap();
+    let gpu = Gpu::new().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
+    let expected = HashedRenderer::new(&gpu)
+        .render(
+            &gpu,
+            &layout,
+            "default",
+            &camera,
+            &Optics::DEFAULT,
+            &Preset::Balanced.quality(),
+            160,
+            120,
+        )
+        .unwrap();
+    let diff = shot
+        .as_raw()
+        .iter()
+        .zip(&expected.rgba)
+        .map(|(&a, &b)| (a as f64 - b as f64).abs())
+        .sum::<f64>()
+        / expected.rgba.len() as f64;
+    assert!(
+        diff < 0.5,
+        "screenshot differs from render by {diff:.3} levels on average"
+    );
+}
+
+#[test]
+fn without_a_display_it_says_so_in_one_line_and_points_to_render() {
+    let run = Command::new(env!("CARGO_BIN_EXE_viewer"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("display") && stderr.contains("render"),
+        "{stderr}"
+    );
+}
