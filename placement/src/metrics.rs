@@ -165,14 +165,16 @@ mod tests {
         let a = 0.05;
         let (nx, ny) = (40, 46);
         let (w, h) = (nx as f64 * a, ny as f64 * a * 3f64.sqrt() / 2.0);
-        let mut mesh = Mesh::default();
-        mesh.positions = vec![
-            DVec3::new(0.0, 0.0, 0.0),
-            DVec3::new(w, 0.0, 0.0),
-            DVec3::new(w, h, 0.0),
-            DVec3::new(0.0, h, 0.0),
-        ];
-        mesh.indices = vec![[0, 1, 2], [0, 2, 3]];
+        let mesh = Mesh {
+            positions: vec![
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(w, 0.0, 0.0),
+                DVec3::new(w, h, 0.0),
+                DVec3::new(0.0, h, 0.0),
+            ],
+            indices: vec![[0, 1, 2], [0, 2, 3]],
+            ..Mesh::default()
+        };
         let surface = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
         let closest = ClosestPoint::new(&surface);
         let points: Vec<SurfacePoint> = (0..ny)

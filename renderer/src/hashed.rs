@@ -157,7 +157,7 @@ impl UploadedLayout {
     /// Uploads `layout`'s sections as they are; refuses a section larger than one storage binding
     /// may hold (`path` names the layout in the error).
     pub fn new(gpu: &Gpu, layout: &LensLayout, path: &str) -> Result<UploadedLayout, RenderError> {
-        let limit = gpu.limits.max_storage_buffer_binding_size as u64;
+        let limit = gpu.limits.max_storage_buffer_binding_size;
         for section in [Section::Lenses, Section::HashSlots, Section::HashIds] {
             let size = layout.section_bytes(section).len() as u64;
             if size > limit {

@@ -63,7 +63,7 @@ fn fonts() -> egui::FontDefinitions {
 /// A background bake's messages.
 enum BakeMessage {
     Progress(String, f32),
-    Done(Result<LensLayout, String>, PathBuf),
+    Done(Box<Result<LensLayout, String>>, PathBuf),
 }
 
 struct Gfx {
@@ -269,7 +269,7 @@ impl App {
             let result = placement::bake(&path, &BakeOptions::DEFAULT, &mut progress)
                 .map(|b| b.layout)
                 .map_err(|e| e.to_string());
-            let _ = tx.send(BakeMessage::Done(result, path));
+            let _ = tx.send(BakeMessage::Done(Box::new(result), path));
         });
     }
 
@@ -279,7 +279,7 @@ impl App {
         while let Ok(message) = rx.try_recv() {
             match message {
                 BakeMessage::Progress(text, f) => self.readout.baking = Some((text, f)),
-                BakeMessage::Done(result, path) => done = Some((result, path)),
+                BakeMessage::Done(result, path) => done = Some((*result, path)),
             }
         }
         if let Some((result, path)) = done {

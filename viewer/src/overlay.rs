@@ -93,7 +93,9 @@ pub fn uv_seam_edges(mesh: &LayoutMesh) -> Vec<(u32, u32)> {
         return Vec::new();
     }
     let key = |i: u32| mesh.positions[i as usize].map(f32::to_bits);
-    let mut by_place: HashMap<([u32; 3], [u32; 3]), Vec<(u32, u32)>> = HashMap::new();
+    // Edges keyed by where they are (their corners' bits), listing the vertex pairs reaching them.
+    type Place = ([u32; 3], [u32; 3]);
+    let mut by_place: HashMap<Place, Vec<(u32, u32)>> = HashMap::new();
     for t in &mesh.indices {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);

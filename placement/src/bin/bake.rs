@@ -158,7 +158,7 @@ fn options(args: &Args) -> BakeOptions {
 }
 
 /// Refuses an output path that cannot be written before spending time on the bake.
-fn check_writable(path: &PathBuf, what: &str) -> Result<(), OutputError> {
+fn check_writable(path: &std::path::Path, what: &str) -> Result<(), OutputError> {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())

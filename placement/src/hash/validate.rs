@@ -21,7 +21,7 @@ impl LensHash {
     pub fn validate(&self, lenses: &[LensRaw]) -> Result<(), HashError> {
         let g = &self.grid;
         let dims = UVec3::from(g.dims);
-        if !(g.cell_size.is_finite() && g.cell_size > 0.0) || !Vec3::from(g.origin).is_finite() {
+        if !(g.cell_size.is_finite() && g.cell_size > 0.0 && Vec3::from(g.origin).is_finite()) {
             return Err(HashError::Grid(
                 "cell size or origin is not a positive finite number".into(),
             ));

@@ -119,7 +119,9 @@ pub fn eliminate(
     let grid = PointGrid::new(&positions, d_max).with_normals(normals.clone());
     // Neighbour lists in one flat array (CSR), built per chunk in parallel.
     let ids: Vec<u32> = (0..positions.len() as u32).collect();
-    let chunks: Vec<(Vec<u32>, Vec<(u32, f64)>)> = ids
+    // Per chunk: its points' neighbour counts and their (neighbour, distance) lists.
+    type Chunk = (Vec<u32>, Vec<(u32, f64)>);
+    let chunks: Vec<Chunk> = ids
         .par_chunks(4096)
         .map(|ids| {
             let mut counts = Vec::with_capacity(ids.len());

@@ -124,16 +124,18 @@ fn closest_point_matches_brute_force() {
 #[test]
 fn uniform_samples_follow_area() {
     // Two faces, one with three times the other's area: their shares of the samples must match.
-    let mut mesh = Mesh::default();
-    mesh.positions = vec![
-        DVec3::ZERO,
-        DVec3::X,
-        DVec3::Y,
-        DVec3::new(3.0, 0.0, 1.0),
-        DVec3::new(0.0, 0.0, 1.0),
-        DVec3::new(0.0, 1.0, 1.0),
-    ];
-    mesh.indices = vec![[0, 1, 2], [4, 3, 5]];
+    let mesh = Mesh {
+        positions: vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::Y,
+            DVec3::new(3.0, 0.0, 1.0),
+            DVec3::new(0.0, 0.0, 1.0),
+            DVec3::new(0.0, 1.0, 1.0),
+        ],
+        indices: vec![[0, 1, 2], [4, 3, 5]],
+        ..Mesh::default()
+    };
     let s = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let samples = s.sample_uniform(4001, &mut rng);
