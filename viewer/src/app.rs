@@ -24,16 +24,26 @@ const DEFAULT_LAYOUT_PATH: &str = "assets/default.lens";
 
 /// Opens the window and runs until it is closed (or `options.frames` have been drawn).
 pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
-    let (layout, path) = match &options.layout {
-        Some(p) => (LensLayout::read(p)?, p.display().to_string()),
-        None => (
+    // A mesh given at start is baked in the background, as a dropped one is; the default eye shows
+    // meanwhile.
+    let is_layout = |p: &Path| {
+        p.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("lens"))
+    };
+    let (layout, path, mesh) = match &options.layout {
+        Some(p) if is_layout(p) => (LensLayout::read(p)?, p.display().to_string(), None),
+        other => (
             LensLayout::from_bytes(DEFAULT_LAYOUT, Path::new(DEFAULT_LAYOUT_PATH))?,
             DEFAULT_LAYOUT_PATH.to_string(),
+            other.clone(),
         ),
     };
     let event_loop = EventLoop::new().map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
     let display = event_loop.owned_display_handle();
     let mut app = App::new(options, layout, path, display);
+    if let Some(mesh) = mesh {
+        app.open(mesh);
+    }
     event_loop
         .run_app(&mut app)
         .map_err(|e| ViewerError::Window(e.to_string()))?;
@@ -119,7 +129,8 @@ impl App {
         path: String,
         display: OwnedDisplayHandle,
     ) -> App {
-        let settings = Settings::new(options.preset, options.vsync);
+        let mut settings = Settings::new(options.preset, options.vsync);
+        settings.turntable_frames = options.turntable_frames;
         let egui_ctx = egui::Context::default();
         egui_ctx.set_fonts(fonts());
         let orbit = Orbit::from_camera(&Self::start_camera(&options, &layout));
@@ -199,6 +210,9 @@ impl App {
         );
         if let Some(d) = o.depth {
             cmd += &format!(" --depth {d}");
+        }
+        if o.environment_map.is_some() {
+            cmd += &format!(" --env {}", s.environment_path.trim());
         }
         if !q.shortcuts {
             cmd += " --no-shortcuts";
@@ -290,7 +304,7 @@ impl App {
                     self.set_layout(layout, format!("{} (baked)", path.display()));
                     self.readout.status = format!("baked {}", path.display());
                 }
-                Err(e) => self.readout.status = e,
+                Err(e) => self.readout.status = format!("error: {e}"),
             }
         }
     }
@@ -343,12 +357,11 @@ impl App {
         Ok(path)
     }
 
-    /// N frames orbiting the eye once about its up axis: PNGs and an animated GIF.
-    fn turntable(&mut self) -> Result<PathBuf, ViewerError> {
-        let dir = PathBuf::from("turntable");
-        std::fs::create_dir_all(&dir)
+    /// `n` frames orbiting the eye once about its up axis, into `dir`: PNGs and an animated GIF.
+    fn turntable(&mut self, dir: &Path, n: u32) -> Result<PathBuf, ViewerError> {
+        std::fs::create_dir_all(dir)
             .map_err(|e| ViewerError::Output(format!("{}: {e}", dir.display())))?;
-        let n = self.settings.turntable_frames.max(2);
+        let n = n.max(2);
         let mut gif_frames = Vec::new();
         for k in 0..n {
             let mut orbit = self.orbit;
@@ -414,13 +427,29 @@ impl App {
                 }
             }
             Action::Turntable => {
-                self.readout.status = match self.turntable() {
+                let n = self.settings.turntable_frames;
+                self.readout.status = match self.turntable(Path::new("turntable"), n) {
                     Ok(p) => format!("wrote {} and its frames", p.display()),
                     Err(e) => e.to_string(),
                 }
             }
             Action::Open(path) => self.open(path),
             Action::RadiusScaled => self.rescale(),
+            Action::LoadEnvironment => {
+                let path = self.settings.environment_path.trim().to_string();
+                if path.is_empty() {
+                    self.settings.optics.environment_map = None;
+                } else {
+                    match image::open(&path) {
+                        Ok(map) => {
+                            self.settings.optics.environment_map = Some(Arc::new(map.to_rgba8()))
+                        }
+                        Err(e) => {
+                            self.readout.status = format!("{path}: not a readable image: {e}")
+                        }
+                    }
+                }
+            }
             Action::VsyncToggled => {
                 if let Some(g) = &mut self.gfx {
                     g.config.present_mode = present_mode(self.settings.vsync);
@@ -623,7 +652,7 @@ impl App {
             g.egui_renderer
                 .render(&mut pass.forget_lifetime(), &primitives, &screen);
         }
-        let last = self.options.frames.is_some_and(|n| self.frames + 1 >= n);
+        let last = self.bake.is_none() && self.options.frames.is_some_and(|n| self.frames + 1 >= n);
         let capture = match (&self.options.capture_window, last) {
             (Some(path), true) => Some((
                 path.clone(),
@@ -643,7 +672,10 @@ impl App {
         for id in &output.textures_delta.free {
             g.egui_renderer.free_texture(id);
         }
-        self.frames += 1;
+        // Frames drawn while a bake runs do not count toward --frames.
+        if self.bake.is_none() {
+            self.frames += 1;
+        }
         if let Some(n) = self.options.frames {
             // The screenshot is taken once the window has drawn n frames at its final size.
             if self.frames >= n {
@@ -651,6 +683,15 @@ impl App {
                     if let Err(e) = self.screenshot(Some(path)) {
                         self.result = Err(e);
                     }
+                }
+                if let Some(dir) = self.options.turntable.clone() {
+                    let n = self.settings.turntable_frames;
+                    if let Err(e) = self.turntable(&dir, n) {
+                        self.result = Err(e);
+                    }
+                }
+                if let Some(status) = self.readout.status.strip_prefix("error: ") {
+                    self.result = Err(ViewerError::Output(status.to_string()));
                 }
                 event_loop.exit();
                 return;

@@ -16,7 +16,8 @@ use viewer::{ViewerError, ViewerOptions};
 #[derive(Parser, Debug)]
 #[command(name = "viewer", version, verbatim_doc_comment)]
 struct Args {
-    /// The layout to open [default: the embedded default eye].
+    /// The layout to open, or a mesh (OBJ, glTF, GLB, STL) to bake in the background and show
+    /// [default: the embedded default eye].
     layout: Option<PathBuf>,
     /// Camera position, as `render` takes it.
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
@@ -43,6 +44,12 @@ struct Args {
     /// With --frames: write the whole window (panel included) here on exit.
     #[arg(long, requires = "frames", value_name = "PNG")]
     capture_window: Option<PathBuf>,
+    /// With --frames: write a turntable (PNG frames and turntable.gif) into this folder on exit.
+    #[arg(long, requires = "frames", value_name = "DIR")]
+    turntable: Option<PathBuf>,
+    /// Frames in a turntable.
+    #[arg(long, default_value_t = 36, value_parser = clap::value_parser!(u32).range(2..=720))]
+    turntable_frames: u32,
     /// Do not wait for the display's refresh between frames.
     #[arg(long)]
     no_vsync: bool,
@@ -88,6 +95,8 @@ fn main() -> ExitCode {
         frames: args.frames,
         screenshot: args.screenshot,
         capture_window: args.capture_window,
+        turntable: args.turntable,
+        turntable_frames: args.turntable_frames,
         view_size: args.size,
         vsync: !args.no_vsync,
         ..ViewerOptions::DEFAULT

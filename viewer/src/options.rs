@@ -6,7 +6,7 @@ use std::path::PathBuf;
 /// The viewer's start-up options (`viewer --help`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViewerOptions {
-    /// The layout to open; `None` shows the embedded default eye.
+    /// The layout to open, or a mesh to bake and show; `None` shows the embedded default eye.
     ///
     /// Default value: `None`.
     pub layout: Option<PathBuf>,
@@ -40,6 +40,15 @@ pub struct ViewerOptions {
     ///
     /// Default value: `None`.
     pub capture_window: Option<PathBuf>,
+    /// Write a turntable (PNG frames and an animated GIF) into this folder when exiting after
+    /// `frames`.
+    ///
+    /// Default value: `None`.
+    pub turntable: Option<PathBuf>,
+    /// Frames in a turntable.
+    ///
+    /// Default value: `36`.
+    pub turntable_frames: u32,
     /// Size of the eye view (the image `render` would write), overriding the window's panel.
     ///
     /// Default value: `None`.
@@ -62,6 +71,8 @@ impl ViewerOptions {
         frames: None,
         screenshot: None,
         capture_window: None,
+        turntable: None,
+        turntable_frames: 36,
         view_size: None,
         vsync: true,
     };

@@ -17,6 +17,11 @@ pub struct Settings {
     /// The camera as text, in `render`'s terms: look-from, look-at, up, fov.
     pub camera_text: [String; 4],
     pub open_path: String,
+    /// The File > Open browser: shown, and the folder it lists.
+    pub browsing: bool,
+    pub browse_dir: std::path::PathBuf,
+    /// An equirectangular environment image to load (PNG, z up).
+    pub environment_path: String,
     pub turntable_frames: u32,
 }
 
@@ -32,6 +37,9 @@ impl Settings {
             vsync,
             camera_text: Default::default(),
             open_path: String::new(),
+            browsing: false,
+            browse_dir: std::env::current_dir().unwrap_or_default(),
+            environment_path: String::new(),
             turntable_frames: 36,
         }
     }
@@ -48,6 +56,8 @@ pub enum Action {
     Open(std::path::PathBuf),
     RadiusScaled,
     VsyncToggled,
+    /// Load `Settings::environment_path` as the environment map (empty: constant colour).
+    LoadEnvironment,
 }
 
 /// What the panel shows.
@@ -129,6 +139,13 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
     ui.add(egui::Slider::new(&mut o.rhabdom, 0.0..=0.6).text("rhabdom (spacings)"));
     color_edit(ui, "pigment", &mut o.pigment);
     color_edit(ui, "environment", &mut o.environment);
+    ui.horizontal(|ui| {
+        ui.label("environment image");
+        ui.text_edit_singleline(&mut s.environment_path);
+        if ui.button("load").clicked() {
+            actions.push(Action::LoadEnvironment);
+        }
+    });
     let q = &mut s.quality;
     ui.add(egui::Slider::new(&mut q.max_events, 1..=16).text("max events"));
     ui.add(egui::Slider::new(&mut q.spp, 1..=16).text("samples / pixel"));
@@ -194,12 +211,67 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
         ui.label("frames");
     });
     ui.horizontal(|ui| {
-        ui.label("open");
+        if ui.button("File > Open…").clicked() {
+            s.browsing = true;
+        }
         ui.text_edit_singleline(&mut s.open_path);
         if ui.button("open").clicked() && !s.open_path.is_empty() {
             actions.push(Action::Open(s.open_path.clone().into()));
         }
     });
     ui.label("or drop a .lens layout or a mesh (OBJ, glTF, GLB, STL) on the window");
+    if s.browsing {
+        if let Some(path) = browser(ui.ctx(), s) {
+            actions.push(Action::Open(path));
+        }
+    }
     actions
+}
+
+/// Files the viewer opens: layouts, and meshes it bakes.
+pub const OPENABLE: [&str; 6] = ["lens", "obj", "gltf", "glb", "stl", "STL"];
+
+/// The File > Open window: folders to walk into and the openable files of the current one.
+fn browser(ctx: &egui::Context, s: &mut Settings) -> Option<std::path::PathBuf> {
+    let mut chosen = None;
+    let mut open = true;
+    let mut next_dir = None;
+    egui::Window::new("Open a layout or a mesh")
+        .open(&mut open)
+        .default_height(400.0)
+        .show(ctx, |ui| {
+            ui.label(s.browse_dir.display().to_string());
+            if let Some(parent) = s.browse_dir.parent() {
+                if ui.button("⬆ ..").clicked() {
+                    next_dir = Some(parent.to_path_buf());
+                }
+            }
+            let mut entries: Vec<std::path::PathBuf> = std::fs::read_dir(&s.browse_dir)
+                .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
+                .unwrap_or_default();
+            entries.sort();
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                for path in entries {
+                    let name = path
+                        .file_name()
+                        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+                    if path.is_dir() {
+                        if ui.button(format!("📁 {name}")).clicked() {
+                            next_dir = Some(path);
+                        }
+                    } else if path
+                        .extension()
+                        .is_some_and(|e| OPENABLE.contains(&e.to_string_lossy().as_ref()))
+                        && ui.button(name).clicked()
+                    {
+                        chosen = Some(path);
+                    }
+                }
+            });
+        });
+    if let Some(dir) = next_dir {
+        s.browse_dir = dir;
+    }
+    s.browsing = open && chosen.is_none();
+    chosen
 }

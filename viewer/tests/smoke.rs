@@ -83,6 +83,70 @@ fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
     );
 }
 
+/// Runs the viewer under Xvfb with `args`, asserting it succeeds.
+fn viewer_under_xvfb(args: &[&str]) {
+    let run = Command::new("xvfb-run")
+        .arg("-a")
+        .arg(env!("CARGO_BIN_EXE_viewer"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap_or_else(|e| panic!("xvfb-run: {e}; install it (apt-get install xvfb xauth)"));
+    assert!(
+        run.status.success(),
+        "the viewer under Xvfb failed: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
+#[test]
+fn the_turntable_writes_its_frames_and_an_animated_gif() {
+    use image::AnimationDecoder as _;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("turn");
+    let out_arg = out.display().to_string();
+    viewer_under_xvfb(&[
+        "--frames",
+        "1",
+        "--size",
+        "64",
+        "--turntable",
+        &out_arg,
+        "--turntable-frames",
+        "4",
+    ]);
+    for k in 0..4 {
+        let frame = image::open(out.join(format!("frame_{k:03}.png"))).unwrap();
+        assert_eq!(frame.width(), 64);
+    }
+    let first = image::open(out.join("frame_000.png")).unwrap().to_rgba8();
+    let second = image::open(out.join("frame_001.png")).unwrap().to_rgba8();
+    assert_ne!(first, second, "the eye turns between frames");
+    let gif = std::fs::File::open(out.join("turntable.gif")).unwrap();
+    let frames = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(gif))
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap();
+    assert_eq!(frames.len(), 4);
+}
+
+#[test]
+fn a_mesh_given_at_start_is_baked_in_the_background_then_shown() {
+    let dir = tempfile::tempdir().unwrap();
+    let (baked, default) = (dir.path().join("baked.png"), dir.path().join("default.png"));
+    let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/ellipsoid_cap.obj");
+    let (mesh_arg, baked_arg, default_arg) = (
+        mesh.display().to_string(),
+        baked.display().to_string(),
+        default.display().to_string(),
+    );
+    viewer_under_xvfb(&[&mesh_arg, "--frames", "2", "--size", "96", "--screenshot", &baked_arg]);
+    viewer_under_xvfb(&["--frames", "2", "--size", "96", "--screenshot", &default_arg]);
+    let (baked, default) = (image::open(&baked).unwrap(), image::open(&default).unwrap());
+    assert_ne!(baked, default, "the screenshot shows the baked ellipsoid cap, not the default eye");
+}
+
 #[test]
 fn without_a_display_it_says_so_in_one_line_and_points_to_render() {
     let run = Command::new(env!("CARGO_BIN_EXE_viewer"))
