@@ -27,6 +27,9 @@ pub struct Frame {
     /// Pixels whose colour came out NaN or infinite (before the 8-bit target clamped it); always 0
     /// unless something is wrong.
     pub non_finite_pixels: usize,
+    /// Whether `gpu_seconds` comes from GPU timestamp queries around the render pass (else it is
+    /// submit-to-idle wall time, readback included).
+    pub timestamps: bool,
     /// Wall time from submitting the frame to the GPU going idle.
     pub gpu_seconds: f64,
 }
@@ -293,7 +296,12 @@ impl Targets {
 }
 
 /// Records one draw into `targets` (cleared first).
-fn encode(encoder: &mut wgpu::CommandEncoder, d: &Draw<'_>, targets: &Targets) {
+fn encode(
+    encoder: &mut wgpu::CommandEncoder,
+    d: &Draw<'_>,
+    targets: &Targets,
+    timestamps: Option<&wgpu::QuerySet>,
+) {
     let view = |t: &wgpu::Texture| t.create_view(&Default::default());
     let (color_view, info_view, depth_view) = (
         view(&targets.color),
@@ -335,7 +343,11 @@ fn encode(encoder: &mut wgpu::CommandEncoder, d: &Draw<'_>, targets: &Targets) {
             }),
             stencil_ops: None,
         }),
-        timestamp_writes: None,
+        timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: Some(1),
+        }),
         occlusion_query_set: None,
         multiview_mask: None,
     });
@@ -359,13 +371,29 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
     let targets = Targets::new(gpu, width, height);
     let extent = targets.extent();
     let mut encoder = device.create_command_encoder(&Default::default());
-    encode(&mut encoder, d, &targets);
+    let timer = device
+        .features()
+        .contains(wgpu::Features::TIMESTAMP_QUERY)
+        .then(|| Timer::new(device));
+    encode(
+        &mut encoder,
+        d,
+        &targets,
+        timer.as_ref().map(|t| &t.queries),
+    );
     let color_rows = Readback::new(device, &mut encoder, &targets.color, 4, extent);
     let info_rows = Readback::new(device, &mut encoder, &targets.info, 8, extent);
+    if let Some(t) = &timer {
+        t.resolve(&mut encoder);
+    }
     let start = std::time::Instant::now();
     gpu.queue.submit([encoder.finish()]);
     let rgba = color_rows.read(device)?;
-    let gpu_seconds = start.elapsed().as_secs_f64();
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let gpu_seconds = match &timer {
+        Some(t) => t.seconds(gpu)?,
+        None => wall_seconds,
+    };
     let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
     let (lens_ids, packed): (Vec<u32>, Vec<u32>) =
         info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
@@ -385,8 +413,60 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         tests,
         walk_tests,
         non_finite_pixels,
+        timestamps: timer.is_some(),
         gpu_seconds,
     })
+}
+
+/// Two GPU timestamps around the render pass, resolved into a mappable buffer.
+struct Timer {
+    queries: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+    readable: wgpu::Buffer,
+}
+
+impl Timer {
+    fn new(device: &wgpu::Device) -> Timer {
+        let buffer = |usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps"),
+                size: 16,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Timer {
+            queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("render pass"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            }),
+            resolved: buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            readable: buffer(wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ),
+        }
+    }
+
+    fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.queries, 0..2, &self.resolved, 0);
+        encoder.copy_buffer_to_buffer(&self.resolved, 0, &self.readable, 0, 16);
+    }
+
+    /// The pass's GPU time (call after the submission completed).
+    fn seconds(&self, gpu: &Gpu) -> Result<f64, RenderError> {
+        let gpu_error = |e: &dyn std::fmt::Display| RenderError::Gpu(e.to_string());
+        let slice = self.readable.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        gpu.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(|e| gpu_error(&e))?;
+        let ticks: Vec<u64> =
+            bytemuck::pod_collect_to_vec(&slice.get_mapped_range().map_err(|e| gpu_error(&e))?);
+        let period_ns = gpu.queue.get_timestamp_period() as f64;
+        Ok(ticks[1].saturating_sub(ticks[0]) as f64 * period_ns * 1e-9)
+    }
 }
 
 /// A texture copied into a mappable buffer (rows padded to wgpu's alignment).

@@ -63,8 +63,11 @@ impl Gpu {
         }))
         .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
         let limits = adapter.limits();
+        // Timestamp queries time the GPU's own work in `--bench`, where the adapter has them.
+        let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("compound-eye"),
+            required_features: features,
             required_limits: limits.clone(),
             ..Default::default()
         }))

@@ -167,10 +167,10 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "median_ms": 1e3 * median,
             "min_ms": 1e3 * min,
             "fps": 1.0 / median,
-            "timing": match quality.backend {
-                // No timestamp queries are used: this is submit-to-idle wall time, readback included.
-                Backend::Gpu => "submit-to-idle wall time",
-                Backend::Cpu => "CPU trace wall time",
+            "timing": match (quality.backend, frame.timestamps) {
+                (Backend::Cpu, _) => "CPU trace wall time",
+                (Backend::Gpu, true) => "GPU timestamp queries around the render pass",
+                (Backend::Gpu, false) => "submit-to-idle wall time (no timestamp queries)",
             },
         });
     }

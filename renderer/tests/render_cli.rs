@@ -120,6 +120,12 @@ fn report_lens_stats_and_bench() {
     assert!(json["mean_sphere_tests_per_pixel"].as_f64().unwrap() >= 1.0);
     assert_eq!(json["bench"]["frames"], 2);
     assert!(json["bench"]["median_ms"].as_f64().unwrap() > 0.0);
+    // The report says how it timed: GPU timestamps where the adapter has them (llvmpipe does).
+    let timing = json["bench"]["timing"].as_str().unwrap();
+    assert!(
+        timing.starts_with("GPU timestamp queries") || timing.starts_with("submit-to-idle"),
+        "{timing}"
+    );
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().next(), Some("id,px,py,pixels,brightness"));
     let layout = placement::LensLayout::read(Path::new(&default_layout())).unwrap();

@@ -141,10 +141,28 @@ fn a_mesh_given_at_start_is_baked_in_the_background_then_shown() {
         baked.display().to_string(),
         default.display().to_string(),
     );
-    viewer_under_xvfb(&[&mesh_arg, "--frames", "2", "--size", "96", "--screenshot", &baked_arg]);
-    viewer_under_xvfb(&["--frames", "2", "--size", "96", "--screenshot", &default_arg]);
+    viewer_under_xvfb(&[
+        &mesh_arg,
+        "--frames",
+        "2",
+        "--size",
+        "96",
+        "--screenshot",
+        &baked_arg,
+    ]);
+    viewer_under_xvfb(&[
+        "--frames",
+        "2",
+        "--size",
+        "96",
+        "--screenshot",
+        &default_arg,
+    ]);
     let (baked, default) = (image::open(&baked).unwrap(), image::open(&default).unwrap());
-    assert_ne!(baked, default, "the screenshot shows the baked ellipsoid cap, not the default eye");
+    assert_ne!(
+        baked, default,
+        "the screenshot shows the baked ellipsoid cap, not the default eye"
+    );
 }
 
 #[test]

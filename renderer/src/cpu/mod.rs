@@ -97,6 +97,7 @@ impl CpuRenderer {
             tests: Vec::with_capacity((width * height) as usize),
             walk_tests: Vec::new(),
             non_finite_pixels: 0,
+            timestamps: false,
             gpu_seconds: 0.0,
         };
         for p in pixels {
