@@ -676,6 +676,14 @@ impl App {
         if self.bake.is_none() {
             self.frames += 1;
         }
+        if let (Some(n), Some((w, h))) = (self.options.frames, self.options.resize_to) {
+            if self.frames == n / 2 {
+                let g = self.gfx.as_ref().expect("checked above");
+                let _ = g
+                    .window
+                    .request_inner_size(winit::dpi::LogicalSize::new(w, h));
+            }
+        }
         if let Some(n) = self.options.frames {
             // The screenshot is taken once the window has drawn n frames at its final size.
             if self.frames >= n {

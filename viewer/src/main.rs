@@ -50,6 +50,9 @@ struct Args {
     /// Frames in a turntable.
     #[arg(long, default_value_t = 36, value_parser = clap::value_parser!(u32).range(2..=720))]
     turntable_frames: u32,
+    /// With --frames: resize the window to WxH halfway through (checks that resizing works).
+    #[arg(long, requires = "frames", value_parser = parse_size, value_name = "WxH")]
+    resize_to: Option<(u32, u32)>,
     /// Do not wait for the display's refresh between frames.
     #[arg(long)]
     no_vsync: bool,
@@ -96,6 +99,7 @@ fn main() -> ExitCode {
         screenshot: args.screenshot,
         capture_window: args.capture_window,
         turntable: args.turntable,
+        resize_to: args.resize_to,
         turntable_frames: args.turntable_frames,
         view_size: args.size,
         vsync: !args.no_vsync,

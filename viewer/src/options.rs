@@ -49,6 +49,10 @@ pub struct ViewerOptions {
     ///
     /// Default value: `36`.
     pub turntable_frames: u32,
+    /// With `frames`: resize the window to this logical size halfway through (a resize check).
+    ///
+    /// Default value: `None`.
+    pub resize_to: Option<(u32, u32)>,
     /// Size of the eye view (the image `render` would write), overriding the window's panel.
     ///
     /// Default value: `None`.
@@ -72,6 +76,7 @@ impl ViewerOptions {
         screenshot: None,
         capture_window: None,
         turntable: None,
+        resize_to: None,
         turntable_frames: 36,
         view_size: None,
         vsync: true,

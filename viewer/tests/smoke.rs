@@ -85,8 +85,14 @@ fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
 
 /// Runs the viewer under Xvfb with `args`, asserting it succeeds.
 fn viewer_under_xvfb(args: &[&str]) {
+    viewer_under_xvfb_at_scale(args, 1.0);
+}
+
+/// The same on a display of `scale` physical pixels per logical pixel (winit's X11 override).
+fn viewer_under_xvfb_at_scale(args: &[&str], scale: f64) {
     let run = Command::new("xvfb-run")
-        .arg("-a")
+        .args(["-a", "-s", "-screen 0 3000x2000x24"])
+        .env("WINIT_X11_SCALE_FACTOR", scale.to_string())
         .arg(env!("CARGO_BIN_EXE_viewer"))
         .args(args)
         .env("XDG_RUNTIME_DIR", std::env::temp_dir())
@@ -162,6 +168,48 @@ fn a_mesh_given_at_start_is_baked_in_the_background_then_shown() {
     assert_ne!(
         baked, default,
         "the screenshot shows the baked ellipsoid cap, not the default eye"
+    );
+}
+
+#[test]
+fn resizing_the_window_resizes_the_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let (before, after) = (dir.path().join("before.png"), dir.path().join("after.png"));
+    let (b, a) = (before.display().to_string(), after.display().to_string());
+    viewer_under_xvfb(&["--frames", "4", "--screenshot", &b]);
+    viewer_under_xvfb(&[
+        "--frames",
+        "12",
+        "--resize-to",
+        "700x500",
+        "--screenshot",
+        &a,
+    ]);
+    let (before, after) = (image::open(&before).unwrap(), image::open(&after).unwrap());
+    assert!(
+        after.width() < before.width() && after.height() < before.height(),
+        "the view follows the window: {}x{} before, {}x{} after",
+        before.width(),
+        before.height(),
+        after.width(),
+        after.height()
+    );
+}
+
+#[test]
+fn on_a_hidpi_display_the_view_has_twice_the_pixels() {
+    let dir = tempfile::tempdir().unwrap();
+    let (one, two) = (dir.path().join("x1.png"), dir.path().join("x2.png"));
+    let (a, b) = (one.display().to_string(), two.display().to_string());
+    viewer_under_xvfb_at_scale(&["--frames", "3", "--screenshot", &a], 1.0);
+    viewer_under_xvfb_at_scale(&["--frames", "3", "--screenshot", &b], 2.0);
+    let (one, two) = (image::open(&one).unwrap(), image::open(&two).unwrap());
+    let ratio = two.width() as f64 / one.width() as f64;
+    assert!(
+        (ratio - 2.0).abs() < 0.05,
+        "{} then {} pixels wide",
+        one.width(),
+        two.width()
     );
 }
 
