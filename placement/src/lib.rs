@@ -38,6 +38,7 @@ mod mesh;
 mod metrics;
 pub mod procedural;
 mod sample;
+mod seams;
 mod surface;
 mod voronoi;
 
@@ -59,4 +60,5 @@ pub use sample::{
     eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError,
     ImportedLens, PoissonOptions,
 };
+pub use seams::{seam_score, uv_seam_edges, SeamScore, UvFeatures, DISTORTION};
 pub use surface::{BoundaryIndex, ClosestPoint, RenderMesh, Surface, SurfaceOptions, SurfacePoint};

@@ -90,4 +90,4 @@ pub use quality::{Backend, Preset, Quality};
 pub use sampling::sample_offset;
 pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};
 pub use stats::{lens_stats, mean_tests_per_pixel, pupil, LensStat, Pupil};
-pub use uv_grid::{default_cells, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};
+pub use uv_grid::{default_cells, uv_grid_centres, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};

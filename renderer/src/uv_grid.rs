@@ -62,6 +62,56 @@ pub fn default_cells(layout: &LensLayout) -> Option<(u32, u32)> {
     })
 }
 
+/// The sphere centres (world coordinates) the UV-grid method can draw with `cells` grid cells
+/// ([`default_cells`] when `None`): as the shader places them, every grid cell whose centre lies
+/// within half a cell of a triangle's UV footprint is mapped to 3D through that triangle's UV axes.
+/// Where neighbouring triangles agree (to a quarter of the spacing) it is one sphere; where they
+/// do not — across a UV seam — each side draws its own. Empty without UVs.
+pub fn uv_grid_centres(layout: &LensLayout, cells: Option<(u32, u32)>) -> Vec<glam::DVec3> {
+    let (Some(uvs), Some((nu, nv))) = (&layout.mesh.uvs, cells.or_else(|| default_cells(layout)))
+    else {
+        return Vec::new();
+    };
+    let m = &layout.mesh;
+    let merge = 0.25 * layout.bake.spacing;
+    let mut by_cell: std::collections::HashMap<(i64, i64), Vec<glam::DVec3>> = Default::default();
+    for t in &m.indices {
+        let p = t.map(|i| Vec3::from(m.positions[i as usize]));
+        let q = t.map(|i| Vec2::from(uvs[i as usize]));
+        let (tu, tv) = tangents(p, q);
+        if tu == Vec3::ZERO && tv == Vec3::ZERO {
+            continue;
+        }
+        let (lo, hi) = (q[0].min(q[1]).min(q[2]), q[0].max(q[1]).max(q[2]));
+        let (i0, i1) = (
+            (lo.x * nu as f32 - 1.0).floor() as i64,
+            (hi.x * nu as f32).ceil() as i64,
+        );
+        let (j0, j1) = (
+            (lo.y * nv as f32 - 1.0).floor() as i64,
+            (hi.y * nv as f32).ceil() as i64,
+        );
+        for i in i0..=i1 {
+            for j in j0..=j1 {
+                let c = Vec2::new((i as f32 + 0.5) / nu as f32, (j as f32 + 0.5) / nv as f32);
+                let half = Vec2::new(0.5 / nu as f32, 0.5 / nv as f32);
+                if (c - lo).cmplt(-half).any() || (c - hi).cmpgt(half).any() {
+                    continue;
+                }
+                let centre = p[0] + tu * (c.x - q[0].x) + tv * (c.y - q[0].y);
+                let world = layout.origin + centre.as_dvec3();
+                let list = by_cell.entry((i, j)).or_default();
+                if list.iter().all(|w| w.distance(world) > merge) {
+                    list.push(world);
+                }
+            }
+        }
+    }
+    let mut centres: Vec<glam::DVec3> = by_cell.into_values().flatten().collect();
+    centres.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).expect("finite"));
+    centres
+}
+
 /// The compiled baseline pipeline.
 pub struct UvGridRenderer {
     pipeline: wgpu::RenderPipeline,

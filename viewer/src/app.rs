@@ -740,7 +740,7 @@ fn overlay_marks(
             let world =
                 |i: u32| layout.origin + glam::Vec3::from(m.positions[i as usize]).as_dvec3();
             let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(80, 255, 80));
-            for (a, b) in overlay::uv_seam_edges(m) {
+            for (a, b) in placement::uv_seam_edges(m) {
                 let (pa, pb) = (world(a), world(b));
                 let normal = glam::Vec3::from(m.normals[a as usize]).as_dvec3();
                 if normal.dot(camera.from - pa) <= 0.0 {

@@ -19,4 +19,3 @@ mod panel;
 pub use app::run;
 pub use options::{ViewerError, ViewerOptions};
 pub use orbit::Orbit;
-pub use overlay::uv_seam_edges;

@@ -1,9 +1,8 @@
 //! Debug views drawn from a rendered frame and the layout (no shader of their own): hash-cell
 //! occupancy and sphere tests per pixel as heat maps, lens centres and the mesh's UV seams as marks.
 
-use placement::{LayoutMesh, LensLayout};
+use placement::LensLayout;
 use renderer::{Frame, NO_LENS};
-use std::collections::HashMap;
 
 /// What is drawn over (or instead of) the eye.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -86,62 +85,9 @@ pub fn pixels(frame: &Frame, layout: &LensLayout, view: DebugView) -> (Vec<u8>, 
     }
 }
 
-/// Edges (vertex index pairs) of `mesh` that lie on a UV seam: the same edge in space reached
-/// through different vertices, that is with different UVs on either side.
-pub fn uv_seam_edges(mesh: &LayoutMesh) -> Vec<(u32, u32)> {
-    if mesh.uvs.is_none() {
-        return Vec::new();
-    }
-    let key = |i: u32| mesh.positions[i as usize].map(f32::to_bits);
-    // Edges keyed by where they are (their corners' bits), listing the vertex pairs reaching them.
-    type Place = ([u32; 3], [u32; 3]);
-    let mut by_place: HashMap<Place, Vec<(u32, u32)>> = HashMap::new();
-    for t in &mesh.indices {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let (ka, kb) = (key(a), key(b));
-            let place = if ka <= kb { (ka, kb) } else { (kb, ka) };
-            let edge = if ka <= kb { (a, b) } else { (b, a) };
-            let list = by_place.entry(place).or_default();
-            if !list.contains(&edge) {
-                list.push(edge);
-            }
-        }
-    }
-    let mut seams: Vec<(u32, u32)> = by_place
-        .into_values()
-        .filter(|edges| edges.len() > 1)
-        .map(|edges| edges[0])
-        .collect();
-    seams.sort_unstable();
-    seams
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_split_edge_is_a_seam_and_a_shared_one_is_not() {
-        // Two triangles sharing edge (0, 1); a third reaches the same place through copies 3, 4.
-        let mesh = LayoutMesh {
-            positions: vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [0.0, -1.0, 0.0],
-                [1.0, 1.0, 0.0],
-            ],
-            normals: vec![[0.0, 0.0, 1.0]; 7],
-            uvs: Some(vec![[0.0; 2]; 7]),
-            indices: vec![[0, 1, 2], [3, 5, 4], [1, 6, 2]],
-        };
-        assert_eq!(uv_seam_edges(&mesh), vec![(0, 1)]);
-        let no_uvs = LayoutMesh { uvs: None, ..mesh };
-        assert!(uv_seam_edges(&no_uvs).is_empty());
-    }
 
     #[test]
     fn the_heat_ramp_runs_blue_to_red() {
