@@ -61,11 +61,16 @@ pub fn uv_seam_edges(mesh: &LayoutMesh) -> Vec<(u32, u32)> {
         .collect()
 }
 
-/// Edges grouped by where they are (their corners' bits): each distinct vertex pair reaching that
-/// place, with how many triangles use it.
-fn edges_by_place(mesh: &LayoutMesh) -> HashMap<([u32; 3], [u32; 3]), Vec<((u32, u32), usize)>> {
+/// Where an edge is: its corners' coordinate bits, in order.
+type Place = ([u32; 3], [u32; 3]);
+/// A vertex pair and how many triangles use it.
+type EdgeUse = ((u32, u32), usize);
+
+/// Edges grouped by where they are: each distinct vertex pair reaching that place, with how many
+/// triangles use it.
+fn edges_by_place(mesh: &LayoutMesh) -> HashMap<Place, Vec<EdgeUse>> {
     let key = |i: u32| mesh.positions[i as usize].map(f32::to_bits);
-    let mut by_place: HashMap<_, Vec<((u32, u32), usize)>> = HashMap::new();
+    let mut by_place: HashMap<Place, Vec<EdgeUse>> = HashMap::new();
     for t in &mesh.indices {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
