@@ -299,3 +299,32 @@ fn an_environment_image_is_what_reflections_show() {
         "the environment shows in the reflections: {changed} pixels changed"
     );
 }
+
+#[test]
+fn goniometer_turning_the_eye_by_k_interommatidial_angles_moves_the_pupil_k_facets() {
+    // The entomologist's goniometer: turn the eye (here, the camera about it) by k·Δφ and count the
+    // facets the pupil moves. Δφ on a unit sphere is the lens spacing in radians.
+    let layout = layout();
+    let delta_phi = layout.bake.spacing;
+    let axis_at = |polar: f64| {
+        let d = DVec3::new(polar.sin(), 0.0, polar.cos());
+        let camera = camera_toward(d);
+        let frame = render(&camera, &Optics::DEFAULT);
+        let stats = renderer::lens_stats(&frame, layout, &camera);
+        renderer::pupil(&stats, layout, &camera)
+            .mean_axis
+            .expect("a pupil")
+    };
+    let start = 20f64.to_radians();
+    let a0 = axis_at(start);
+    for k in [2.0, 4.0, 8.0] {
+        let ak = axis_at(start + k * delta_phi);
+        let facets = a0.angle_between(ak) / delta_phi;
+        eprintln!("turned {k} x Δφ: the pupil moved {facets:.2} facets");
+        // Counted to within one facet, as by eye down a microscope.
+        assert!(
+            (facets - k).abs() < 1.0,
+            "turned by {k} Δφ, the pupil moved {facets:.2} facets"
+        );
+    }
+}
