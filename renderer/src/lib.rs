@@ -75,6 +75,7 @@ pub mod raw;
 mod sampling;
 mod scenes;
 mod stats;
+pub mod theory;
 mod uv_grid;
 
 pub use camera::Camera;

@@ -328,3 +328,80 @@ fn goniometer_turning_the_eye_by_k_interommatidial_angles_moves_the_pupil_k_face
         );
     }
 }
+
+/// The dark-lens threshold as a dark fraction of a lens's aperture: a lens is dark below half the
+/// median lens, so (without reflections) when `f L_rhabdom + (1 - f) L_pigment < L_pigment / 2`.
+fn dark_fraction_threshold(optics: &Optics) -> f64 {
+    let lum = |c: [f32; 3]| 0.2126 * c[0] as f64 + 0.7152 * c[1] as f64 + 0.0722 * c[2] as f64;
+    let (pigment, rhabdom) = (lum(optics.pigment), lum(optics.rhabdom_color));
+    0.5 * pigment / (pigment - rhabdom)
+}
+
+/// (measured, predicted) pupil angular radius in degrees, head-on-ish, without Fresnel glints.
+fn pupil_radius_against_optics(optics: &Optics) -> (f64, f64) {
+    let layout = layout();
+    let camera = camera_toward(DVec3::new(0.1, 0.05, 1.0));
+    let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
+    let frame = HashedRenderer::new(&gpu)
+        .render(
+            &gpu,
+            layout,
+            "hemisphere",
+            &camera,
+            optics,
+            &Quality::DEFAULT.with_fresnel(false),
+            SIZE,
+            SIZE,
+        )
+        .unwrap();
+    let p = renderer::pupil(
+        &renderer::lens_stats(&frame, layout, &camera),
+        layout,
+        &camera,
+    );
+    let n = layout.lenses.len() as f64;
+    let r = layout.lenses.iter().map(|l| l.radius as f64).sum::<f64>() / n;
+    let s = layout.lenses.iter().map(|l| l.spacing as f64).sum::<f64>() / n;
+    let theta_p = renderer::theory::pupil_radius(
+        optics.ior,
+        optics.depth_in_radii(),
+        optics.rhabdom * s / r,
+        dark_fraction_threshold(optics),
+    );
+    // The unit hemisphere seen from the camera's distance: the axes spread a little less.
+    let predicted = renderer::theory::axis_radius(theta_p, 1.0, camera.from.length());
+    (p.angular_radius.unwrap_or(0.0), predicted.to_degrees())
+}
+
+#[test]
+fn pupil_size_matches_the_traced_optics_and_grows_with_the_rhabdom() {
+    // The derivation treats each lens's own rhabdom alone: it holds while the neighbours' disks stay
+    // out of reach (rhabdom radius up to a quarter of the spacing; at 0.4 they nearly touch and
+    // half the layer is dark).
+    let mut measured = Vec::new();
+    for rhabdom in [0.12, 0.18, 0.25] {
+        let (m, p) = pupil_radius_against_optics(&Optics::DEFAULT.with_rhabdom(rhabdom));
+        eprintln!("rhabdom {rhabdom}: pupil radius {m:.1} deg, optics predict {p:.1} deg");
+        assert!(
+            (m - p).abs() < 0.15 * p,
+            "rhabdom {rhabdom}: {m:.1} deg against {p:.1} deg"
+        );
+        measured.push(m);
+    }
+    assert!(
+        measured[0] < measured[1] && measured[1] < measured[2],
+        "{measured:?}"
+    );
+}
+
+#[test]
+fn off_focus_the_pupil_follows_the_traced_optics() {
+    for depth in [1.3, 1.7] {
+        let (m, p) = pupil_radius_against_optics(&Optics::DEFAULT.with_depth(Some(depth)));
+        eprintln!("pigment at {depth} radii: pupil radius {m:.1} deg, optics predict {p:.1} deg");
+        assert!(
+            (m - p).abs() < 0.15 * p,
+            "depth {depth}: {m:.1} deg against {p:.1} deg"
+        );
+    }
+}
