@@ -188,7 +188,36 @@ impl LensLayout {
                     ),
                 ));
             }
+            if bytes[previous_end as usize..r.offset as usize]
+                .iter()
+                .any(|&b| b != 0)
+            {
+                return Err(invalid(
+                    path,
+                    "padding",
+                    format!("non-zero bytes before the {} section", s.name()),
+                ));
+            }
             previous_end = r.offset + r.size;
+        }
+        if bytes[previous_end as usize..].iter().any(|&b| b != 0) {
+            return Err(invalid(
+                path,
+                "padding",
+                "non-zero bytes after the last section".into(),
+            ));
+        }
+        // Reserved bits and fields are zero in every file this format writes; anything else was not
+        // written by it.
+        if header.flags & !FLAG_HAS_UVS != 0 || header.bake._pad != 0 {
+            return Err(invalid(
+                path,
+                "header",
+                format!(
+                    "reserved bits set (flags {:#x}, padding {:#x})",
+                    header.flags, header.bake._pad
+                ),
+            ));
         }
         let section = |s: Section| {
             let r = header.sections[s as usize];
@@ -196,6 +225,9 @@ impl LensLayout {
         };
         let lenses: Vec<LensRaw> = cast(section(Section::Lenses), path)?;
         let grid: GridRaw = cast::<GridRaw>(section(Section::Grid), path)?[0];
+        if grid._pad != 0 {
+            return Err(invalid(path, "hash grid", "reserved field set".into()));
+        }
         let slots: Vec<CellSlot> = cast(section(Section::HashSlots), path)?;
         let lens_ids: Vec<u32> = cast(section(Section::HashIds), path)?;
         let mesh = LayoutMesh {

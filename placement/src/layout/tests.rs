@@ -159,3 +159,46 @@ proptest! {
         prop_assert_eq!(back.to_bytes(), bytes);
     }
 }
+
+/// `bytes` with its checksum recomputed, as a forger (or a fuzzer) would.
+fn resealed(mut bytes: Vec<u8>) -> Vec<u8> {
+    let at = std::mem::offset_of!(HeaderRaw, checksum);
+    bytes[at..at + 4].fill(0);
+    let crc = crc32fast::hash(&bytes);
+    bytes[at..at + 4].copy_from_slice(&crc.to_le_bytes());
+    bytes
+}
+
+#[test]
+fn resealed_files_with_non_zero_padding_or_reserved_bits_are_rejected() {
+    // Found by fuzzing: such a file passed every check, yet did not write back to itself.
+    let layout = small_layout(4, true);
+    let bytes = layout.to_bytes();
+    assert!(LensLayout::from_bytes(&resealed(bytes.clone()), Path::new("ok.lens")).is_ok());
+    let header: HeaderRaw = bytemuck::pod_read_unaligned(&bytes[..size_of::<HeaderRaw>()]);
+    let header_end = size_of::<HeaderRaw>();
+    assert!(
+        header.sections[0].offset as usize > header_end,
+        "the first section is aligned past the header"
+    );
+    let mut cases = Vec::new();
+    let mut gap = bytes.clone();
+    gap[header_end] = 1;
+    cases.push(("padding", gap));
+    let mut tail = bytes.clone();
+    tail.push(0);
+    let file_size = std::mem::offset_of!(HeaderRaw, file_size);
+    let n = tail.len() as u64;
+    tail[file_size..file_size + 8].copy_from_slice(&n.to_le_bytes());
+    let last = tail.len() - 1;
+    tail[last] = 7;
+    cases.push(("padding", tail));
+    let mut flags = bytes.clone();
+    let at = std::mem::offset_of!(HeaderRaw, flags);
+    flags[at] |= 2;
+    cases.push(("header", flags));
+    for (what, bad) in cases {
+        let error = LensLayout::from_bytes(&resealed(bad), Path::new("forged.lens")).unwrap_err();
+        assert!(error.to_string().contains(what), "{error}");
+    }
+}

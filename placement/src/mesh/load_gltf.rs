@@ -1,21 +1,30 @@
 //! glTF 2.0 and GLB through the gltf crate: every triangle primitive of every node in the default
 //! scene, in world space (node transforms applied).
 
-use super::{Mesh, MeshError, Units};
+use super::{without_panics, Mesh, MeshError, Units};
 use glam::{DMat4, DVec3};
 use std::path::Path;
 
 pub(super) fn load(path: &Path) -> Result<Mesh, MeshError> {
+    without_panics(|| read(path)).unwrap_or_else(|detail| Err(malformed(path, detail)))
+}
+
+fn malformed(path: &Path, detail: String) -> MeshError {
+    MeshError::Parse {
+        path: path.into(),
+        format: "glTF",
+        detail,
+    }
+}
+
+/// The loader proper; the gltf crate may panic inside it (see [`without_panics`]).
+fn read(path: &Path) -> Result<Mesh, MeshError> {
     let (document, buffers, _images) = gltf::import(path).map_err(|e| match e {
         gltf::Error::Io(source) => MeshError::Io {
             path: path.into(),
             source,
         },
-        other => MeshError::Parse {
-            path: path.into(),
-            format: "glTF",
-            detail: other.to_string(),
-        },
+        other => malformed(path, other.to_string()),
     })?;
     let mut mesh = Mesh {
         path: path.into(),

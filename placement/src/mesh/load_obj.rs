@@ -1,10 +1,21 @@
 //! OBJ through tobj: triangulated, one vertex per position/uv/normal triple.
 
-use super::{Mesh, MeshError};
+use super::{without_panics, Mesh, MeshError};
 use glam::DVec3;
 use std::path::Path;
 
 pub(super) fn load(path: &Path) -> Result<Mesh, MeshError> {
+    without_panics(|| read(path)).unwrap_or_else(|detail| {
+        Err(MeshError::Parse {
+            path: path.into(),
+            format: "OBJ",
+            detail,
+        })
+    })
+}
+
+/// The loader proper; tobj may panic inside it (see [`without_panics`]).
+fn read(path: &Path) -> Result<Mesh, MeshError> {
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,

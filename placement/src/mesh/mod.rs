@@ -116,6 +116,26 @@ impl Units {
     }
 }
 
+/// Runs `f`, turning a panic inside it into its message, with the panic report silenced: the
+/// format crates panic on some malformed files (found by fuzzing: gltf indexes out of bounds in its
+/// validation and fails an assertion reading accessors; tobj overflows an index where overflow is
+/// checked), and a bad file must get one error line, not a crash.
+pub(super) fn without_panics<T>(
+    f: impl FnOnce() -> T + std::panic::UnwindSafe,
+) -> Result<T, String> {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let result = std::panic::catch_unwind(f);
+    std::panic::set_hook(hook);
+    result.map_err(|payload| {
+        payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "the glTF reader failed".into())
+    })
+}
+
 impl Mesh {
     /// Loads an OBJ, glTF/GLB or STL (binary or ASCII) file, triangulated.
     pub fn load(path: impl AsRef<Path>) -> Result<Mesh, MeshError> {

@@ -122,3 +122,41 @@ fn unknown_extension_and_missing_file_are_clear() {
         "{err}"
     );
 }
+
+#[test]
+fn glbs_that_make_the_gltf_crate_panic_are_parse_errors() {
+    // Found by fuzzing (fuzz/corpus/mesh_gltf): gltf-json indexes out of bounds validating one,
+    // the accessor reader fails an assertion on the other.
+    let dir = tempfile::tempdir().unwrap();
+    for bytes in [
+        &include_bytes!("../../../fuzz/corpus/mesh_gltf/regression-index-out-of-bounds.glb")[..],
+        &include_bytes!("../../../fuzz/corpus/mesh_gltf/regression-accessor-stride.glb")[..],
+    ] {
+        let path = dir.path().join("bad.glb");
+        std::fs::write(&path, bytes).unwrap();
+        // A parse error where the crate's checks panic; without debug assertions the second
+        // reads on to garbage that the mesh checks refuse. Either way: one error naming the file.
+        let error = Mesh::load(&path).unwrap_err();
+        assert!(
+            error.to_string().starts_with(&path.display().to_string()),
+            "{error}"
+        );
+    }
+}
+
+#[test]
+fn an_obj_that_overflows_tobj_loads_or_fails_cleanly() {
+    // Found by fuzzing (fuzz/corpus/mesh_obj): tobj multiplies an index past u32 on it, a panic
+    // where overflow is checked.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.obj");
+    std::fs::write(
+        &path,
+        include_bytes!("../../../fuzz/corpus/mesh_obj/regression-index-overflow.obj"),
+    )
+    .unwrap();
+    match Mesh::load(&path) {
+        Ok(mesh) => mesh.check().unwrap(),
+        Err(e) => assert!(e.to_string().starts_with(&path.display().to_string()), "{e}"),
+    }
+}
