@@ -157,6 +157,9 @@ fn an_obj_that_overflows_tobj_loads_or_fails_cleanly() {
     .unwrap();
     match Mesh::load(&path) {
         Ok(mesh) => mesh.check().unwrap(),
-        Err(e) => assert!(e.to_string().starts_with(&path.display().to_string()), "{e}"),
+        Err(e) => assert!(
+            e.to_string().starts_with(&path.display().to_string()),
+            "{e}"
+        ),
     }
 }
