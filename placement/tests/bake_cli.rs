@@ -263,3 +263,35 @@ fn select_and_import_round_trip() {
     // The left eye sits at +y on the head: every lens of it must.
     assert!((0..a.lenses.len()).all(|i| a.world_center(i).y > 0.0));
 }
+
+#[test]
+fn killing_a_bake_at_any_moment_leaves_the_existing_output_whole() {
+    // The layout is written to a temporary file and renamed into place: a bake killed mid-way
+    // (here with SIGKILL at several moments) leaves the old file byte for byte.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("eye.lens");
+    let old = b"an existing layout the user cares about".to_vec();
+    for delay_ms in [5u64, 50, 200, 600] {
+        std::fs::write(&out, &old).unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bake"))
+            .args([
+                assets().join("hemisphere.obj").to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--count",
+                "20000",
+            ])
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let finished = child.try_wait().unwrap().is_some();
+        let _ = child.kill();
+        let _ = child.wait();
+        let now = std::fs::read(&out).unwrap();
+        assert!(
+            now == old || (finished && placement::LensLayout::from_bytes(&now, &out).is_ok()),
+            "killed after {delay_ms} ms: the output is neither the old file nor a whole layout"
+        );
+    }
+}

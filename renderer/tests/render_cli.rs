@@ -223,3 +223,36 @@ fn the_cpu_backend_refuses_the_uv_grid_baseline_clearly() {
     assert!(stderr.contains("uv-grid"), "{stderr}");
     assert!(!out.exists());
 }
+
+#[test]
+fn killing_a_render_at_any_moment_leaves_the_existing_png_whole() {
+    // The PNG goes to a temporary file renamed into place: a render killed mid-way leaves the old
+    // file byte for byte (or, had it finished, a whole new image).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("eye.png");
+    let old = b"an existing picture the user cares about".to_vec();
+    for delay_ms in [5u64, 100, 400, 1500] {
+        std::fs::write(&out, &old).unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_render"))
+            .args([
+                &default_layout(),
+                "-o",
+                out.to_str().unwrap(),
+                "--size",
+                "1024",
+            ])
+            .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let finished = child.try_wait().unwrap().is_some();
+        let _ = child.kill();
+        let _ = child.wait();
+        let now = std::fs::read(&out).unwrap();
+        assert!(
+            now == old || (finished && image::load_from_memory(&now).is_ok()),
+            "killed after {delay_ms} ms: the output is neither the old file nor a whole PNG"
+        );
+    }
+}
