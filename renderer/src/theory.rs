@@ -28,6 +28,7 @@
 //! `θ = ψ + atan(R sin ψ / (L − R cos ψ))`, which is larger: the dark lenses' axes then spread over
 //! the `ψ` that solves that for `θ_p` ([`axis_radius`]), about `θ_p (L − R) / L`.
 
+use crate::cpu::refract;
 use glam::DVec3;
 
 /// Fraction of a lens's aperture (as the viewer sees it) whose light lands on the rhabdom disk, for
@@ -74,12 +75,6 @@ pub fn dark_fraction(ior: f64, depth: f64, rhabdom: f64, theta: f64, samples: us
         }
     }
     dark as f64 / inside.max(1) as f64
-}
-
-fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
-    let cos_i = -d.dot(n);
-    let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
-    (k >= 0.0).then(|| (eta * d + (eta * cos_i - k.sqrt()) * n).normalize())
 }
 
 /// The paraxial pupil radius `atan(ρ / D)` in radians (lengths in any one unit).

@@ -110,14 +110,6 @@ struct App {
     result: Result<(), ViewerError>,
 }
 
-fn parse_vec3(text: &str) -> Option<glam::DVec3> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|t| t.trim().parse().ok())
-        .collect::<Option<_>>()?;
-    (v.len() == 3 && v.iter().all(|x| x.is_finite())).then(|| glam::DVec3::new(v[0], v[1], v[2]))
-}
-
 fn vec3_text(v: glam::DVec3) -> String {
     format!("{},{},{}", v.x, v.y, v.z)
 }
@@ -402,9 +394,9 @@ impl App {
             Action::ApplyCamera => {
                 let t = &self.settings.camera_text;
                 let parsed = (
-                    parse_vec3(&t[0]),
-                    parse_vec3(&t[1]),
-                    parse_vec3(&t[2]),
+                    renderer::args::parse_vec3(&t[0]).ok(),
+                    renderer::args::parse_vec3(&t[1]).ok(),
+                    renderer::args::parse_vec3(&t[2]).ok(),
                     t[3].trim()
                         .parse::<f64>()
                         .ok()

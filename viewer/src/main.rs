@@ -2,6 +2,7 @@
 //! [`viewer::run`].
 
 use clap::Parser;
+use renderer::args;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use viewer::{ViewerError, ViewerOptions};
@@ -20,11 +21,11 @@ struct Args {
     /// [default: the embedded default eye].
     layout: Option<PathBuf>,
     /// Camera position, as `render` takes it.
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
     look_from: Option<glam::DVec3>,
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
     look_at: Option<glam::DVec3>,
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
     up: Option<glam::DVec3>,
     /// Vertical field of view in degrees.
     #[arg(long, default_value_t = renderer::Camera::DEFAULT_FOV)]
@@ -33,7 +34,7 @@ struct Args {
     #[arg(long, default_value = "balanced", value_parser = ["fast", "balanced", "high"])]
     preset: String,
     /// Eye view size, WxH or N [default: the window's central panel].
-    #[arg(long, value_parser = parse_size)]
+    #[arg(long, value_parser = args::parse_size)]
     size: Option<(u32, u32)>,
     /// Exit after this many frames.
     #[arg(long)]
@@ -51,36 +52,11 @@ struct Args {
     #[arg(long, default_value_t = 36, value_parser = clap::value_parser!(u32).range(2..=720))]
     turntable_frames: u32,
     /// With --frames: resize the window to WxH halfway through (checks that resizing works).
-    #[arg(long, requires = "frames", value_parser = parse_size, value_name = "WxH")]
+    #[arg(long, requires = "frames", value_parser = args::parse_size, value_name = "WxH")]
     resize_to: Option<(u32, u32)>,
     /// Do not wait for the display's refresh between frames.
     #[arg(long)]
     no_vsync: bool,
-}
-
-fn parse_vec3(text: &str) -> Result<glam::DVec3, String> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("'{text}': {e}"))?;
-    match v[..] {
-        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(glam::DVec3::new(x, y, z)),
-        _ => Err(format!(
-            "'{text}': expected 3 comma-separated finite numbers"
-        )),
-    }
-}
-
-fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let parse = |t: &str| t.parse::<u32>().ok().filter(|v| (1..=8192).contains(v));
-    let parts: Vec<&str> = text.split('x').collect();
-    match parts[..] {
-        [s] => parse(s).map(|s| (s, s)),
-        [w, h] => parse(w).zip(parse(h)),
-        _ => None,
-    }
-    .ok_or_else(|| format!("'{text}': expected WxH or N, each 1 to 8192"))
 }
 
 fn main() -> ExitCode {

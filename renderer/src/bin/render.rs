@@ -3,7 +3,7 @@
 
 use clap::Parser;
 use glam::DVec3;
-use renderer::{Backend, Camera, JobError, Method, Optics, Preset, RenderError, RenderJob};
+use renderer::{args, Backend, Camera, JobError, Method, Optics, Preset, RenderError, RenderJob};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,16 +24,16 @@ struct Args {
     #[arg(short, long, value_name = "OUT.png")]
     output: PathBuf,
     /// Image size: WxH, or one number for a square.
-    #[arg(long, default_value = "512", value_parser = parse_size)]
+    #[arg(long, default_value = "512", value_parser = args::parse_size)]
     size: (u32, u32),
     /// Camera position (world units) [default: on the eye's mean axis, framing it].
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
     look_from: Option<DVec3>,
     /// Point the camera looks at [default: the centre of the lenses].
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
     look_at: Option<DVec3>,
     /// Camera up direction [default: +z, or +y when looking along z].
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
     up: Option<DVec3>,
     /// Vertical field of view in degrees.
     #[arg(long, default_value_t = Camera::DEFAULT_FOV)]
@@ -48,13 +48,13 @@ struct Args {
     #[arg(long, default_value_t = Optics::DEFAULT.rhabdom)]
     rhabdom: f64,
     /// Pigment colour, linear R,G,B in [0, 1].
-    #[arg(long, value_parser = parse_color)]
+    #[arg(long, value_parser = args::parse_color)]
     pigment: Option<[f32; 3]>,
     /// Equirectangular environment image (PNG, z up) seen in reflections and by rays leaving the eye.
     #[arg(long, value_name = "FILE")]
     env: Option<PathBuf>,
     /// Environment colour, linear R,G,B in [0, 1].
-    #[arg(long, value_parser = parse_color)]
+    #[arg(long, value_parser = args::parse_color)]
     env_color: Option<[f32; 3]>,
     /// Quality preset: fast | balanced | high (GPU) | exact (the CPU reference tracer). The
     /// options below override single knobs of it.
@@ -83,7 +83,7 @@ struct Args {
     #[arg(long, default_value = "hashed", value_parser = ["hashed", "uv-grid"])]
     method: String,
     /// Grid cells along u and v for --method uv-grid [default: the layout's mean lens spacing].
-    #[arg(long, value_name = "NU,NV", value_parser = parse_cells)]
+    #[arg(long, value_name = "NU,NV", value_parser = args::parse_cells)]
     uv_grid: Option<(u32, u32)>,
     /// Write per-lens statistics (id,px,py,pixels,brightness) as CSV here.
     #[arg(long, value_name = "CSV")]
@@ -94,54 +94,6 @@ struct Args {
     /// Time this many frames after a warm-up frame (median and minimum in the report).
     #[arg(long, value_name = "FRAMES")]
     bench: Option<usize>,
-}
-
-fn parse_numbers(text: &str, n: usize) -> Result<Vec<f64>, String> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("'{text}': {e}"))?;
-    if v.len() != n || v.iter().any(|x| !x.is_finite()) {
-        return Err(format!(
-            "'{text}': expected {n} comma-separated finite numbers"
-        ));
-    }
-    Ok(v)
-}
-
-fn parse_vec3(text: &str) -> Result<DVec3, String> {
-    parse_numbers(text, 3).map(|v| DVec3::new(v[0], v[1], v[2]))
-}
-
-fn parse_color(text: &str) -> Result<[f32; 3], String> {
-    let v = parse_numbers(text, 3)?;
-    if v.iter().any(|c| !(0.0..=1.0).contains(c)) {
-        return Err(format!("'{text}': colour components must lie in [0, 1]"));
-    }
-    Ok([v[0] as f32, v[1] as f32, v[2] as f32])
-}
-
-fn parse_cells(text: &str) -> Result<(u32, u32), String> {
-    let v = parse_numbers(text, 2)?;
-    let ok = |x: f64| x.fract() == 0.0 && (1.0..=1e6).contains(&x);
-    if !(ok(v[0]) && ok(v[1])) {
-        return Err(format!(
-            "'{text}': expected two whole numbers of cells, 1 to 1000000"
-        ));
-    }
-    Ok((v[0] as u32, v[1] as u32))
-}
-
-fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let parts: Vec<&str> = text.split('x').collect();
-    let parse = |t: &str| t.parse::<u32>().ok().filter(|v| (1..=16384).contains(v));
-    match parts[..] {
-        [s] => parse(s).map(|s| (s, s)),
-        [w, h] => parse(w).zip(parse(h)),
-        _ => None,
-    }
-    .ok_or_else(|| format!("'{text}': expected WxH or N, each 1 to 16384"))
 }
 
 fn main() -> ExitCode {

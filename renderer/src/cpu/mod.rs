@@ -19,6 +19,9 @@ mod scene;
 mod tests;
 mod trace;
 
+/// Snell refraction, shared with the optics predictions in `theory`.
+pub(crate) use trace::refract;
+
 use crate::camera::Camera;
 use crate::color::{decode_srgb, encode_srgb};
 use crate::frame::{Frame, NO_LENS};
