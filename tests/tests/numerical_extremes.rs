@@ -6,21 +6,13 @@ use placement::{
     bake_mesh, procedural, BakeOptions, BakeParamsRaw, HashOptions, LayoutMesh, LensHash,
     LensLayout, LensRaw, Units,
 };
-use renderer::{
-    luminance_error, Backend, Camera, CpuRenderer, Frame, Gpu, HashedRenderer, Optics, Quality,
-};
+use renderer::{luminance_error, Backend, Camera, CpuRenderer, Frame, Optics, Quality};
+mod common;
+
+use common::gpu;
 use std::sync::OnceLock;
 
 const SIZE: u32 = 96;
-
-fn gpu() -> &'static (Gpu, HashedRenderer) {
-    static GPU: OnceLock<(Gpu, HashedRenderer)> = OnceLock::new();
-    GPU.get_or_init(|| {
-        let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
-        let renderer = HashedRenderer::new(&gpu);
-        (gpu, renderer)
-    })
-}
 
 fn hemisphere() -> &'static LensLayout {
     static LAYOUT: OnceLock<LensLayout> = OnceLock::new();

@@ -4,7 +4,10 @@
 
 use glam::DVec3;
 use placement::{bake_mesh, procedural, BakeOptions, LensLayout};
-use renderer::{Camera, Frame, Gpu, HashedRenderer, Optics, Quality};
+use renderer::{Camera, Frame, Optics, Quality};
+mod common;
+
+use common::gpu;
 use std::sync::OnceLock;
 
 const SIZE: u32 = 256;
@@ -23,15 +26,19 @@ fn layout() -> &'static LensLayout {
 }
 
 fn render(camera: &Camera, optics: &Optics) -> Frame {
-    let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
-    HashedRenderer::new(&gpu)
+    render_with(camera, optics, &Quality::DEFAULT)
+}
+
+fn render_with(camera: &Camera, optics: &Optics, quality: &Quality) -> Frame {
+    let (gpu, hashed) = gpu();
+    hashed
         .render(
-            &gpu,
+            gpu,
             layout(),
             "hemisphere",
             camera,
             optics,
-            &Quality::DEFAULT,
+            quality,
             SIZE,
             SIZE,
         )
@@ -205,8 +212,8 @@ fn pupil_angular_radius_grows_with_the_rhabdom() {
 #[test]
 fn uv_grid_baseline_also_shows_a_pupil_facing_the_camera_and_needs_uvs() {
     // Hemisphere UVs run by azimuth and latitude; seen from the pole its grid still has a pupil there.
-    let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
-    let renderer = renderer::UvGridRenderer::new(&gpu);
+    let (gpu, _) = gpu();
+    let renderer = renderer::UvGridRenderer::new(gpu);
     let camera = camera_toward(DVec3::new(0.3, 0.2, 1.0));
     let frame = renderer
         .render(
@@ -341,19 +348,7 @@ fn dark_fraction_threshold(optics: &Optics) -> f64 {
 fn pupil_radius_against_optics(optics: &Optics) -> (f64, f64) {
     let layout = layout();
     let camera = camera_toward(DVec3::new(0.1, 0.05, 1.0));
-    let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
-    let frame = HashedRenderer::new(&gpu)
-        .render(
-            &gpu,
-            layout,
-            "hemisphere",
-            &camera,
-            optics,
-            &Quality::DEFAULT.with_fresnel(false),
-            SIZE,
-            SIZE,
-        )
-        .unwrap();
+    let frame = render_with(&camera, optics, &Quality::DEFAULT.with_fresnel(false));
     let p = renderer::pupil(
         &renderer::lens_stats(&frame, layout, &camera),
         layout,

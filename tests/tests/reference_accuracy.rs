@@ -5,9 +5,12 @@
 
 use glam::DVec3;
 use renderer::{
-    jaccard, lens_stats, luminance_error, pupil, standard_scenes, Camera, CpuRenderer, Frame, Gpu,
-    HashedRenderer, Optics, Preset, Quality, StandardScene,
+    jaccard, lens_stats, luminance_error, pupil, standard_scenes, Camera, CpuRenderer, Frame,
+    Optics, Preset, Quality, StandardScene,
 };
+mod common;
+
+use common::gpu;
 use std::sync::OnceLock;
 
 const SIZE: u32 = 256;
@@ -17,15 +20,6 @@ const LENSES: usize = 300;
 fn scene() -> &'static StandardScene {
     static SCENE: OnceLock<StandardScene> = OnceLock::new();
     SCENE.get_or_init(|| standard_scenes(LENSES).unwrap().swap_remove(0))
-}
-
-fn gpu() -> &'static (Gpu, HashedRenderer) {
-    static GPU: OnceLock<(Gpu, HashedRenderer)> = OnceLock::new();
-    GPU.get_or_init(|| {
-        let gpu = Gpu::new().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"));
-        let renderer = HashedRenderer::new(&gpu);
-        (gpu, renderer)
-    })
 }
 
 fn render(camera: &Camera, optics: &Optics, quality: &Quality) -> Frame {

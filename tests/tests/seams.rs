@@ -2,6 +2,8 @@
 //! the surface, for the geometry-driven hex layout (the product) and the sphere centres the paper's
 //! UV-grid baseline draws, on the same meshes at the same mean spacing (see `placement::seam_score`).
 
+mod common;
+
 use glam::DVec3;
 use placement::{
     bake_mesh, procedural, seam_score, BakeOptions, LensLayout, SeamScore, UvFeatures,
@@ -100,13 +102,12 @@ fn hashed_images_of_scrambled_uvs_equal_those_of_clean_uvs() {
     let bake = |m: &placement::Mesh| bake_mesh(m, &options, &mut |_| {}).unwrap().layout;
     let (clean, scrambled) = (bake(&mesh), bake(&noisy));
     assert_ne!(clean.mesh.uvs, scrambled.mesh.uvs);
-    let gpu = renderer::Gpu::new().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
-    let hashed = renderer::HashedRenderer::new(&gpu);
+    let (gpu, hashed) = common::gpu();
     let camera = renderer::Camera::framing(&clean, 30.0);
     let draw = |layout: &LensLayout| {
         hashed
             .render(
-                &gpu,
+                gpu,
                 layout,
                 "cap",
                 &camera,
