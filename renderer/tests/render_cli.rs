@@ -141,63 +141,56 @@ fn report_lens_stats_and_bench() {
     );
 }
 
-#[test]
-fn the_exact_preset_traces_on_the_cpu_and_says_so() {
-    let dir = tempfile::tempdir().unwrap();
-    let (out, report) = (dir.path().join("exact.png"), dir.path().join("r.json"));
-    let run = render(&[
-        &default_layout(),
-        "-o",
-        out.to_str().unwrap(),
-        "--size",
-        "48",
-        "--preset",
-        "exact",
-        "--spp",
-        "1",
-        "--report",
-        report.to_str().unwrap(),
-    ]);
+/// Renders the default eye with `args` into `dir/x.png`, asserting success; returns the report.
+fn render_report(dir: &Path, args: &[&str]) -> serde_json::Value {
+    let (out, report) = (dir.join("x.png"), dir.join("r.json"));
+    let mut all = vec![
+        default_layout(),
+        "-o".into(),
+        out.display().to_string(),
+        "--report".into(),
+        report.display().to_string(),
+    ];
+    all.extend(args.iter().map(|a| a.to_string()));
+    let run = render(&all.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(
         run.status.success(),
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap()
+}
+
+#[test]
+fn the_exact_preset_traces_on_the_cpu_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = render_report(
+        dir.path(),
+        &["--size", "48", "--preset", "exact", "--spp", "1"],
+    );
     assert_eq!(r["backend"], "cpu");
     assert_eq!(r["quality"]["spp"], 1);
     assert_eq!(r["quality"]["path_depth"], 16);
     assert_eq!(r["non_finite_pixels"], 0);
-    assert_eq!(image::open(&out).unwrap().width(), 48);
+    assert_eq!(image::open(dir.path().join("x.png")).unwrap().width(), 48);
 }
 
 #[test]
 fn single_knobs_override_the_preset() {
     let dir = tempfile::tempdir().unwrap();
-    let (out, report) = (dir.path().join("x.png"), dir.path().join("r.json"));
-    let run = render(&[
-        &default_layout(),
-        "-o",
-        out.to_str().unwrap(),
-        "--size",
-        "32",
-        "--preset",
-        "high",
-        "--max-events",
-        "2",
-        "--fresnel",
-        "off",
-        "--report",
-        report.to_str().unwrap(),
-    ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    let r = render_report(
+        dir.path(),
+        &[
+            "--size",
+            "32",
+            "--preset",
+            "high",
+            "--max-events",
+            "2",
+            "--fresnel",
+            "off",
+        ],
     );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert_eq!(r["backend"], "gpu");
     assert_eq!(r["quality"]["max_events"], 2);
     assert_eq!(r["quality"]["spp"], 8, "high's own samples stay");

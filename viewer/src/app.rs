@@ -76,6 +76,19 @@ enum BakeMessage {
     Done(Box<Result<LensLayout, String>>, PathBuf),
 }
 
+/// Everything the drawn eye depends on.
+#[derive(Clone, Debug, PartialEq)]
+struct EyeKey {
+    camera: Camera,
+    view_size: (u32, u32),
+    optics: renderer::Optics,
+    quality: renderer::Quality,
+    uv_grid: bool,
+    debug: DebugView,
+    /// Bumped whenever the shown layout changes.
+    layout: u64,
+}
+
 struct Gfx {
     window: Arc<Window>,
     surface: wgpu::Surface<'static>,
@@ -107,6 +120,9 @@ struct App {
     last: Instant,
     bake: Option<mpsc::Receiver<BakeMessage>>,
     shots: u32,
+    /// What the current eye image was drawn for, and the shown layout's generation.
+    drawn: Option<EyeKey>,
+    generation: u64,
     result: Result<(), ViewerError>,
 }
 
@@ -143,6 +159,8 @@ impl App {
             last: Instant::now(),
             bake: None,
             shots: 0,
+            drawn: None,
+            generation: 0,
             result: Ok(()),
             options,
         };
@@ -238,6 +256,7 @@ impl App {
                 placement::LensHash::build(&shown.lenses, &placement::HashOptions::DEFAULT);
         }
         self.shown = shown;
+        self.generation += 1;
         if let Some(g) = &mut self.gfx {
             match UploadedLayout::new(&g.gpu, &self.shown, &self.path) {
                 Ok(u) => g.uploaded = u,
@@ -483,30 +502,43 @@ impl App {
             return; // minimised
         }
         let camera = self.orbit.camera();
-        match self.draw_eye(&camera) {
-            Ok(frame) => {
-                let stats = lens_stats(&frame, &self.shown, &camera);
-                let p = pupil(&stats, &self.shown, &camera);
-                self.readout.dark_lenses = p.dark_lenses.len();
-                self.readout.pupil_angle = p.angle_to_camera;
-                let (pixels, top) = overlay::pixels(&frame, &self.shown, self.settings.debug);
-                self.readout.scale_top = top;
-                let size = [frame.width as usize, frame.height as usize];
-                let image = egui::ColorImage::from_rgba_unmultiplied(size, &pixels);
-                match &mut self.texture {
-                    Some(t) => t.set(image, egui::TextureOptions::NEAREST),
-                    None => {
-                        self.texture = Some(self.egui_ctx.load_texture(
-                            "eye",
-                            image,
-                            egui::TextureOptions::NEAREST,
-                        ))
+        // The eye is drawn (and its pupil measured) only when something it depends on changed.
+        let key = EyeKey {
+            camera,
+            view_size: self.view_size,
+            optics: self.settings.optics.clone(),
+            quality: self.settings.quality,
+            uv_grid: self.settings.uv_grid,
+            debug: self.settings.debug,
+            layout: self.generation,
+        };
+        if self.drawn.as_ref() != Some(&key) {
+            match self.draw_eye(&camera) {
+                Ok(frame) => {
+                    let stats = lens_stats(&frame, &self.shown, &camera);
+                    let p = pupil(&stats, &self.shown, &camera);
+                    self.readout.dark_lenses = p.dark_lenses.len();
+                    self.readout.pupil_angle = p.angle_to_camera;
+                    let (pixels, top) = overlay::pixels(&frame, &self.shown, self.settings.debug);
+                    self.readout.scale_top = top;
+                    let size = [frame.width as usize, frame.height as usize];
+                    let image = egui::ColorImage::from_rgba_unmultiplied(size, &pixels);
+                    match &mut self.texture {
+                        Some(t) => t.set(image, egui::TextureOptions::NEAREST),
+                        None => {
+                            self.texture = Some(self.egui_ctx.load_texture(
+                                "eye",
+                                image,
+                                egui::TextureOptions::NEAREST,
+                            ))
+                        }
                     }
+                    self.readout.frame_ms = 1e3 * frame.gpu_seconds;
+                    self.frame = Some(frame);
                 }
-                self.readout.frame_ms = 1e3 * frame.gpu_seconds;
-                self.frame = Some(frame);
+                Err(e) => self.readout.status = e.to_string(),
             }
-            Err(e) => self.readout.status = e.to_string(),
+            self.drawn = Some(key);
         }
         let now = Instant::now();
         let dt = now.duration_since(self.last).as_secs_f64().max(1e-6);
