@@ -217,7 +217,7 @@ fn uv_grid_baseline_also_shows_a_pupil_facing_the_camera_and_needs_uvs() {
     let camera = camera_toward(DVec3::new(0.3, 0.2, 1.0));
     let frame = renderer
         .render(
-            &gpu,
+            gpu,
             layout(),
             "hemisphere",
             &camera,
@@ -241,7 +241,7 @@ fn uv_grid_baseline_also_shows_a_pupil_facing_the_camera_and_needs_uvs() {
     bare.mesh.uvs = None;
     let err = renderer
         .render(
-            &gpu,
+            gpu,
             &bare,
             "bare.lens",
             &camera,
