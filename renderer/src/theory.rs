@@ -27,6 +27,23 @@
 //! at angle `ψ` from the eye's pole (its axis is `ψ` off the camera's direction) at the view angle
 //! `θ = ψ + atan(R sin ψ / (L − R cos ψ))`, which is larger: the dark lenses' axes then spread over
 //! the `ψ` that solves that for `θ_p` ([`axis_radius`]), about `θ_p (L − R) / L`.
+//!
+//! ## Side pupils
+//!
+//! The image of the viewer keeps sliding over the pigment layer as `θ` grows, and on a lattice it
+//! reaches the *next* lens's rhabdom, a lattice step `a` away: the lens looks dark again. On a
+//! flat patch that happens at `D tan θ = a`; on an eye of radius `R` the axes converge, so the next
+//! rhabdom is only `a (1 − D / R)` away on the layer, and
+//!
+//! ```text
+//!     θ_1 = atan(a (1 − D / R) / D)        (52.8° flat, touching lenses at focus)
+//! ```
+//!
+//! ([`paraxial_side_pupil_angle`]). A hexagonal lattice has six such directions, so seen head-on
+//! the eye shows a ring of lenses at `θ_1` whose view leans toward a neighbour — six side pupils
+//! where the lattice is regular. Between lattice directions the next rhabdom is `√3 a` away, beyond
+//! where the ball lens still images cleanly, so there is little to see. [`lattice_dark_fraction`]
+//! traces this on the flat lattice, and [`side_pupil_angle`] is where it peaks.
 
 use crate::cpu::refract;
 use glam::DVec3;
@@ -35,9 +52,55 @@ use glam::DVec3;
 /// a view `theta` radians off the lens axis. Lengths in lens radii: `depth` of the pigment plane
 /// behind the centre, `rhabdom` the disk's radius. `samples`² stratified entry points.
 pub fn dark_fraction(ior: f64, depth: f64, rhabdom: f64, theta: f64, samples: usize) -> f64 {
-    let axis = DVec3::Z;
+    landed_fraction(ior, depth, theta, 0.0, samples, |x, y| {
+        x * x + y * y < rhabdom * rhabdom
+    })
+}
+
+/// [`dark_fraction`] over a flat hexagonal lattice of lenses `spacing` apart (lens radii), each with
+/// its rhabdom: the fraction of one lens's aperture whose light lands on *any* lens's rhabdom, for
+/// a view `theta` off the axes toward `azimuth` (radians from a lattice direction). Along a lattice
+/// direction it peaks again near [`paraxial_side_pupil_angle`]: a side pupil.
+pub fn lattice_dark_fraction(
+    ior: f64,
+    depth: f64,
+    rhabdom: f64,
+    spacing: f64,
+    theta: f64,
+    azimuth: f64,
+    samples: usize,
+) -> f64 {
+    let row = spacing * 3f64.sqrt() / 2.0;
+    landed_fraction(ior, depth, theta, azimuth, samples, |x, y| {
+        // The nearest lattice point is among the 3 × 3 around the rounded lattice coordinates.
+        (-1..=1).any(|dj| {
+            let j = (y / row).round() + dj as f64;
+            (-1..=1).any(|di| {
+                let i = (x / spacing - 0.5 * j).round() + di as f64;
+                let (cx, cy) = ((i + 0.5 * j) * spacing, j * row);
+                (x - cx).powi(2) + (y - cy).powi(2) < rhabdom * rhabdom
+            })
+        })
+    })
+}
+
+/// The fraction of the unit ball lens's aperture, seen from direction (`theta` off the +z axis,
+/// toward `azimuth`), whose light refracts in and out and lands on the pigment plane
+/// `z = -depth` at a point `(x, y)` where `is_dark(x, y)`.
+fn landed_fraction(
+    ior: f64,
+    depth: f64,
+    theta: f64,
+    azimuth: f64,
+    samples: usize,
+    is_dark: impl Fn(f64, f64) -> bool,
+) -> f64 {
     // Light travels from the viewer toward the lens: along -view.
-    let view = DVec3::new(theta.sin(), 0.0, theta.cos());
+    let view = DVec3::new(
+        theta.sin() * azimuth.cos(),
+        theta.sin() * azimuth.sin(),
+        theta.cos(),
+    );
     let dir = -view;
     let (e1, e2) = (
         view.any_orthonormal_vector(),
@@ -63,18 +126,46 @@ pub fn dark_fraction(ior: f64, depth: f64, rhabdom: f64, theta: f64, samples: us
             let Some(d_out) = refract(d_in, -q, ior) else {
                 continue;
             };
-            // The pigment plane z = -depth.
             if d_out.z >= 0.0 {
                 continue;
             }
-            let t = (-depth - q.z) / d_out.z;
-            let hit = q + d_out * t;
-            if (hit - axis * hit.dot(axis)).length() < rhabdom {
+            let hit = q + d_out * ((-depth - q.z) / d_out.z);
+            if is_dark(hit.x, hit.y) {
                 dark += 1;
             }
         }
     }
     dark as f64 / inside.max(1) as f64
+}
+
+/// The paraxial side-pupil angle `atan(a (1 − D / R) / D)` in radians: the view angle off a lens's
+/// axis at which its centre's image lands on the next lens's rhabdom, `spacing` (a) away along a
+/// lattice direction, on an eye of radius `eye_radius` (R; `f64::INFINITY` for a flat patch).
+/// Lengths in any one unit.
+pub fn paraxial_side_pupil_angle(depth: f64, spacing: f64, eye_radius: f64) -> f64 {
+    (spacing * (1.0 - depth / eye_radius) / depth).atan()
+}
+
+/// The side pupil's view angle as traced (radians): where [`lattice_dark_fraction`] peaks along a
+/// lattice direction beyond the principal pupil, searched between `from` and 80°. Lengths in lens
+/// radii.
+pub fn side_pupil_angle(ior: f64, depth: f64, rhabdom: f64, spacing: f64, from: f64) -> f64 {
+    let to = 80f64.to_radians();
+    let steps = 160;
+    (0..=steps)
+        .map(|k| from + (to - from) * k as f64 / steps as f64)
+        .map(|theta| {
+            let dark = lattice_dark_fraction(ior, depth, rhabdom, spacing, theta, 0.0, 64);
+            (theta, dark)
+        })
+        .fold((from, f64::NEG_INFINITY), |best, (theta, dark)| {
+            if dark > best.1 {
+                (theta, dark)
+            } else {
+                best
+            }
+        })
+        .0
 }
 
 /// The paraxial pupil radius `atan(ρ / D)` in radians (lengths in any one unit).
@@ -129,6 +220,23 @@ mod tests {
         let f = n / (2.0 * (n - 1.0));
         assert!(dark_fraction(n, f, 0.5, 0.0, 64) > 0.5);
         assert!(dark_fraction(n, f, 0.5, 60f64.to_radians(), 64) < 0.01);
+    }
+
+    #[test]
+    fn a_hex_lattice_darkens_again_at_the_side_pupil_angle_along_its_lattice_only() {
+        let n = 1.491;
+        let f = n / (2.0 * (n - 1.0));
+        let side = side_pupil_angle(n, f, 0.5, 2.0, 30f64.to_radians());
+        let paraxial = paraxial_side_pupil_angle(f, 2.0, f64::INFINITY);
+        assert!((side - paraxial).abs() < 2f64.to_radians(), "{side} {paraxial}");
+        let dark = |theta: f64, azimuth: f64| {
+            lattice_dark_fraction(n, f, 0.5, 2.0, theta, azimuth.to_radians(), 64)
+        };
+        assert!(dark(side, 0.0) > 2.0 * dark(35f64.to_radians(), 0.0));
+        assert!(dark(side, 0.0) > 2.0 * dark(side, 30.0));
+        // On axis the neighbours add only the few most aberrated marginal rays.
+        let own = dark_fraction(n, f, 0.5, 0.0, 64);
+        assert!((own..own + 0.03).contains(&dark(0.0, 0.0)), "{own}");
     }
 
     #[test]
