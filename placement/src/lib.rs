@@ -60,5 +60,7 @@ pub use sample::{
     eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError,
     ImportedLens, PoissonOptions,
 };
-pub use seams::{seam_score, uv_seam_edges, SeamScore, UvFeatures, DISTORTION};
+pub use seams::{
+    seam_score, uv_distorted_vertices, uv_seam_edges, SeamScore, UvFeatures, DISTORTION,
+};
 pub use surface::{BoundaryIndex, ClosestPoint, RenderMesh, Surface, SurfaceOptions, SurfacePoint};

@@ -93,9 +93,9 @@ fn edges_by_place(mesh: &LayoutMesh) -> HashMap<Place, Vec<EdgeUse>> {
 impl UvFeatures {
     pub fn of(mesh: &LayoutMesh, origin: DVec3) -> UvFeatures {
         let world = |i: u32| origin + Vec3::from(mesh.positions[i as usize]).as_dvec3();
-        let Some(uvs) = &mesh.uvs else {
+        if mesh.uvs.is_none() {
             return UvFeatures::default();
-        };
+        }
         let mut features = UvFeatures::default();
         for uses in edges_by_place(mesh).into_values() {
             let ((a, b), _) = uses[0];
@@ -106,39 +106,47 @@ impl UvFeatures {
                 features.boundary.push((world(a), world(b)));
             }
         }
-        // Per vertex: 3D area and UV area of its triangles.
-        let mut areas = vec![(0.0f64, 0.0f64); mesh.positions.len()];
-        for t in &mesh.indices {
-            let p = t.map(world);
-            let q = t.map(|i| DVec2::new(uvs[i as usize][0] as f64, uvs[i as usize][1] as f64));
-            let a3 = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
-            let a2 = 0.5 * (q[1] - q[0]).perp_dot(q[2] - q[0]).abs();
-            for &i in t {
-                areas[i as usize].0 += a3;
-                areas[i as usize].1 += a2;
-            }
-        }
-        let density = |(a3, a2): (f64, f64)| a3 / a2.max(f64::MIN_POSITIVE);
-        let mut all: Vec<f64> = areas
-            .iter()
-            .filter(|a| a.0 > 0.0)
-            .map(|&a| density(a))
-            .collect();
-        if all.is_empty() {
-            return features;
-        }
-        all.sort_by(f64::total_cmp);
-        let median = all[all.len() / 2];
-        features.distorted = (0..mesh.positions.len())
-            .filter(|&i| areas[i].0 > 0.0)
-            .filter(|&i| {
-                let r = density(areas[i]) / median;
-                !(1.0 / DISTORTION..=DISTORTION).contains(&r)
-            })
-            .map(|i| world(i as u32))
-            .collect();
+        features.distorted = uv_distorted_vertices(mesh).into_iter().map(world).collect();
         features
     }
+}
+
+/// Vertices of `mesh` that are UV-distorted (see the module docs): poles and strong stretch.
+/// Empty without UVs.
+pub fn uv_distorted_vertices(mesh: &LayoutMesh) -> Vec<u32> {
+    let Some(uvs) = &mesh.uvs else {
+        return Vec::new();
+    };
+    // Per vertex: 3D area and UV area of its triangles.
+    let mut areas = vec![(0.0f64, 0.0f64); mesh.positions.len()];
+    for t in &mesh.indices {
+        let p = t.map(|i| Vec3::from(mesh.positions[i as usize]).as_dvec3());
+        let q = t.map(|i| DVec2::new(uvs[i as usize][0] as f64, uvs[i as usize][1] as f64));
+        let a3 = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+        let a2 = 0.5 * (q[1] - q[0]).perp_dot(q[2] - q[0]).abs();
+        for &i in t {
+            areas[i as usize].0 += a3;
+            areas[i as usize].1 += a2;
+        }
+    }
+    let density = |(a3, a2): (f64, f64)| a3 / a2.max(f64::MIN_POSITIVE);
+    let mut all: Vec<f64> = areas
+        .iter()
+        .filter(|a| a.0 > 0.0)
+        .map(|&a| density(a))
+        .collect();
+    if all.is_empty() {
+        return Vec::new();
+    }
+    all.sort_by(f64::total_cmp);
+    let median = all[all.len() / 2];
+    (0..mesh.positions.len() as u32)
+        .filter(|&i| areas[i as usize].0 > 0.0)
+        .filter(|&i| {
+            let r = density(areas[i as usize]) / median;
+            !(1.0 / DISTORTION..=DISTORTION).contains(&r)
+        })
+        .collect()
 }
 
 fn distance_to_segment(p: DVec3, (a, b): (DVec3, DVec3)) -> f64 {

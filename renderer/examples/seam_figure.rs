@@ -1,13 +1,18 @@
 //! The seam comparison figure: the ellipsoid cap (its UVs cut into four islands) rendered by the
 //! hashed method and by the UV-grid baseline from the same camera at the same mean lens spacing,
-//! the UV seams drawn in green, and each method's seam score printed.
+//! the UV seams drawn in green, and each method's seam scores printed: the layout's spacing score
+//! and the image's facet-jump score against a control view turned an eighth about the cap's axis
+//! (as `tests/tests/seams.rs` takes them).
 //!
 //! `cargo run --release -p renderer --example seam_figure [-- OUT.png]` (default `assets/seams.png`)
 
-use glam::{DVec3, Vec3};
+use glam::{DQuat, DVec3, Vec3};
 use placement::{bake_mesh, procedural, seam_score, uv_seam_edges, BakeOptions, UvFeatures};
 use plotters::prelude::*;
-use renderer::{Camera, Gpu, HashedRenderer, Optics, Quality, UvGridRenderer};
+use renderer::{
+    image_seam_score, pixels_per_spacing, Camera, Gpu, HashedRenderer, ImageFeatures,
+    ImageSeamOptions, Optics, Quality, SeamView, UvGridRenderer,
+};
 
 const SIZE: u32 = 420;
 const TOP: u32 = 64;
@@ -21,11 +26,43 @@ fn main() -> anyhow::Result<()> {
     let camera = Camera::framing(&layout, 30.0);
     let gpu = Gpu::new()?;
     let (optics, quality) = (Optics::DEFAULT, Quality::DEFAULT);
-    let hashed = HashedRenderer::new(&gpu)
-        .render(&gpu, &layout, "cap", &camera, &optics, &quality, SIZE, SIZE)?;
-    let uv = UvGridRenderer::new(&gpu).render(
-        &gpu, &layout, "cap", &camera, &optics, &quality, None, SIZE, SIZE,
-    )?;
+    let (hashed_renderer, uv_renderer) = (HashedRenderer::new(&gpu), UvGridRenderer::new(&gpu));
+    let draw = |camera: &Camera| -> anyhow::Result<_> {
+        Ok((
+            hashed_renderer.render(&gpu, &layout, "cap", camera, &optics, &quality, SIZE, SIZE)?,
+            uv_renderer.render(
+                &gpu, &layout, "cap", camera, &optics, &quality, None, SIZE, SIZE,
+            )?,
+        ))
+    };
+    let (hashed, uv) = draw(&camera)?;
+    // The control view: an eighth of a turn about the cap's axis, so that the image band of the
+    // seams covers the seam-free diagonals.
+    let turn = DQuat::from_rotation_z(std::f64::consts::FRAC_PI_4);
+    let control = Camera {
+        from: camera.at + turn * (camera.from - camera.at),
+        up: turn * camera.up,
+        ..camera
+    };
+    let (hashed_control, uv_control) = draw(&control)?;
+    let (features, control_features) = (
+        ImageFeatures::of(&layout, &camera, SIZE, SIZE),
+        ImageFeatures::of(&layout, &control, SIZE, SIZE),
+    );
+    let image_score = |at_seam, control| {
+        let view = SeamView {
+            at_seam,
+            features: &features,
+            control,
+            control_features: &control_features,
+            spacing: pixels_per_spacing(&layout, &camera, SIZE),
+        };
+        image_seam_score(&[view], &ImageSeamOptions::DEFAULT)
+    };
+    let image_scores = [
+        image_score(&hashed, &hashed_control),
+        image_score(&uv, &uv_control),
+    ];
     // The scores, as tests/tests/seams.rs takes them.
     let features = UvFeatures::of(&layout.mesh, layout.origin);
     let a = layout.bake.spacing;
@@ -80,24 +117,34 @@ fn main() -> anyhow::Result<()> {
                 }
             }
         }
-        for (k, (name, s)) in [
-            ("hashed (lenses from geometry)", scores[0]),
-            ("uv-grid (the paper's baseline)", scores[1]),
+        for (k, (name, s, i)) in [
+            ("hashed (lenses from geometry)", scores[0], image_scores[0]),
+            ("uv-grid (the paper's baseline)", scores[1], image_scores[1]),
         ]
         .into_iter()
         .enumerate()
         {
             let x = (k as u32 * SIZE + 12) as i32;
-            root.draw(&Text::new(name.to_string(), (x, 8), ("sans-serif", 18)))?;
+            root.draw(&Text::new(name.to_string(), (x, 6), ("sans-serif", 18)))?;
             root.draw(&Text::new(
                 format!(
-                    "spacing score near seams {:.3}, away {:.3}: x{:.2}",
+                    "layout spacing near seams {:.3}, away {:.3}: x{:.2}",
                     s.near,
                     s.away,
                     s.ratio()
                 ),
-                (x, 36),
-                ("sans-serif", 14),
+                (x, 30),
+                ("sans-serif", 13),
+            ))?;
+            root.draw(&Text::new(
+                format!(
+                    "image facet jumps at seams {:.3}, control {:.3}: x{:.2}",
+                    i.near,
+                    i.away,
+                    i.ratio()
+                ),
+                (x, 47),
+                ("sans-serif", 13),
             ))?;
         }
         root.present()?;
@@ -107,9 +154,11 @@ fn main() -> anyhow::Result<()> {
     image.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
     placement::write_atomically(std::path::Path::new(&out), &png)?;
     eprintln!(
-        "wrote {out}: hashed x{:.2}, uv-grid x{:.2} (seam score over away score)",
+        "wrote {out}: layout spacing hashed x{:.2}, uv-grid x{:.2}; image facet jumps hashed x{:.2}, uv-grid x{:.2} (seam over away)",
         scores[0].ratio(),
-        scores[1].ratio()
+        scores[1].ratio(),
+        image_scores[0].ratio(),
+        image_scores[1].ratio()
     );
     Ok(())
 }

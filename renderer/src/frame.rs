@@ -17,8 +17,12 @@ pub struct Frame {
     pub height: u32,
     /// sRGB-encoded RGBA8.
     pub rgba: Vec<u8>,
-    /// Per pixel: the first layout lens its camera ray entered, or [`NO_LENS`] (also off the eye).
+    /// Per pixel: the first layout lens its camera ray entered, or [`NO_LENS`] (also off the eye,
+    /// and everywhere for the UV grid, whose spheres are not the layout's).
     pub lens_ids: Vec<u32>,
+    /// Per pixel: the sphere its camera ray entered first, or [`NO_LENS`]: the layout lens, or for
+    /// the UV grid its grid cell. The facet pattern an image-space seam metric reads.
+    pub facets: Vec<u32>,
     /// Per pixel: ray–sphere (or, for the UV grid, plane-step) tests the shader made, all told.
     pub tests: Vec<u32>,
     /// Per pixel: those of `tests` made walking the camera rays' paths through the hash (not
@@ -246,6 +250,15 @@ pub(crate) struct Draw<'a> {
     pub indices: Option<&'a wgpu::Buffer>,
     pub count: u32,
     pub background: [f32; 3],
+    /// What the info target's first channel names.
+    pub spheres: Spheres,
+}
+
+/// The spheres a shader's info target names per pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Spheres {
+    LayoutLenses,
+    GridCells,
 }
 
 /// The render targets of one view size: colour (sRGB), info (first lens and tests per pixel) and
@@ -395,8 +408,11 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         None => wall_seconds,
     };
     let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
-    let (lens_ids, packed): (Vec<u32>, Vec<u32>) =
-        info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
+    let (facets, packed): (Vec<u32>, Vec<u32>) = info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
+    let lens_ids = match d.spheres {
+        Spheres::LayoutLenses => facets.clone(),
+        Spheres::GridCells => vec![NO_LENS; facets.len()],
+    };
     // The shader packs walk tests in bits 0-15, reflection tests in 16-30, a non-finite colour
     // in bit 31.
     let walk_tests: Vec<u32> = packed.iter().map(|t| t & 0xffff).collect();
@@ -410,6 +426,7 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         height,
         rgba,
         lens_ids,
+        facets,
         tests,
         walk_tests,
         non_finite_pixels,

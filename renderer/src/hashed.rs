@@ -4,7 +4,7 @@
 use crate::camera::Camera;
 use crate::frame::{
     bind_group, buffer, draw, environment_entries, pipeline, storage_entry, uniform_entry, Draw,
-    Frame,
+    Frame, Spheres,
 };
 use crate::gpu::{Gpu, RenderError};
 use crate::optics::Optics;
@@ -196,6 +196,7 @@ impl UploadedLayout {
             indices: Some(&self.indices),
             count: self.index_count,
             background: optics.background,
+            spheres: Spheres::LayoutLenses,
         }
     }
 }

@@ -73,9 +73,8 @@ fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> vec2
     return vec2<f32>(select(INFINITY, -b - s, -b - s > t_min), approach);
 }
 
-// A camera ray that enters no sphere but passes between them sees the pigment layer: the plane
-// of the tested lens whose centre its line passes nearest, if it lands within this many lens
-// spacings of that lens's axis.
+// A camera ray that passes between the spheres sees the pigment layer: the plane of the first
+// missed lens it crosses within this many lens spacings of that lens's axis.
 const FLOOR_REACH: f32 = 1.0;
 
 // With shortcuts, a ray leaving a lens is not walked to its neighbours when it stays within this
@@ -87,10 +86,11 @@ struct Hit {
     t: f32,
     lens: u32,
     tests: u32,
-    // The tested lens whose centre the ray's line passes nearest, relative to its radius
-    // (tracked on request).
+    // Tracked on request, for a ray passing between the lenses: the missed lens whose pigment
+    // plane it reaches first within FLOOR_REACH spacings of the axis foot, and how far along.
+    // The pigment layer stops the ray there: no lens beyond it (across a closed eye) counts.
     floor: u32,
-    floor_approach: f32,
+    floor_t: f32,
 }
 
 // First sphere entered along the ray in (t_min, t_max), skipping `skip`: a 3D DDA over the grid's
@@ -145,13 +145,16 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
                 best.t = hit.x;
                 best.lens = id;
             }
-            if (track_floor && hit.y < best.floor_approach) {
-                best.floor = id;
-                best.floor_approach = hit.y;
+            if (track_floor && hit.x == INFINITY) {
+                let t_floor = floor_t(origin, dir, id);
+                if (t_floor < best.floor_t) {
+                    best.floor = id;
+                    best.floor_t = t_floor;
+                }
             }
         }
         let t_cell_exit = min(min(t_next.x, t_next.y), t_next.z);
-        if (best.t <= t_cell_exit || t_cell_exit > t_exit) {
+        if (min(best.t, best.floor_t) <= t_cell_exit || t_cell_exit > t_exit) {
             break;
         }
         if (t_next.x <= t_next.y && t_next.x <= t_next.z) {
@@ -167,6 +170,10 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
         if (any(cell < vec3<i32>(0)) || any(cell >= dims)) {
             break;
         }
+    }
+    if (best.floor_t < best.t) {
+        best.t = INFINITY;
+        best.lens = NO_LENS;
     }
     return best;
 }
@@ -243,13 +250,13 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
     return Landing(t, lens_id, false);
 }
 
-// Whether a ray that missed every lens lands on the pigment plane of `floor`, the lens it passed
-// nearest, within FLOOR_REACH spacings of its axis (otherwise it passed outside the eye).
-fn floor_reached(origin: vec3<f32>, dir: vec3<f32>, floor: u32) -> bool {
-    let lens = lenses[floor];
+// Where a ray that misses `id` crosses its pigment plane within FLOOR_REACH spacings of the axis
+// foot (INFINITY if it does not): it passed between the lenses onto the pigment layer there.
+fn floor_t(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> f32 {
+    let lens = lenses[id];
     let t = plane_t(origin, dir, lens);
     let foot = lens.center - lens.axis * (globals.depth * lens.radius);
-    return t < INFINITY && distance(origin + dir * t, foot) < FLOOR_REACH * lens.spacing;
+    return select(INFINITY, t, t < INFINITY && distance(origin + dir * t, foot) < FLOOR_REACH * lens.spacing);
 }
 
 // The pigment layer where the ray lands: dark on the rhabdom, the environment when the ray never
@@ -359,7 +366,7 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
     } else if (!camera) {
         // A secondary ray that meets no lens leaves the eye.
         out.color = out.color + weight * environment(dir);
-    } else if (floor != NO_LENS && floor_reached(origin, dir, floor)) {
+    } else if (floor != NO_LENS) {
         // Between the lenses: the pigment layer directly.
         out.color = shade(origin, dir, landing(origin, dir, floor));
     } else {

@@ -75,6 +75,7 @@ mod quality;
 pub mod raw;
 mod sampling;
 mod scenes;
+mod seam_image;
 mod stats;
 pub mod theory;
 mod uv_grid;
@@ -91,5 +92,8 @@ pub use optics::Optics;
 pub use quality::{Backend, Preset, Quality};
 pub use sampling::sample_offset;
 pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};
+pub use seam_image::{
+    image_seam_score, pixels_per_spacing, FacetJumps, ImageFeatures, ImageSeamOptions, SeamView,
+};
 pub use stats::{lens_stats, mean_tests_per_pixel, pupil, LensStat, Pupil};
 pub use uv_grid::{default_cells, uv_grid_centres, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};

@@ -228,7 +228,10 @@ mod tests {
         let f = n / (2.0 * (n - 1.0));
         let side = side_pupil_angle(n, f, 0.5, 2.0, 30f64.to_radians());
         let paraxial = paraxial_side_pupil_angle(f, 2.0, f64::INFINITY);
-        assert!((side - paraxial).abs() < 2f64.to_radians(), "{side} {paraxial}");
+        assert!(
+            (side - paraxial).abs() < 2f64.to_radians(),
+            "{side} {paraxial}"
+        );
         let dark = |theta: f64, azimuth: f64| {
             lattice_dark_fraction(n, f, 0.5, 2.0, theta, azimuth.to_radians(), 64)
         };

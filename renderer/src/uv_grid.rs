@@ -3,7 +3,7 @@
 
 use crate::camera::Camera;
 use crate::frame::{
-    bind_group, buffer, draw, environment_entries, pipeline, uniform_entry, Draw, Frame,
+    bind_group, buffer, draw, environment_entries, pipeline, uniform_entry, Draw, Frame, Spheres,
 };
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::{globals, LayoutFrame};
@@ -225,6 +225,7 @@ impl UvGridRenderer {
             indices: None,
             count: vertices.len() as u32,
             background: optics.background,
+            spheres: Spheres::GridCells,
         };
         draw(gpu, &d, width, height)
     }

@@ -58,6 +58,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     let det = determinant(g);
     var color = globals.pigment;
     var steps_taken = 0u;
+    var sphere = NO_LENS;
     if (abs(det) > 0.0 && abs(dot(dir, n)) > 1e-6) {
         let r = uv_grid.radius;
         for (var k = 0u; k < uv_grid.steps; k = k + 1u) {
@@ -69,7 +70,8 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             let rhs = vec2<f32>(dot(tu, w), dot(tv, w));
             let duv = vec2<f32>(g[1][1] * rhs.x - g[1][0] * rhs.y, g[0][0] * rhs.y - g[0][1] * rhs.x) / det;
             let uv = in.uv + duv;
-            let cell_uv = (floor(uv * uv_grid.cells) + 0.5) / uv_grid.cells;
+            let cell = floor(uv * uv_grid.cells);
+            let cell_uv = (cell + 0.5) / uv_grid.cells;
             let centre = in.surface + tu * (cell_uv.x - in.uv.x) + tv * (cell_uv.y - in.uv.y);
             if (distance(q, centre) > r) {
                 continue;
@@ -81,6 +83,11 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             if (disc < 0.0) {
                 continue;
             }
+            // The sphere's id is its cell, wrapped into the grid: a periodic seam's two sides name
+            // the same sphere.
+            let n_cells = vec2<i32>(uv_grid.cells);
+            let wrapped = ((vec2<i32>(cell) % n_cells) + n_cells) % n_cells;
+            sphere = u32(wrapped.x) + u32(wrapped.y) * u32(n_cells.x);
             let lens = Lens(centre, r, n, uv_grid.spacing);
             let passage = through_lens(lens, globals.eye + dir * (-b - sqrt(disc)), dir);
             color = passage.reflected * environment(passage.reflected_dir);
@@ -90,6 +97,6 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             break;
         }
     }
-    // No layout lens is involved: the info target records only the steps taken.
-    return FragmentOut(vec4<f32>(color, 1.0), vec2<u32>(NO_LENS, steps_taken));
+    // The info target records the grid sphere (not a layout lens) and the steps taken.
+    return FragmentOut(vec4<f32>(color, 1.0), vec2<u32>(sphere, steps_taken));
 }

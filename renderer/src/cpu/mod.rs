@@ -97,6 +97,7 @@ impl CpuRenderer {
             height,
             rgba: Vec::with_capacity(4 * (width * height) as usize),
             lens_ids: Vec::with_capacity((width * height) as usize),
+            facets: Vec::new(),
             tests: Vec::with_capacity((width * height) as usize),
             walk_tests: Vec::new(),
             non_finite_pixels: 0,
@@ -111,6 +112,7 @@ impl CpuRenderer {
         }
         // The reference tracer has no hash walk: every test counts as walking.
         frame.walk_tests = frame.tests.clone();
+        frame.facets = frame.lens_ids.clone();
         frame.gpu_seconds = start.elapsed().as_secs_f64();
         frame
     }
