@@ -34,8 +34,9 @@
 //!   no lens lies around the landing point it has left the eye and sees the environment. Fresnel
 //!   reflection at the lens surface shows the environment; the light reflected back inside at the
 //!   first lens's exit (and, in `high`, its surface reflection) is traced on as a second path
-//!   ([`Quality::traced_reflections`]). A ray that misses every sphere but passes between them
-//!   sees the pigment layer directly.
+//!   ([`Quality::traced_reflections`]). A ray that passes between the spheres sees the pigment
+//!   layer directly, on the plane of the first missed lens whose axis foot it passes within a
+//!   spacing of; the layer stops it there, so on a closed eye no lens of the far side shows.
 //!
 //! Rays nearly parallel to a lens's axis focus inside its rhabdom disk: those lenses look dark, and
 //! together they form the pseudopupil, which follows the viewer over the eye.
