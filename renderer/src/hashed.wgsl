@@ -73,8 +73,8 @@ fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> vec2
     return vec2<f32>(select(INFINITY, -b - s, -b - s > t_min), approach);
 }
 
-// A camera ray that passes between the spheres sees the pigment layer: the plane of the first
-// missed lens it crosses within this many lens spacings of that lens's axis.
+// A camera ray that passes between the spheres sees the pigment layer where it crosses a lens's
+// pigment plane within this many lens spacings of that lens's axis (see FLOOR_NEAREST).
 const FLOOR_REACH: f32 = 1.0;
 
 // With shortcuts, a ray leaving a lens is not walked to its neighbours when it stays within this
@@ -86,17 +86,23 @@ struct Hit {
     t: f32,
     lens: u32,
     tests: u32,
-    // Tracked on request, for a ray passing between the lenses: the missed lens whose pigment
-    // plane it reaches first within FLOOR_REACH spacings of the axis foot, and how far along.
-    // The pigment layer stops the ray there: no lens beyond it (across a closed eye) counts.
+    // The floor, on request (see FLOOR_NEAREST and FLOOR_FIRST), and its key.
     floor: u32,
-    floor_t: f32,
+    floor_key: f32,
 }
+
+// What first_hit tracks besides the hit. FLOOR_NEAREST: the tested lens whose centre the ray's
+// line passes nearest (key: the approach over the radius, squared), whose pigment plane a ray that
+// meets no lens lands on. FLOOR_FIRST: the missed lens whose pigment plane the ray crosses first
+// within FLOOR_REACH spacings of its axis (key: how far along); the hit counts only before it.
+const FLOOR_NONE: u32 = 0u;
+const FLOOR_NEAREST: u32 = 1u;
+const FLOOR_FIRST: u32 = 2u;
 
 // First sphere entered along the ray in (t_min, t_max), skipping `skip`: a 3D DDA over the grid's
 // cells. A sphere entered at t contains the point at t, so it is listed in the cell visited at t:
 // once the best hit lies within the current cell, no later cell can beat it.
-fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u32, track_floor: bool) -> Hit {
+fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u32, floor_mode: u32) -> Hit {
     let g = globals.grid;
     var best = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
     let lo = g.origin;
@@ -140,21 +146,26 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
             m1 = m0;
             m0 = id;
             best.tests = best.tests + 1u;
-            let hit = sphere_hit(origin, dir, lenses[id], t_min);
+            let lens = lenses[id];
+            let hit = sphere_hit(origin, dir, lens, t_min);
             if (hit.x < best.t && hit.x < t_max) {
                 best.t = hit.x;
                 best.lens = id;
             }
-            if (track_floor && hit.x == INFINITY) {
-                let t_floor = floor_t(origin, dir, id);
-                if (t_floor < best.floor_t) {
+            if (floor_mode == FLOOR_NEAREST && hit.y < best.floor_key) {
+                best.floor = id;
+                best.floor_key = hit.y;
+            }
+            if (floor_mode == FLOOR_FIRST && hit.x == INFINITY) {
+                let t_floor = floor_t(origin, dir, lens);
+                if (t_floor < best.floor_key) {
                     best.floor = id;
-                    best.floor_t = t_floor;
+                    best.floor_key = t_floor;
                 }
             }
         }
         let t_cell_exit = min(min(t_next.x, t_next.y), t_next.z);
-        if (min(best.t, best.floor_t) <= t_cell_exit || t_cell_exit > t_exit) {
+        if (min(best.t, select(INFINITY, best.floor_key, floor_mode == FLOOR_FIRST)) <= t_cell_exit || t_cell_exit > t_exit) {
             break;
         }
         if (t_next.x <= t_next.y && t_next.x <= t_next.z) {
@@ -170,10 +181,6 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
         if (any(cell < vec3<i32>(0)) || any(cell >= dims)) {
             break;
         }
-    }
-    if (best.floor_t < best.t) {
-        best.t = INFINITY;
-        best.lens = NO_LENS;
     }
     return best;
 }
@@ -250,13 +257,18 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
     return Landing(t, lens_id, false);
 }
 
-// Where a ray that misses `id` crosses its pigment plane within FLOOR_REACH spacings of the axis
-// foot (INFINITY if it does not): it passed between the lenses onto the pigment layer there.
-fn floor_t(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> f32 {
-    let lens = lenses[id];
+// Where the ray crosses the pigment plane of `lens` within FLOOR_REACH spacings of its axis
+// (INFINITY if it does not: it passed outside the eye there).
+fn floor_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
     let t = plane_t(origin, dir, lens);
     let foot = lens.center - lens.axis * (globals.depth * lens.radius);
     return select(INFINITY, t, t < INFINITY && distance(origin + dir * t, foot) < FLOOR_REACH * lens.spacing);
+}
+
+// Whether the camera lies behind the pigment plane of `lens`: the lens is across the eye, or just
+// past its limb.
+fn camera_behind(lens: Lens) -> bool {
+    return dot(globals.eye - (lens.center - lens.axis * (globals.depth * lens.radius)), lens.axis) < 0.0;
 }
 
 // The pigment layer where the ray lands: dark on the rhabdom, the environment when the ray never
@@ -319,8 +331,20 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // The camera ray starts a little before the proxy (which lies a largest radius outside the
         // lens centres, so a margin of two radii keeps every sphere entry ahead of it).
         let t_from = select(eps, max(eps, t_start), event == 0u);
-        let hit = first_hit(origin, dir, t_from, t_max, last, camera && event == 0u);
+        let first = camera && event == 0u;
+        var hit = first_hit(origin, dir, t_from, t_max, last, select(FLOOR_NONE, FLOOR_NEAREST, first));
         out.tests = out.tests + hit.tests;
+        // A camera ray that finds a lens with the camera behind its pigment layer may have
+        // passed between the near lenses and crossed the layer first (on a closed eye): walk it
+        // again to the hit, stopping at the layer. Rare (the limb and the gaps), so the common
+        // walk stays cheap.
+        if (first && hit.lens != NO_LENS && camera_behind(lenses[hit.lens])) {
+            let stop = first_hit(origin, dir, t_from, hit.t, last, FLOOR_FIRST);
+            out.tests = out.tests + stop.tests;
+            if (stop.floor_key < hit.t) {
+                hit = Hit(INFINITY, NO_LENS, hit.tests, stop.floor, stop.floor_key);
+            }
+        }
         if (hit.lens == NO_LENS) {
             floor = hit.floor;
             break;
@@ -366,7 +390,7 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
     } else if (!camera) {
         // A secondary ray that meets no lens leaves the eye.
         out.color = out.color + weight * environment(dir);
-    } else if (floor != NO_LENS) {
+    } else if (floor != NO_LENS && floor_t(origin, dir, lenses[floor]) < INFINITY) {
         // Between the lenses: the pigment layer directly.
         out.color = shade(origin, dir, landing(origin, dir, floor));
     } else {

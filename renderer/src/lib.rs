@@ -35,8 +35,10 @@
 //!   reflection at the lens surface shows the environment; the light reflected back inside at the
 //!   first lens's exit (and, in `high`, its surface reflection) is traced on as a second path
 //!   ([`Quality::traced_reflections`]). A ray that passes between the spheres sees the pigment
-//!   layer directly, on the plane of the first missed lens whose axis foot it passes within a
-//!   spacing of; the layer stops it there, so on a closed eye no lens of the far side shows.
+//!   layer directly (of the lens it passed nearest), which stops it: where a camera ray finds a
+//!   lens with the camera behind its pigment layer (across a closed eye, or just past the limb) it
+//!   is walked again, stopping at the first pigment plane it crosses near a lens's axis, so on a
+//!   closed eye no lens of the far side shows through the gaps.
 //!
 //! Rays nearly parallel to a lens's axis focus inside its rhabdom disk: those lenses look dark, and
 //! together they form the pseudopupil, which follows the viewer over the eye.

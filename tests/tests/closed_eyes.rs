@@ -5,9 +5,9 @@
 
 mod common;
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use placement::{bake_mesh, procedural, BakeOptions};
-use renderer::{luminance_error, Camera, CpuRenderer, Optics, Quality, NO_LENS};
+use renderer::{luminance_error, Backend, Camera, CpuRenderer, Optics, Quality, NO_LENS};
 
 const SIZE: u32 = 160;
 
@@ -20,49 +20,64 @@ fn a_closed_eye_shows_no_lens_from_its_far_side_and_matches_the_exact_tracer() {
     )
     .unwrap()
     .layout;
-    let camera = Camera::framing(&layout, 30.0);
+    let framed = Camera::framing(&layout, 30.0);
     let (gpu, hashed) = common::gpu();
     let optics = Optics::DEFAULT;
-    let frame = hashed
-        .render(
-            gpu,
-            &layout,
-            "uv sphere",
+    let cpu = CpuRenderer::new(&layout, &optics);
+    for toward in [DVec3::Z, DVec3::X, DVec3::new(0.3, -0.8, 0.5)] {
+        let toward = toward.normalize();
+        let camera = Camera {
+            from: framed.at + toward * framed.from.distance(framed.at),
+            up: if toward.z.abs() < 0.9 {
+                DVec3::Z
+            } else {
+                DVec3::Y
+            },
+            ..framed
+        };
+        let frame = hashed
+            .render(
+                gpu,
+                &layout,
+                "uv sphere",
+                &camera,
+                &optics,
+                &Quality::DEFAULT,
+                SIZE,
+                SIZE,
+            )
+            .unwrap();
+        // Lenses seen only at the silhouette face sideways; the far side's face away.
+        let far_side = frame
+            .lens_ids
+            .iter()
+            .filter(|&&id| id != NO_LENS)
+            .filter(|&&id| {
+                let axis = Vec3::from(layout.lenses[id as usize].axis).as_dvec3();
+                let to_camera = (camera.from - layout.world_center(id as usize)).normalize();
+                axis.dot(to_camera) < -0.3
+            })
+            .count();
+        assert_eq!(
+            far_side, 0,
+            "seen from {toward}: pixels showing lenses on the far side"
+        );
+        let exact = cpu.render(
+            layout.origin,
             &camera,
-            &optics,
-            &Quality::DEFAULT,
+            &Quality::DEFAULT.with_backend(Backend::Cpu),
             SIZE,
             SIZE,
-        )
-        .unwrap();
-    // Lenses seen only at the silhouette face sideways; the far side's face away.
-    let far_side: Vec<u32> = frame
-        .lens_ids
-        .iter()
-        .copied()
-        .filter(|&id| id != NO_LENS)
-        .filter(|&id| {
-            let axis = Vec3::from(layout.lenses[id as usize].axis).as_dvec3();
-            let toward = (camera.from - layout.world_center(id as usize)).normalize();
-            axis.dot(toward) < -0.3
-        })
-        .collect();
-    assert!(
-        far_side.is_empty(),
-        "{} pixels show lenses on the far side of the eye",
-        far_side.len()
-    );
-    let exact = CpuRenderer::new(&layout, &optics).render(
-        layout.origin,
-        &camera,
-        &Quality::DEFAULT.with_backend(renderer::Backend::Cpu),
-        SIZE,
-        SIZE,
-    );
-    let error = luminance_error(&frame, &exact, optics.background);
-    eprintln!(
-        "closed eye, balanced against the CPU tracer at 1 spp: mean |error| {:.4}",
-        error.mean
-    );
-    assert!(error.mean < 0.06, "mean luminance error {:.4}", error.mean);
+        );
+        let error = luminance_error(&frame, &exact, optics.background);
+        eprintln!(
+            "closed eye seen from {toward}: balanced against the CPU tracer (1 spp), mean |error| {:.4}",
+            error.mean
+        );
+        assert!(
+            error.mean < 0.06,
+            "seen from {toward}: mean luminance error {:.4}",
+            error.mean
+        );
+    }
 }
