@@ -126,6 +126,39 @@ fn bad_meshes_get_one_line_errors_and_leave_no_output() {
             ),
             "not a valid STL",
         ),
+        (
+            write("inf.obj", b"v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n"),
+            "non-finite",
+        ),
+        (
+            // Cut off mid-vertex, as a writer that died would leave it.
+            write("truncated.obj", {
+                let text = dome_obj(&[]);
+                let cut = text
+                    .windows(3)
+                    .enumerate()
+                    .filter(|(_, w)| w == b"\nv ")
+                    .nth(9)
+                    .unwrap()
+                    .0;
+                &text[..cut + 5].to_vec()
+            }),
+            "not a valid OBJ",
+        ),
+        (
+            write("truncated.glb", &{
+                let glb = std::fs::read(assets().join("insect_head.glb")).unwrap();
+                glb[..glb.len() / 2].to_vec()
+            }),
+            "not a valid glTF",
+        ),
+        (
+            write(
+                "dangling.gltf",
+                br#"{"asset":{"version":"2.0"},"buffers":[{"uri":"nowhere.bin","byteLength":36}]}"#,
+            ),
+            "not a valid glTF file: nowhere.bin, which it refers to, cannot be read",
+        ),
         (dir.path().join("missing.obj"), "cannot read"),
     ];
     for (mesh, what) in cases {
@@ -149,6 +182,110 @@ fn bad_meshes_get_one_line_errors_and_leave_no_output() {
         leftovers.is_empty(),
         "no temporary files left: {leftovers:?}"
     );
+}
+
+/// A 6 × 6 quad dome (z up, wound outward) as OBJ text, with `extra` faces (1-based corners)
+/// appended; vertex normals are given as `vn` lines when `normals` is set.
+fn dome_obj_with(extra: &[[usize; 3]], normals: Option<&str>) -> Vec<u8> {
+    let n = 6;
+    let mut text = String::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (i as f64 / n as f64 - 0.5, j as f64 / n as f64 - 0.5);
+            text += &format!("v {x} {y} {}\n", 0.5 - 0.4 * (x * x + y * y));
+            if let Some(vn) = normals {
+                text += &format!("vn {vn}\n");
+            }
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * (n + 1) + i + 1;
+            faces.push([a, a + 1, a + n + 2]);
+            faces.push([a, a + n + 2, a + n + 1]);
+        }
+    }
+    faces.extend_from_slice(extra);
+    for f in faces {
+        text += &match normals {
+            Some(_) => format!("f {0}//{0} {1}//{1} {2}//{2}\n", f[0], f[1], f[2]),
+            None => format!("f {} {} {}\n", f[0], f[1], f[2]),
+        };
+    }
+    text.into_bytes()
+}
+
+fn dome_obj(extra: &[[usize; 3]]) -> Vec<u8> {
+    dome_obj_with(extra, None)
+}
+
+#[test]
+fn broken_meshes_are_repaired_each_repair_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let inward = String::from_utf8(dome_obj(&[]))
+        .unwrap()
+        .lines()
+        .map(|l| match l.strip_prefix("f ") {
+            Some(f) => {
+                let c: Vec<&str> = f.split(' ').collect();
+                format!("f {} {} {}\n", c[0], c[2], c[1])
+            }
+            None => format!("{l}\n"),
+        })
+        .collect::<String>();
+    // A fin standing on a diagonal inside the dome: three faces on one edge.
+    let mut fin = String::from_utf8(dome_obj(&[[1, 9, 50]])).unwrap();
+    fin = fin.replacen("f ", "v 0 -0.5 1\nf ", 1);
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("clean.obj", dome_obj(&[]), ""),
+        (
+            "zero_area.obj",
+            dome_obj(&[[1, 1, 2], [2, 3, 3]]),
+            "dropped 2 zero-area face(s)",
+        ),
+        (
+            "duplicate.obj",
+            dome_obj(&[[1, 2, 9], [9, 2, 1]]),
+            "dropped 2 duplicate face(s)",
+        ),
+        (
+            "inward.obj",
+            inward.into_bytes(),
+            "wound inward; flipped them",
+        ),
+        ("fin.obj", fin.into_bytes(), "1 non-manifold edge(s)"),
+        (
+            "bad_normals.obj",
+            dome_obj_with(&[], Some("nan 0 1")),
+            "49 invalid normal(s) in the file replaced",
+        ),
+    ];
+    for (name, bytes, warning) in cases {
+        let mesh = dir.path().join(name);
+        std::fs::write(&mesh, bytes).unwrap();
+        let out_path = dir.path().join("out.lens");
+        let out = bake(&[
+            mesh.to_str().unwrap(),
+            "-o",
+            out_path.to_str().unwrap(),
+            "--count",
+            "20",
+        ]);
+        let text = stderr(&out);
+        assert_eq!(out.status.code(), Some(0), "{name}: {text}");
+        let warnings: Vec<&str> = text.lines().filter(|l| l.starts_with("warning:")).collect();
+        if warning.is_empty() {
+            assert!(warnings.is_empty(), "{name}: no repair needed: {text}");
+        } else {
+            assert_eq!(warnings.len(), 1, "{name}: one repair: {text}");
+            assert!(
+                warnings[0].contains(name) && warnings[0].contains(warning),
+                "{name}: the warning names the file and says '{warning}': {text}"
+            );
+        }
+        assert!(out_path.exists(), "{name}: baked");
+    }
 }
 
 #[test]

@@ -17,12 +17,38 @@ fn malformed(path: &Path, detail: String) -> MeshError {
     }
 }
 
+/// The first buffer or image file that the glTF at `path` refers to and that does not exist.
+fn missing_reference(path: &Path) -> Option<String> {
+    let document = gltf::Gltf::open(path).ok()?.document;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let buffers = document.buffers().filter_map(|b| match b.source() {
+        gltf::buffer::Source::Uri(uri) => Some(uri.to_string()),
+        gltf::buffer::Source::Bin => None,
+    });
+    let images = document.images().filter_map(|i| match i.source() {
+        gltf::image::Source::Uri { uri, .. } => Some(uri.to_string()),
+        gltf::image::Source::View { .. } => None,
+    });
+    buffers
+        .chain(images)
+        .filter(|uri| !uri.starts_with("data:"))
+        .find(|uri| !dir.join(uri).exists())
+}
+
 /// The loader proper; the gltf crate may panic inside it (see [`without_panics`]).
 fn read(path: &Path) -> Result<Mesh, MeshError> {
     let (document, buffers, _images) = gltf::import(path).map_err(|e| match e {
-        gltf::Error::Io(source) => MeshError::Io {
+        // The file itself reads: a buffer or image it refers to does not.
+        gltf::Error::Io(cause) if std::fs::metadata(path).is_ok() => malformed(
+            path,
+            match missing_reference(path) {
+                Some(uri) => format!("{uri}, which it refers to, cannot be read: {cause}"),
+                None => format!("a file it refers to cannot be read: {cause}"),
+            },
+        ),
+        gltf::Error::Io(cause) => MeshError::Io {
             path: path.into(),
-            source,
+            cause,
         },
         other => malformed(path, other.to_string()),
     })?;

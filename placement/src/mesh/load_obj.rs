@@ -26,7 +26,7 @@ fn read(path: &Path) -> Result<Mesh, MeshError> {
     let (models, materials) = tobj::load_obj(path, &options).map_err(|e| match e {
         tobj::LoadError::OpenFileFailed | tobj::LoadError::ReadError => MeshError::Io {
             path: path.into(),
-            source: std::fs::File::open(path)
+            cause: std::fs::File::open(path)
                 .err()
                 .unwrap_or_else(|| std::io::Error::other(e.to_string())),
         },

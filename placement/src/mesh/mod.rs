@@ -16,10 +16,11 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
     /// The file could not be read.
-    #[error("{path}: cannot read: {source}")]
+    /// (`cause` is in the message, so it is not a `source`: a chain would print it twice.)
+    #[error("{path}: cannot read: {cause}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// The extension is none of `.obj`, `.gltf`, `.glb`, `.stl`.
     #[error("{path}: unknown mesh format (expected .obj, .gltf, .glb or .stl)")]
@@ -149,9 +150,9 @@ impl Mesh {
             "obj" => load_obj::load(path)?,
             "gltf" | "glb" => load_gltf::load(path)?,
             "stl" => {
-                let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+                let bytes = std::fs::read(path).map_err(|cause| MeshError::Io {
                     path: path.into(),
-                    source,
+                    cause,
                 })?;
                 load_stl::parse(path, &bytes)?
             }

@@ -1,8 +1,10 @@
 //! The welded surface that lenses are placed on.
 //!
 //! [`Surface::new`] welds a [`Mesh`] by position (so UV and normal seams do not split it), drops
-//! zero-area faces, computes angle-weighted smooth normals where the file has none or invalid ones,
-//! orients the normals outward and finds the boundary. UVs play no part in anything here.
+//! zero-area and duplicate faces, computes angle-weighted smooth normals where the file has none or
+//! invalid ones, orients the normals outward and finds the boundary. UVs play no part in anything
+//! here. Every repair is listed in [`Surface::repairs`]: zero-area faces, duplicate faces, inward
+//! winding, invalid file normals, non-manifold edges.
 
 mod boundary;
 mod closest;
@@ -61,7 +63,8 @@ pub struct Surface {
     pub positions: Vec<DVec3>,
     /// Unit outward normals per welded vertex.
     pub normals: Vec<DVec3>,
-    /// Faces over welded vertices, zero-area faces removed, wound so that face normals point outward.
+    /// Faces over welded vertices, zero-area and duplicate faces removed, wound so that face normals
+    /// point outward.
     pub triangles: Vec<[u32; 3]>,
     /// Face areas.
     pub areas: Vec<f64>,

@@ -1,4 +1,4 @@
-//! Welding, degenerate-face removal, smooth normals, orientation and boundary extraction.
+//! Welding, degenerate- and duplicate-face removal, smooth normals, orientation and boundary extraction.
 
 use super::{RenderMesh, Surface, SurfaceOptions};
 use crate::mesh::{Mesh, MeshError};
@@ -19,26 +19,42 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
     // Faces whose welded corners coincide or whose area vanishes carry no surface.
     let area_floor = 1e-14 * (hi - lo).length_squared();
     let mut kept = Vec::with_capacity(mesh.indices.len());
+    // A face over the same welded corners as an earlier one (either winding) would count its area
+    // twice.
+    let mut corners_seen = std::collections::HashSet::with_capacity(mesh.indices.len());
+    let (mut zero_area, mut duplicates) = (0usize, 0usize);
     for (face, tri) in mesh.indices.iter().enumerate() {
         let w = tri.map(|v| render_to_weld[v as usize]);
         let [a, b, c] = w.map(|v| positions[v as usize]);
-        if w[0] != w[1]
-            && w[1] != w[2]
-            && w[0] != w[2]
-            && 0.5 * (b - a).cross(c - a).length() > area_floor
+        if w[0] == w[1]
+            || w[1] == w[2]
+            || w[0] == w[2]
+            || 0.5 * (b - a).cross(c - a).length() <= area_floor
         {
-            kept.push(face);
+            zero_area += 1;
+            continue;
         }
+        let mut corners = w;
+        corners.sort_unstable();
+        if !corners_seen.insert(corners) {
+            duplicates += 1;
+            continue;
+        }
+        kept.push(face);
     }
-    let dropped = mesh.indices.len() - kept.len();
     if kept.is_empty() {
         return Err(MeshError::NoFaces {
             path: mesh.path.clone(),
             what: format!("all {} faces have zero area", mesh.indices.len()),
         });
     }
-    if dropped > 0 {
-        repairs.push(format!("dropped {dropped} zero-area face(s)"));
+    if zero_area > 0 {
+        repairs.push(format!("dropped {zero_area} zero-area face(s)"));
+    }
+    if duplicates > 0 {
+        repairs.push(format!(
+            "dropped {duplicates} duplicate face(s) (the same corners as an earlier face)"
+        ));
     }
     let mut triangles: Vec<[u32; 3]> = kept
         .iter()
