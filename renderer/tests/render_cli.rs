@@ -11,6 +11,20 @@ fn render(args: &[&str]) -> Output {
         .expect("render runs")
 }
 
+/// The one `error:` line of a failed run (the Vulkan loader's XDG_RUNTIME_DIR notice aside), after
+/// checking the exit code and that nothing panicked.
+fn one_error(run: &Output, code: i32) -> String {
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("error:") && !l.contains("XDG_RUNTIME_DIR"))
+        .collect();
+    assert_eq!(run.status.code(), Some(code), "{stderr}");
+    assert_eq!(errors.len(), 1, "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    errors[0].to_string()
+}
+
 fn default_layout() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../assets/default.lens")
@@ -81,6 +95,108 @@ fn bad_layouts_and_options_get_one_line_errors() {
         "2,0,0",
     ]);
     assert_eq!(run.status.code(), Some(2), "colours must lie in [0, 1]");
+}
+
+#[test]
+fn every_kind_of_bad_layout_is_refused_in_one_line_before_the_gpu_sees_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read(default_layout()).unwrap();
+    let layout = placement::LensLayout::read(Path::new(&default_layout())).unwrap();
+    let version_at = std::mem::offset_of!(placement::HeaderRaw, version);
+    let mut cases: Vec<(&str, Vec<u8>, String)> = vec![
+        ("empty.lens", Vec::new(), "truncated".into()),
+        (
+            "cut.lens",
+            good[..good.len() / 3].to_vec(),
+            "truncated".into(),
+        ),
+        (
+            "text.lens",
+            b"v 0 0 0\nf 1 2 3\n".to_vec(),
+            "not a lens layout".into(),
+        ),
+        (
+            "flipped.lens",
+            {
+                let mut b = good.clone();
+                let at = b.len() - 100;
+                b[at] ^= 0x10;
+                b
+            },
+            "checksum mismatch".into(),
+        ),
+        (
+            "future.lens",
+            {
+                let mut b = good.clone();
+                b[version_at..version_at + 4]
+                    .copy_from_slice(&(placement::FORMAT_VERSION + 1).to_le_bytes());
+                b
+            },
+            format!(
+                "written by a build using layout format version {}; this build reads version {}",
+                placement::FORMAT_VERSION + 1,
+                placement::FORMAT_VERSION
+            ),
+        ),
+    ];
+    // Sealed with a valid checksum, as a buggy writer would leave them.
+    let mut out_of_range = layout.clone();
+    out_of_range.hash.lens_ids[0] = layout.lenses.len() as u32 + 7;
+    cases.push((
+        "out_of_range.lens",
+        out_of_range.to_bytes(),
+        "is out of range".into(),
+    ));
+    let mut moved = layout.clone();
+    moved.lenses[0].center[0] += 10.0 * layout.bake.spacing as f32;
+    cases.push(("moved.lens", moved.to_bytes(), "not listed in cell".into()));
+    let mut nan = layout.clone();
+    nan.lenses[1].radius = f32::NAN;
+    cases.push(("nan.lens", nan.to_bytes(), "invalid".into()));
+    let out = dir.path().join("keep.png");
+    std::fs::write(&out, b"an earlier render").unwrap();
+    for (name, bytes, what) in cases {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let line = one_error(
+            &render(&[path.to_str().unwrap(), "-o", out.to_str().unwrap()]),
+            2,
+        );
+        assert!(
+            line.contains(name) && line.contains(&what),
+            "{name}: expected '{what}': {line}"
+        );
+        assert_eq!(std::fs::read(&out).unwrap(), b"an earlier render", "{name}");
+    }
+}
+
+#[test]
+fn without_a_gpu_adapter_render_says_what_to_install() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.png");
+    // Vulkan asked for with no driver to load, and a backend this platform lacks.
+    let cases: [&[(&str, &str)]; 2] = [
+        &[
+            ("WGPU_BACKEND", "vulkan"),
+            ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+        ],
+        &[("WGPU_BACKEND", "dx12")],
+    ];
+    for env in cases {
+        let run = Command::new(env!("CARGO_BIN_EXE_render"))
+            .args([&default_layout(), "-o", out.to_str().unwrap()])
+            .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+            .envs(env.iter().copied())
+            .output()
+            .unwrap();
+        let line = one_error(&run, 1);
+        assert!(
+            line.contains("no GPU adapter") && line.contains("mesa-vulkan-drivers"),
+            "{env:?}: {line}"
+        );
+        assert!(!out.exists());
+    }
 }
 
 #[test]
