@@ -132,8 +132,8 @@ fn bad_meshes_get_one_line_errors_and_leave_no_output() {
         ),
         (
             // Cut off mid-vertex, as a writer that died would leave it.
-            write("truncated.obj", {
-                let text = dome_obj(&[]);
+            write("truncated.obj", &{
+                let mut text = dome_obj(&[]);
                 let cut = text
                     .windows(3)
                     .enumerate()
@@ -141,7 +141,8 @@ fn bad_meshes_get_one_line_errors_and_leave_no_output() {
                     .nth(9)
                     .unwrap()
                     .0;
-                &text[..cut + 5].to_vec()
+                text.truncate(cut + 5);
+                text
             }),
             "not a valid OBJ",
         ),

@@ -171,17 +171,27 @@ pub(crate) fn buffer(
     bytes: &[u8],
     usage: wgpu::BufferUsages,
 ) -> wgpu::Buffer {
-    let contents = if bytes.is_empty() {
-        &[0u8; 16][..]
+    // Written through the queue, not mapped at creation: on a lost device that is an error the
+    // render's scope catches, where a mapping would panic.
+    let mut contents = if bytes.is_empty() {
+        vec![0u8; 16]
     } else {
-        bytes
+        bytes.to_vec()
     };
-    gpu.device
-        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents,
-            usage,
-        })
+    contents.resize(
+        contents
+            .len()
+            .next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT as usize),
+        0,
+    );
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: contents.len() as u64,
+        usage: usage | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    gpu.queue.write_buffer(&buffer, 0, &contents);
+    buffer
 }
 
 /// A pipeline drawing triangles from `vertex_buffers` into the colour and info targets, with the

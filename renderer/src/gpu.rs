@@ -1,4 +1,11 @@
 //! The GPU: an adapter from `WGPU_BACKEND` (else Vulkan or GL) with its own limits.
+//!
+//! GPU faults are errors, never panics: every render runs inside error scopes
+//! ([`Gpu::scoped`]), a device loss is recorded by the device's lost callback and refused before
+//! any further work ([`RenderError::DeviceLost`]), and errors outside any scope are logged rather
+//! than left to wgpu's default handler, which panics.
+
+use std::sync::{Arc, Mutex};
 
 /// What can go wrong on the GPU side.
 #[derive(Debug, thiserror::Error)]
@@ -8,14 +15,20 @@ pub enum RenderError {
     NoAdapter(String),
     #[error("the GPU refused a device: {0}")]
     Device(String),
-    /// A layout section exceeds what one storage binding may hold.
-    #[error("{path}: the {section} section is {size} bytes, more than this GPU's storage binding limit of {limit} bytes")]
+    /// A layout section exceeds what one binding or buffer may hold on this GPU.
+    #[error("{path}: the {section} section is {size} bytes, more than this GPU's {limit_name} of {limit} bytes")]
     TooLarge {
         path: String,
         section: &'static str,
         size: u64,
+        limit_name: &'static str,
         limit: u64,
     },
+    /// The device was lost (driver reset, GPU removed, or destroyed) before or during a render.
+    #[error(
+        "the GPU device was lost ({0}); nothing was rendered — run again to start a new device"
+    )]
+    DeviceLost(String),
     /// The UV-grid method was asked for on a mesh without UVs.
     #[error(
         "{path}: the mesh has no UVs, which --method uv-grid needs (the hashed method does not)"
@@ -33,6 +46,8 @@ pub struct Gpu {
     pub limits: wgpu::Limits,
     /// Kept for a window's surface configuration.
     pub adapter: wgpu::Adapter,
+    /// Why the device was lost, once it has been.
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 impl Gpu {
@@ -56,13 +71,24 @@ impl Gpu {
         instance: &wgpu::Instance,
         surface: Option<&wgpu::Surface<'_>>,
     ) -> Result<Gpu, RenderError> {
+        Gpu::from_instance_with_limits(instance, surface, |_| {})
+    }
+
+    /// [`Gpu::from_instance`], with the adapter's limits lowered by `lower` first: to check what a
+    /// smaller GPU would do with a layout.
+    pub fn from_instance_with_limits(
+        instance: &wgpu::Instance,
+        surface: Option<&wgpu::Surface<'_>>,
+        lower: impl FnOnce(&mut wgpu::Limits),
+    ) -> Result<Gpu, RenderError> {
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             compatible_surface: surface,
             ..Default::default()
         }))
         .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
-        let limits = adapter.limits();
+        let mut limits = adapter.limits();
+        lower(&mut limits);
         // Timestamp queries time the GPU's own work in `--bench`, where the adapter has them.
         let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -72,13 +98,65 @@ impl Gpu {
             ..Default::default()
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;
+        let lost = Arc::new(Mutex::new(None));
+        let record = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            let why = match message.trim() {
+                "" => format!("{reason:?}"),
+                message => format!("{reason:?}: {message}"),
+            };
+            *record.lock().unwrap_or_else(|e| e.into_inner()) = Some(why);
+        });
+        // Errors outside every scope (a window's surface, say) are reported, not panicked on.
+        device.on_uncaptured_error(Arc::new(|error: wgpu::Error| {
+            eprintln!("warning: GPU error outside a render: {error}");
+        }));
         Ok(Gpu {
             device,
             queue,
             info: adapter.get_info(),
             limits,
             adapter,
+            lost,
         })
+    }
+
+    /// Why the device was lost, if it has been.
+    pub fn lost(&self) -> Option<String> {
+        // The lost callback runs when the device is polled.
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        self.lost.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// Runs `work` on this GPU inside validation, out-of-memory and internal error scopes: the
+    /// first error any of them caught, or a loss of the device, is the result.
+    pub fn scoped<T>(
+        &self,
+        work: impl FnOnce() -> Result<T, RenderError>,
+    ) -> Result<T, RenderError> {
+        if let Some(reason) = self.lost() {
+            return Err(RenderError::DeviceLost(reason));
+        }
+        let scopes = [
+            wgpu::ErrorFilter::Internal,
+            wgpu::ErrorFilter::OutOfMemory,
+            wgpu::ErrorFilter::Validation,
+        ]
+        .map(|filter| self.device.push_error_scope(filter));
+        let result = work();
+        // Scopes pop innermost first.
+        let caught = scopes
+            .into_iter()
+            .rev()
+            .filter_map(|scope| pollster::block_on(scope.pop()))
+            .next();
+        if let Some(reason) = self.lost() {
+            return Err(RenderError::DeviceLost(reason));
+        }
+        match caught {
+            Some(error) => Err(RenderError::Gpu(error.to_string())),
+            None => result,
+        }
     }
 
     /// "name (backend, device type)", for reports.

@@ -62,15 +62,17 @@ impl HashedRenderer {
         width: u32,
         height: u32,
     ) -> Result<Frame, RenderError> {
-        let uploaded = UploadedLayout::new(gpu, layout, path)?;
-        let view = View {
-            camera,
-            optics,
-            quality,
-            width,
-            height,
-        };
-        self.render_uploaded(gpu, &uploaded, &view)
+        gpu.scoped(|| {
+            let uploaded = UploadedLayout::new(gpu, layout, path)?;
+            let view = View {
+                camera,
+                optics,
+                quality,
+                width,
+                height,
+            };
+            self.render_uploaded(gpu, &uploaded, &view)
+        })
     }
 
     /// Renders a layout uploaded once (for many views, as a window draws them).
@@ -80,13 +82,15 @@ impl HashedRenderer {
         uploaded: &UploadedLayout,
         view: &View<'_>,
     ) -> Result<Frame, RenderError> {
-        let bind_group = self.bind_group(gpu, uploaded, view);
-        draw(
-            gpu,
-            &uploaded.draw(&self.pipeline, &bind_group, view.optics),
-            view.width,
-            view.height,
-        )
+        gpu.scoped(|| {
+            let bind_group = self.bind_group(gpu, uploaded, view);
+            draw(
+                gpu,
+                &uploaded.draw(&self.pipeline, &bind_group, view.optics),
+                view.width,
+                view.height,
+            )
+        })
     }
 
     fn bind_group(&self, gpu: &Gpu, uploaded: &UploadedLayout, v: &View<'_>) -> wgpu::BindGroup {
@@ -157,14 +161,38 @@ impl UploadedLayout {
     /// Uploads `layout`'s sections as they are; refuses a section larger than one storage binding
     /// may hold (`path` names the layout in the error).
     pub fn new(gpu: &Gpu, layout: &LensLayout, path: &str) -> Result<UploadedLayout, RenderError> {
-        let limit = gpu.limits.max_storage_buffer_binding_size;
-        for section in [Section::Lenses, Section::HashSlots, Section::HashIds] {
+        let limits = &gpu.limits;
+        let storage_limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        let checks = [
+            (Section::Lenses, "storage binding limit", storage_limit),
+            (Section::HashSlots, "storage binding limit", storage_limit),
+            (Section::HashIds, "storage binding limit", storage_limit),
+            (
+                Section::Positions,
+                "buffer size limit",
+                limits.max_buffer_size,
+            ),
+            (
+                Section::Normals,
+                "buffer size limit",
+                limits.max_buffer_size,
+            ),
+            (
+                Section::Indices,
+                "buffer size limit",
+                limits.max_buffer_size,
+            ),
+        ];
+        for (section, limit_name, limit) in checks {
             let size = layout.section_bytes(section).len() as u64;
             if size > limit {
                 return Err(RenderError::TooLarge {
                     path: path.into(),
                     section: section.name(),
                     size,
+                    limit_name,
                     limit,
                 });
             }

@@ -155,78 +155,80 @@ impl UvGridRenderer {
         width: u32,
         height: u32,
     ) -> Result<Frame, RenderError> {
-        let no_uvs = || RenderError::NoUvs { path: path.into() };
-        let uvs = layout.mesh.uvs.as_ref().ok_or_else(no_uvs)?;
-        let (nu, nv) = cells.or_else(|| default_cells(layout)).ok_or_else(no_uvs)?;
-        let m = &layout.mesh;
-        let vertices: Vec<UvVertex> = m
-            .indices
-            .iter()
-            .flat_map(|t| {
-                let (tu, tv) = tangents(
-                    t.map(|i| Vec3::from(m.positions[i as usize])),
-                    t.map(|i| Vec2::from(uvs[i as usize])),
-                );
-                t.map(|i| UvVertex {
-                    position: m.positions[i as usize],
-                    normal: m.normals[i as usize],
-                    uv: uvs[i as usize],
-                    tangent_u: tu.to_array(),
-                    tangent_v: tv.to_array(),
+        gpu.scoped(|| {
+            let no_uvs = || RenderError::NoUvs { path: path.into() };
+            let uvs = layout.mesh.uvs.as_ref().ok_or_else(no_uvs)?;
+            let (nu, nv) = cells.or_else(|| default_cells(layout)).ok_or_else(no_uvs)?;
+            let m = &layout.mesh;
+            let vertices: Vec<UvVertex> = m
+                .indices
+                .iter()
+                .flat_map(|t| {
+                    let (tu, tv) = tangents(
+                        t.map(|i| Vec3::from(m.positions[i as usize])),
+                        t.map(|i| Vec2::from(uvs[i as usize])),
+                    );
+                    t.map(|i| UvVertex {
+                        position: m.positions[i as usize],
+                        normal: m.normals[i as usize],
+                        uv: uvs[i as usize],
+                        tangent_u: tu.to_array(),
+                        tangent_v: tv.to_array(),
+                    })
                 })
-            })
-            .collect();
-        let grid = UvGridRaw {
-            cells: [nu as f32, nv as f32],
-            radius: (0.5 * layout.bake.spacing) as f32,
-            spacing: layout.bake.spacing as f32,
-            steps: UV_GRID_STEPS,
-            _pad0: 0,
-            _pad1: 0,
-            _pad2: 0,
-        };
-        let globals = globals(
-            &LayoutFrame::of(layout),
-            camera,
-            optics,
-            quality,
-            width,
-            height,
-        );
-        let uniform = buffer(
-            gpu,
-            "globals",
-            bytemuck::bytes_of(&globals),
-            wgpu::BufferUsages::UNIFORM,
-        );
-        let grid_buffer = buffer(
-            gpu,
-            "uv grid",
-            bytemuck::bytes_of(&grid),
-            wgpu::BufferUsages::UNIFORM,
-        );
-        let vertex_buffer = buffer(
-            gpu,
-            "uv vertices",
-            bytemuck::cast_slice(&vertices),
-            wgpu::BufferUsages::VERTEX,
-        );
-        let bind_group = bind_group(
-            gpu,
-            &self.layout,
-            "uv-grid",
-            &[&uniform, &grid_buffer],
-            optics,
-        );
-        let d = Draw {
-            pipeline: &self.pipeline,
-            bind_group: &bind_group,
-            vertex_buffers: vec![&vertex_buffer],
-            indices: None,
-            count: vertices.len() as u32,
-            background: optics.background,
-            spheres: Spheres::GridCells,
-        };
-        draw(gpu, &d, width, height)
+                .collect();
+            let grid = UvGridRaw {
+                cells: [nu as f32, nv as f32],
+                radius: (0.5 * layout.bake.spacing) as f32,
+                spacing: layout.bake.spacing as f32,
+                steps: UV_GRID_STEPS,
+                _pad0: 0,
+                _pad1: 0,
+                _pad2: 0,
+            };
+            let globals = globals(
+                &LayoutFrame::of(layout),
+                camera,
+                optics,
+                quality,
+                width,
+                height,
+            );
+            let uniform = buffer(
+                gpu,
+                "globals",
+                bytemuck::bytes_of(&globals),
+                wgpu::BufferUsages::UNIFORM,
+            );
+            let grid_buffer = buffer(
+                gpu,
+                "uv grid",
+                bytemuck::bytes_of(&grid),
+                wgpu::BufferUsages::UNIFORM,
+            );
+            let vertex_buffer = buffer(
+                gpu,
+                "uv vertices",
+                bytemuck::cast_slice(&vertices),
+                wgpu::BufferUsages::VERTEX,
+            );
+            let bind_group = bind_group(
+                gpu,
+                &self.layout,
+                "uv-grid",
+                &[&uniform, &grid_buffer],
+                optics,
+            );
+            let d = Draw {
+                pipeline: &self.pipeline,
+                bind_group: &bind_group,
+                vertex_buffers: vec![&vertex_buffer],
+                indices: None,
+                count: vertices.len() as u32,
+                background: optics.background,
+                spheres: Spheres::GridCells,
+            };
+            draw(gpu, &d, width, height)
+        })
     }
 }

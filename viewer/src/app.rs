@@ -498,6 +498,16 @@ impl App {
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
         self.poll_bake();
         let Some(g) = &self.gfx else { return };
+        if self.options.lose_device_at_frame == Some(self.frames) {
+            g.gpu.device.destroy();
+        }
+        if let Some(reason) = g.gpu.lost() {
+            self.result = Err(ViewerError::Render(renderer::RenderError::DeviceLost(
+                reason,
+            )));
+            event_loop.exit();
+            return;
+        }
         if g.config.width == 0 || g.config.height == 0 {
             return; // minimised
         }
@@ -887,11 +897,28 @@ impl ApplicationHandler for App {
         }
     }
 
-    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, id: WindowId, event: WindowEvent) {
+        if let Err(message) = crate::guard::catching(|| self.handle(event_loop, id, event)) {
+            // A window destroyed under a frame panics inside winit: that is the window closing.
+            let gone = self
+                .gfx
+                .as_ref()
+                .is_none_or(|g| crate::guard::catching(|| g.window.inner_size()).is_err());
+            if !gone {
+                self.result = Err(ViewerError::Window(format!("a frame failed: {message}")));
+            }
+            event_loop.exit();
+        }
+    }
+}
+
+impl App {
+    /// One window event (see [`ApplicationHandler::window_event`], which guards it).
+    fn handle(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(g) = &mut self.gfx else { return };
         let response = g.egui_state.on_window_event(&g.window, &event);
         match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::CloseRequested | WindowEvent::Destroyed => event_loop.exit(),
             WindowEvent::Resized(size) => {
                 g.config.width = size.width;
                 g.config.height = size.height;

@@ -11,6 +11,7 @@
 //! turntable. A layout or a mesh can be dropped on the window (a mesh is baked in the background).
 
 mod app;
+mod guard;
 mod options;
 mod orbit;
 mod overlay;

@@ -57,6 +57,9 @@ struct Args {
     /// Do not wait for the display's refresh between frames.
     #[arg(long)]
     no_vsync: bool,
+    /// Fault injection for tests: destroy the GPU device before frame N.
+    #[arg(long, hide = true, value_name = "N")]
+    lose_device_at_frame: Option<u64>,
 }
 
 fn main() -> ExitCode {
@@ -79,6 +82,7 @@ fn main() -> ExitCode {
         turntable_frames: args.turntable_frames,
         view_size: args.size,
         vsync: !args.no_vsync,
+        lose_device_at_frame: args.lose_device_at_frame,
         ..ViewerOptions::DEFAULT
     };
     match viewer::run(options) {

@@ -61,6 +61,11 @@ pub struct ViewerOptions {
     ///
     /// Default value: `true`.
     pub vsync: bool,
+    /// Fault injection, for tests: destroy the GPU device before this frame, as a driver reset
+    /// would.
+    ///
+    /// Default value: `None`.
+    pub lose_device_at_frame: Option<u64>,
 }
 
 impl ViewerOptions {
@@ -80,6 +85,7 @@ impl ViewerOptions {
         turntable_frames: 36,
         view_size: None,
         vsync: true,
+        lose_device_at_frame: None,
     };
 }
 

@@ -229,3 +229,99 @@ fn without_a_display_it_says_so_in_one_line_and_points_to_render() {
         "{stderr}"
     );
 }
+
+/// Starts the viewer under Xvfb with `args`, lets it draw a while, then runs the shell `steps` on
+/// its window (`$w`, with xdotool) while it draws; returns the viewer's exit code and stderr.
+fn viewer_window_gets(args: &str, steps: &str) -> (Option<i32>, String) {
+    let script = format!(
+        r#"{viewer} {args} 2> "$ERR" &
+pid=$!
+for i in $(seq 1 100); do
+  w=$(xdotool search --pid $pid 2>/dev/null | head -1)
+  [ -n "$w" ] && break
+  sleep 0.1
+done
+sleep 1
+{steps} || exit 90
+for i in $(seq 1 300); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+kill -0 $pid 2>/dev/null && {{ kill -9 $pid; exit 91; }}
+wait $pid"#,
+        viewer = env!("CARGO_BIN_EXE_viewer"),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let err = dir.path().join("stderr");
+    let run = Command::new("xvfb-run")
+        .args(["-a", "sh", "-c", &script])
+        .env("ERR", &err)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap_or_else(|e| panic!("xvfb-run: {e}; install it (apt-get install xvfb xauth)"));
+    let code = run.status.code();
+    assert_ne!(
+        code,
+        Some(90),
+        "xdotool failed (apt-get install xdotool): {run:?}"
+    );
+    assert_ne!(code, Some(91), "the viewer did not end");
+    (code, std::fs::read_to_string(&err).unwrap_or_default())
+}
+
+/// Frames enough to be drawing still when the window is acted on.
+const MANY_FRAMES: &str = "--frames 1000000 --no-vsync";
+
+#[test]
+fn minimising_and_restoring_the_window_mid_run_changes_nothing() {
+    // Unmapped (what minimising does to an X window) and mapped again, then the screenshot.
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("after.png");
+    let args = format!(
+        "--frames 200 --no-vsync --size 64 --screenshot {}",
+        shot.display()
+    );
+    let (code, stderr) = viewer_window_gets(
+        &args,
+        r#"xdotool windowunmap --sync "$w" && sleep 0.5 && xdotool windowmap --sync "$w""#,
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(code, Some(0), "{stderr}");
+    let image = image::open(&shot).expect("the screenshot was written");
+    assert_eq!((image.width(), image.height()), (64, 64));
+}
+
+#[test]
+fn closing_the_window_mid_frame_ends_the_viewer_quietly() {
+    // The window destroyed under the viewer while it draws frame after frame.
+    let (code, stderr) = viewer_window_gets(MANY_FRAMES, r#"xdotool windowclose "$w""#);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(code, Some(0), "{stderr}");
+}
+
+#[test]
+fn killing_the_viewers_display_connection_ends_it_in_one_line() {
+    // The X server drops the viewer's connection (as `xkill` does): Xlib's one line, exit 1.
+    let (code, stderr) = viewer_window_gets(MANY_FRAMES, r#"xdotool windowkill "$w""#);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(code, Some(1), "{stderr}");
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+        .collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+}
+
+#[test]
+fn a_gpu_device_lost_mid_session_ends_the_viewer_with_one_line() {
+    let run = Command::new("xvfb-run")
+        .args(["-a"])
+        .arg(env!("CARGO_BIN_EXE_viewer"))
+        .args(["--frames", "30", "--lose-device-at-frame", "5"])
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    assert!(errors[0].contains("GPU device was lost"), "{stderr}");
+}
