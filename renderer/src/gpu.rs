@@ -24,6 +24,13 @@ pub enum RenderError {
         limit_name: &'static str,
         limit: u64,
     },
+    /// A hash cell lists more lenses than a ray may test in one cell.
+    #[error("{path}: a hash cell lists {count} lenses, more than the {limit} a ray may test in one cell (lenses piled on one spot?); re-bake it")]
+    TooDense {
+        path: String,
+        count: u32,
+        limit: u32,
+    },
     /// The device was lost (driver reset, GPU removed, or destroyed) before or during a render.
     #[error(
         "the GPU device was lost ({0}); nothing was rendered — run again to start a new device"

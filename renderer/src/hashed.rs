@@ -15,6 +15,11 @@ use placement::{LensLayout, Section};
 /// The hashed method's shader: the shared optics, then the method.
 pub const HASHED_WGSL: &str = concat!(include_str!("common.wgsl"), include_str!("hashed.wgsl"));
 
+/// The most lenses one hash cell may list: each ray tests every lens of every cell it walks, so a
+/// layout with lenses piled on one spot would stall the GPU (a real one resets the device).
+/// Baked layouts list at most a few dozen.
+pub const MAX_CELL_LENSES: u32 = 1024;
+
 /// The compiled pipeline; build once, render many layouts and views.
 pub struct HashedRenderer {
     pipeline: wgpu::RenderPipeline,
@@ -161,6 +166,14 @@ impl UploadedLayout {
     /// Uploads `layout`'s sections as they are; refuses a section larger than one storage binding
     /// may hold (`path` names the layout in the error).
     pub fn new(gpu: &Gpu, layout: &LensLayout, path: &str) -> Result<UploadedLayout, RenderError> {
+        let count = layout.hash.grid.max_cell_count;
+        if count > MAX_CELL_LENSES {
+            return Err(RenderError::TooDense {
+                path: path.into(),
+                count,
+                limit: MAX_CELL_LENSES,
+            });
+        }
         let limits = &gpu.limits;
         let storage_limit = limits
             .max_storage_buffer_binding_size

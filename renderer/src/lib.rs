@@ -89,7 +89,9 @@ pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
 pub use frame::{Frame, NO_LENS};
 pub use gpu::{Gpu, RenderError};
-pub use hashed::{globals, HashedRenderer, LayoutFrame, UploadedLayout, View, HASHED_WGSL};
+pub use hashed::{
+    globals, HashedRenderer, LayoutFrame, UploadedLayout, View, HASHED_WGSL, MAX_CELL_LENSES,
+};
 pub use job::{run, JobError, JobSummary, Method, RenderJob};
 pub use optics::Optics;
 pub use quality::{Backend, Preset, Quality};

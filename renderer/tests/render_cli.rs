@@ -151,6 +151,12 @@ fn every_kind_of_bad_layout_is_refused_in_one_line_before_the_gpu_sees_it() {
     let mut moved = layout.clone();
     moved.lenses[0].center[0] += 10.0 * layout.bake.spacing as f32;
     cases.push(("moved.lens", moved.to_bytes(), "not listed in cell".into()));
+    let mut piled = layout.clone();
+    for lens in &mut piled.lenses[..2000] {
+        lens.center = layout.lenses[0].center;
+    }
+    piled.hash = placement::LensHash::build(&piled.lenses, &placement::HashOptions::DEFAULT);
+    cases.push(("piled.lens", piled.to_bytes(), "a hash cell lists".into()));
     let mut nan = layout.clone();
     nan.lenses[1].radius = f32::NAN;
     cases.push(("nan.lens", nan.to_bytes(), "invalid".into()));

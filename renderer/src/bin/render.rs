@@ -182,7 +182,11 @@ fn main() -> ExitCode {
                 error,
                 JobError::Layout(_)
                     | JobError::Input(_)
-                    | JobError::Render(RenderError::TooLarge { .. } | RenderError::NoUvs { .. })
+                    | JobError::Render(
+                        RenderError::TooLarge { .. }
+                            | RenderError::TooDense { .. }
+                            | RenderError::NoUvs { .. }
+                    )
             );
             ExitCode::from(if input { 2 } else { 1 })
         }
