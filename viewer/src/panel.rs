@@ -228,8 +228,25 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
     actions
 }
 
-/// Files the viewer opens: layouts, and meshes it bakes.
-pub const OPENABLE: [&str; 6] = ["lens", "obj", "gltf", "glb", "stl", "STL"];
+/// Files the viewer opens (by extension, any case): layouts, and meshes it bakes.
+pub const OPENABLE: [&str; 5] = ["lens", "obj", "gltf", "glb", "stl"];
+
+/// The sub-folders of `dir` and the files in it the viewer opens, each sorted by name; empty where
+/// `dir` cannot be read.
+pub fn openable_entries(
+    dir: &std::path::Path,
+) -> (Vec<std::path::PathBuf>, Vec<std::path::PathBuf>) {
+    let mut entries: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default();
+    entries.sort();
+    let openable = |p: &std::path::Path| {
+        p.extension()
+            .is_some_and(|e| OPENABLE.contains(&e.to_ascii_lowercase().to_string_lossy().as_ref()))
+    };
+    let (folders, files): (Vec<_>, Vec<_>) = entries.into_iter().partition(|p| p.is_dir());
+    (folders, files.into_iter().filter(|p| openable(p)).collect())
+}
 
 /// The File > Open window: folders to walk into and the openable files of the current one.
 fn browser(ctx: &egui::Context, s: &mut Settings) -> Option<std::path::PathBuf> {
@@ -246,24 +263,19 @@ fn browser(ctx: &egui::Context, s: &mut Settings) -> Option<std::path::PathBuf> 
                     next_dir = Some(parent.to_path_buf());
                 }
             }
-            let mut entries: Vec<std::path::PathBuf> = std::fs::read_dir(&s.browse_dir)
-                .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
-                .unwrap_or_default();
-            entries.sort();
+            let (folders, files) = openable_entries(&s.browse_dir);
+            let name = |path: &std::path::Path| {
+                path.file_name()
+                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+            };
             egui::ScrollArea::vertical().show(ui, |ui| {
-                for path in entries {
-                    let name = path
-                        .file_name()
-                        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-                    if path.is_dir() {
-                        if ui.button(format!("📁 {name}")).clicked() {
-                            next_dir = Some(path);
-                        }
-                    } else if path
-                        .extension()
-                        .is_some_and(|e| OPENABLE.contains(&e.to_string_lossy().as_ref()))
-                        && ui.button(name).clicked()
-                    {
+                for path in folders {
+                    if ui.button(format!("📁 {}", name(&path))).clicked() {
+                        next_dir = Some(path);
+                    }
+                }
+                for path in files {
+                    if ui.button(name(&path)).clicked() {
                         chosen = Some(path);
                     }
                 }
@@ -274,4 +286,41 @@ fn browser(ctx: &egui::Context, s: &mut Settings) -> Option<std::path::PathBuf> 
     }
     s.browsing = open && chosen.is_none();
     chosen
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_open_browser_lists_folders_then_layouts_and_meshes_in_any_case() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in [
+            "b.lens",
+            "a.OBJ",
+            "head.glb",
+            "eye.gltf",
+            "LEye.STL",
+            "notes.txt",
+            "image.png",
+        ] {
+            std::fs::write(dir.path().join(name), b"").unwrap();
+        }
+        std::fs::create_dir(dir.path().join("meshes")).unwrap();
+        let (folders, files) = openable_entries(dir.path());
+        let names = |v: &[std::path::PathBuf]| -> Vec<String> {
+            v.iter()
+                .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+                .collect()
+        };
+        assert_eq!(names(&folders), ["meshes"]);
+        assert_eq!(
+            names(&files),
+            ["LEye.STL", "a.OBJ", "b.lens", "eye.gltf", "head.glb"]
+        );
+        assert_eq!(
+            openable_entries(&dir.path().join("missing")),
+            (vec![], vec![])
+        );
+    }
 }
