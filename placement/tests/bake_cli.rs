@@ -14,6 +14,17 @@ fn bake(args: &[&str]) -> Output {
         .expect("the bake binary runs")
 }
 
+/// Bakes `count` lenses on `mesh` into `out`.
+fn bake_count(mesh: &Path, out: &Path, count: &str) -> Output {
+    bake(&[
+        mesh.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--count",
+        count,
+    ])
+}
+
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
@@ -164,13 +175,7 @@ fn bad_meshes_get_one_line_errors_and_leave_no_output() {
     ];
     for (mesh, what) in cases {
         let out_path = dir.path().join("out.lens");
-        let out = bake(&[
-            mesh.to_str().unwrap(),
-            "-o",
-            out_path.to_str().unwrap(),
-            "--count",
-            "10",
-        ]);
+        let out = bake_count(&mesh, &out_path, "10");
         assert_input_error(&out, mesh.file_name().unwrap().to_str().unwrap(), what);
         assert!(!out_path.exists(), "no output for {}", mesh.display());
     }
@@ -266,13 +271,7 @@ fn broken_meshes_are_repaired_each_repair_a_warning() {
         let mesh = dir.path().join(name);
         std::fs::write(&mesh, bytes).unwrap();
         let out_path = dir.path().join("out.lens");
-        let out = bake(&[
-            mesh.to_str().unwrap(),
-            "-o",
-            out_path.to_str().unwrap(),
-            "--count",
-            "20",
-        ]);
+        let out = bake_count(&mesh, &out_path, "20");
         let text = stderr(&out);
         assert_eq!(out.status.code(), Some(0), "{name}: {text}");
         let warnings: Vec<&str> = text.lines().filter(|l| l.starts_with("warning:")).collect();

@@ -6,20 +6,14 @@
 mod common;
 
 use glam::{DVec3, Vec3};
-use placement::{bake_mesh, procedural, BakeOptions};
+use placement::procedural;
 use renderer::{luminance_error, Backend, Camera, CpuRenderer, Optics, Quality, NO_LENS};
 
 const SIZE: u32 = 160;
 
 #[test]
 fn a_closed_eye_shows_no_lens_from_its_far_side_and_matches_the_exact_tracer() {
-    let layout = bake_mesh(
-        &procedural::uv_sphere(1.0, 32, 64),
-        &BakeOptions::DEFAULT.with_count(600),
-        &mut |_| {},
-    )
-    .unwrap()
-    .layout;
+    let layout = common::bake(&procedural::uv_sphere(1.0, 32, 64), 600);
     let framed = Camera::framing(&layout, 30.0);
     let (gpu, hashed) = common::gpu();
     let optics = Optics::DEFAULT;

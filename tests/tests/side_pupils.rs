@@ -9,8 +9,7 @@ mod common;
 
 use glam::{DVec3, Vec3};
 use placement::{
-    bake_mesh, procedural, BakeOptions, BakeParamsRaw, HashOptions, LayoutMesh, LensHash,
-    LensLayout, LensRaw, Units,
+    procedural, BakeParamsRaw, HashOptions, LayoutMesh, LensHash, LensLayout, LensRaw, Units,
 };
 use renderer::theory::{lattice_dark_fraction, paraxial_side_pupil_angle, side_pupil_angle};
 use renderer::{Camera, Optics, Quality, NO_LENS};
@@ -170,13 +169,7 @@ fn side_pupils_darken_a_flat_hex_patch_along_its_lattice_at_the_predicted_angle(
 
 #[test]
 fn a_hex_eye_seen_head_on_has_a_ring_of_side_pupils_where_lenses_face_a_neighbour() {
-    let layout = bake_mesh(
-        &procedural::hemisphere(1.0, 48, 96),
-        &BakeOptions::DEFAULT.with_count(2000),
-        &mut |_| {},
-    )
-    .unwrap()
-    .layout;
+    let layout = common::bake(&procedural::hemisphere(1.0, 48, 96), 2000);
     let optics = white_world();
     let camera = Camera {
         from: DVec3::Z * 6.0,

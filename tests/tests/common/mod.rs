@@ -1,5 +1,6 @@
 //! What the GPU test files share: one adapter and one compiled hashed pipeline per test binary.
 
+use placement::{bake_mesh, BakeOptions, LensLayout, Mesh};
 use renderer::{Gpu, HashedRenderer};
 use std::sync::OnceLock;
 
@@ -12,4 +13,12 @@ pub fn gpu() -> &'static (Gpu, HashedRenderer) {
         let renderer = HashedRenderer::new(&gpu);
         (gpu, renderer)
     })
+}
+
+/// `mesh` baked with the default options and `count` lenses.
+#[allow(dead_code)] // Not every test binary bakes.
+pub fn bake(mesh: &Mesh, count: usize) -> LensLayout {
+    bake_mesh(mesh, &BakeOptions::DEFAULT.with_count(count), &mut |_| {})
+        .unwrap()
+        .layout
 }
