@@ -390,6 +390,18 @@ fn encode(
 
 /// Draws once into fresh `width × height` targets and reads both back.
 pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
+    // The info target (8 bytes a pixel) is read back through one buffer.
+    let side = gpu.limits.max_texture_dimension_2d;
+    let pixels = gpu.limits.max_buffer_size / 8;
+    let fits = (1..=side).contains(&width) && (1..=side).contains(&height);
+    if !fits || width as u64 * height as u64 > pixels {
+        return Err(RenderError::ImageSize {
+            width,
+            height,
+            side,
+            pixels,
+        });
+    }
     let device = &gpu.device;
     let targets = Targets::new(gpu, width, height);
     let extent = targets.extent();

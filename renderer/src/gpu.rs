@@ -31,6 +31,14 @@ pub enum RenderError {
         count: u32,
         limit: u32,
     },
+    /// An image this GPU cannot draw in one pass.
+    #[error("a {width}x{height} image is more than this GPU draws in one pass: 1 to {side} pixels a side and at most {pixels} pixels in all")]
+    ImageSize {
+        width: u32,
+        height: u32,
+        side: u32,
+        pixels: u64,
+    },
     /// The device was lost (driver reset, GPU removed, or destroyed) before or during a render.
     #[error(
         "the GPU device was lost ({0}); nothing was rendered — run again to start a new device"

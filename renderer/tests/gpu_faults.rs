@@ -58,6 +58,29 @@ fn a_gpu_whose_storage_bindings_are_too_small_refuses_the_layout_naming_the_limi
 }
 
 #[test]
+fn an_image_larger_than_the_gpu_draws_is_refused_and_so_is_an_empty_one() {
+    let layout = default_layout();
+    let gpu = gpu_with(|limits| limits.max_texture_dimension_2d = 256);
+    let error = draw(&gpu, &layout, 512, &Quality::DEFAULT)
+        .err()
+        .expect("refused");
+    assert!(
+        error.to_string().contains(
+            "a 512x512 image is more than this GPU draws in one pass: 1 to 256 pixels a side"
+        ),
+        "{error}"
+    );
+    let error = draw(&gpu, &layout, 0, &Quality::DEFAULT)
+        .err()
+        .expect("refused");
+    assert!(
+        matches!(error, RenderError::ImageSize { width: 0, .. }),
+        "{error}"
+    );
+    assert!(draw(&gpu, &layout, 256, &Quality::DEFAULT).is_ok());
+}
+
+#[test]
 fn a_device_lost_before_a_render_is_an_error_and_so_is_every_render_after() {
     let gpu = gpu_with(|_| {});
     let layout = default_layout();

@@ -185,6 +185,7 @@ fn main() -> ExitCode {
                     | JobError::Render(
                         RenderError::TooLarge { .. }
                             | RenderError::TooDense { .. }
+                            | RenderError::ImageSize { .. }
                             | RenderError::NoUvs { .. }
                     )
             );
