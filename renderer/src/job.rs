@@ -7,7 +7,7 @@ use crate::gpu::{Gpu, RenderError};
 use crate::hashed::HashedRenderer;
 use crate::optics::Optics;
 use crate::quality::{Backend, Quality};
-use crate::stats::{lens_stats, mean_tests_per_pixel, pupil};
+use crate::stats::{lens_stats, mean_tests_per_pixel, pupil, side_pupil};
 use crate::uv_grid::UvGridRenderer;
 use glam::DVec3;
 use placement::{LayoutError, LensLayout};
@@ -177,6 +177,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let stats = lens_stats(&frame, &layout, &camera);
     let tests = mean_tests_per_pixel(&frame);
     let pupil = pupil(&stats, &layout, &camera);
+    let side = side_pupil(&stats, &layout, &camera, optics);
     let report = serde_json::json!({
         "layout": name,
         "lenses": layout.lenses.len(),
@@ -202,6 +203,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "mean_axis": pupil.mean_axis.map(|a| a.to_array()),
             "angle_to_camera_deg": pupil.angle_to_camera,
             "angular_radius_deg": pupil.angular_radius,
+        },
+        "side_pupil": {
+            "predicted_angle_deg": side.predicted_angle,
+            "facing_neighbour_brightness": side.facing,
+            "facing_neighbour_lenses": side.facing_lenses,
+            "between_neighbours_brightness": side.between,
+            "between_neighbours_lenses": side.between_lenses,
+            "nearer_axis_brightness": side.inner,
+            "nearer_axis_lenses": side.inner_lenses,
         },
         "bench": bench,
     });

@@ -100,5 +100,8 @@ pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};
 pub use seam_image::{
     image_seam_score, pixels_per_spacing, FacetJumps, ImageFeatures, ImageSeamOptions, SeamView,
 };
-pub use stats::{lens_stats, mean_tests_per_pixel, pupil, LensStat, Pupil};
+pub use stats::{
+    lens_stats, mean_tests_per_pixel, pupil, side_pupil, LensStat, Pupil, SidePupil,
+    BETWEEN_NEIGHBOURS, FACING_NEIGHBOUR,
+};
 pub use uv_grid::{default_cells, uv_grid_centres, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};

@@ -8,12 +8,24 @@
 //! optical axes; its *angle to the camera* is the angle between that axis and the direction from
 //! their mean centre to the camera; its *angular radius* is √2 × the RMS angle between each dark
 //! lens's axis and the mean axis (exact for axes filling a disk uniformly).
+//!
+//! The *side pupils* ([`side_pupil`], the report's `side_pupil`) are measured where the optics puts
+//! them ([`crate::theory`]): per judged lens, its view angle (between its axis and the direction to
+//! the camera) against its own side-pupil angle `θ_1 = atan(a (1 − D / R) / D)`, with `a` its
+//! spacing, `D` the pigment depth and `R` the eye's local radius of curvature (its spacing over the
+//! mean angle between its axis and its neighbours'). Lenses in the *ring* (view angle from
+//! `θ_1 − 4°` to `θ_1 + 6°`) whose view leans toward a neighbour (within 10° of a lattice
+//! direction) are where the image lands on that neighbour's rhabdom; their mean brightness is
+//! reported against ring lenses leaning between neighbours (over 20° off) and lenses facing a
+//! neighbour nearer the axis (`θ_1 − 22°` to `θ_1 − 12°`).
 
 use crate::camera::Camera;
 use crate::color::luminance;
 use crate::frame::{Frame, NO_LENS};
+use crate::optics::Optics;
+use crate::theory::paraxial_side_pupil_angle;
 use glam::{DVec3, Vec3};
-use placement::LensLayout;
+use placement::{LensLayout, PointGrid};
 
 /// One lens as a frame sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,19 +93,15 @@ pub fn lens_stats(frame: &Frame, layout: &LensLayout, camera: &Camera) -> Vec<Le
 
 /// The pseudopupil: the dark lenses and where their axes point.
 pub fn pupil(stats: &[LensStat], layout: &LensLayout, camera: &Camera) -> Pupil {
-    let mut pixels: Vec<u32> = stats.iter().map(|s| s.pixels).filter(|&p| p > 0).collect();
-    if pixels.is_empty() {
+    let judged = judged(stats);
+    if judged.is_empty() {
         return Pupil::default();
     }
-    pixels.sort_unstable();
-    let min_pixels = (pixels[pixels.len() / 2] as f64 * MIN_PIXEL_FRACTION).max(1.0) as u32;
-    let judged = |s: &&LensStat| s.pixels >= min_pixels;
-    let mut lit: Vec<f64> = stats.iter().filter(judged).map(|s| s.brightness).collect();
+    let mut lit: Vec<f64> = judged.iter().map(|s| s.brightness).collect();
     lit.sort_by(f64::total_cmp);
     let median = lit[lit.len() / 2];
-    let dark_lenses: Vec<u32> = stats
+    let dark_lenses: Vec<u32> = judged
         .iter()
-        .filter(judged)
         .filter(|s| s.brightness < DARK_FRACTION * median)
         .map(|s| s.id)
         .collect();
@@ -127,6 +135,119 @@ pub fn pupil(stats: &[LensStat], layout: &LensLayout, camera: &Camera) -> Pupil 
         mean_axis: Some(mean_axis),
         dark_lenses,
     }
+}
+
+/// The side-pupil ring of a frame; see the module docs for each figure.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SidePupil {
+    /// The median of the judged lenses' own side-pupil angles, in degrees.
+    pub predicted_angle: Option<f64>,
+    /// Mean brightness (and count) of the ring's lenses whose view leans toward a neighbour.
+    pub facing: Option<f64>,
+    pub facing_lenses: usize,
+    /// The same for the ring's lenses whose view leans between neighbours.
+    pub between: Option<f64>,
+    pub between_lenses: usize,
+    /// The same for lenses facing a neighbour nearer the axis than the ring.
+    pub inner: Option<f64>,
+    pub inner_lenses: usize,
+}
+
+/// Where a lens's view leans, for [`side_pupil`]: within this many degrees of a lattice direction
+/// it faces a neighbour; beyond [`BETWEEN_NEIGHBOURS`] it leans between two.
+pub const FACING_NEIGHBOUR: f64 = 10.0;
+pub const BETWEEN_NEIGHBOURS: f64 = 20.0;
+
+/// The side-pupil ring (see the module docs) of a frame drawn with `optics`.
+pub fn side_pupil(
+    stats: &[LensStat],
+    layout: &LensLayout,
+    camera: &Camera,
+    optics: &Optics,
+) -> SidePupil {
+    let judged = judged(stats);
+    if judged.is_empty() {
+        return SidePupil::default();
+    }
+    let centres: Vec<DVec3> = (0..layout.lenses.len())
+        .map(|i| layout.world_center(i))
+        .collect();
+    let axis = |i: usize| Vec3::from(layout.lenses[i].axis).as_dvec3();
+    let grid = PointGrid::new(&centres, layout.bake.spacing.max(f64::MIN_POSITIVE));
+    let angle = |a: DVec3, b: DVec3| a.dot(b).clamp(-1.0, 1.0).acos();
+    // Per judged lens: (view angle, own side-pupil angle, facing a neighbour?, brightness).
+    let lenses: Vec<(f64, f64, Option<bool>, f64)> = judged
+        .iter()
+        .filter_map(|s| {
+            let i = s.id as usize;
+            let lens = &layout.lenses[i];
+            let (c, a) = (centres[i], axis(i));
+            let view = camera.direction_from(c);
+            let lean = (view - a * view.dot(a)).normalize_or_zero();
+            let reach = 1.4 * lens.spacing as f64;
+            let (mut off_lattice, mut curvature, mut neighbours) = (90f64, 0.0, 0usize);
+            grid.for_each_within(&centres, c, reach, |j, distance| {
+                let j = j as usize;
+                if j == i {
+                    return;
+                }
+                let step = (centres[j] - c) - a * (centres[j] - c).dot(a);
+                let off = angle(step.normalize_or_zero(), lean)
+                    .min(angle(-step.normalize_or_zero(), lean));
+                off_lattice = off_lattice.min(off.to_degrees());
+                curvature += angle(a, axis(j)) / distance;
+                neighbours += 1;
+            });
+            if neighbours == 0 {
+                return None;
+            }
+            let eye_radius = (neighbours as f64 / curvature.max(f64::MIN_POSITIVE)).min(f64::MAX);
+            let depth = optics.depth_in_radii() * lens.radius as f64;
+            let theta_1 =
+                paraxial_side_pupil_angle(depth, lens.spacing as f64, eye_radius).to_degrees();
+            let facing = if off_lattice < FACING_NEIGHBOUR {
+                Some(true)
+            } else if off_lattice > BETWEEN_NEIGHBOURS {
+                Some(false)
+            } else {
+                None
+            };
+            Some((angle(a, view).to_degrees(), theta_1, facing, s.brightness))
+        })
+        .collect();
+    let mean = |keep: &dyn Fn(&(f64, f64, Option<bool>, f64)) -> bool| {
+        let b: Vec<f64> = lenses.iter().filter(|l| keep(l)).map(|l| l.3).collect();
+        let n = b.len();
+        ((n > 0).then(|| b.iter().sum::<f64>() / n as f64), n)
+    };
+    let in_ring = |l: &(f64, f64, Option<bool>, f64)| (l.1 - 4.0..l.1 + 6.0).contains(&l.0);
+    let nearer = |l: &(f64, f64, Option<bool>, f64)| (l.1 - 22.0..l.1 - 12.0).contains(&l.0);
+    let (facing, facing_lenses) = mean(&|l| in_ring(l) && l.2 == Some(true));
+    let (between, between_lenses) = mean(&|l| in_ring(l) && l.2 == Some(false));
+    let (inner, inner_lenses) = mean(&|l| nearer(l) && l.2 == Some(true));
+    let mut predicted: Vec<f64> = lenses.iter().map(|l| l.1).collect();
+    predicted.sort_by(f64::total_cmp);
+    SidePupil {
+        predicted_angle: predicted.get(predicted.len() / 2).copied(),
+        facing,
+        facing_lenses,
+        between,
+        between_lenses,
+        inner,
+        inner_lenses,
+    }
+}
+
+/// The lenses a frame says something reliable about: those covering at least
+/// [`MIN_PIXEL_FRACTION`] of the median lens's pixels.
+fn judged(stats: &[LensStat]) -> Vec<&LensStat> {
+    let mut pixels: Vec<u32> = stats.iter().map(|s| s.pixels).filter(|&p| p > 0).collect();
+    if pixels.is_empty() {
+        return Vec::new();
+    }
+    pixels.sort_unstable();
+    let min_pixels = (pixels[pixels.len() / 2] as f64 * MIN_PIXEL_FRACTION).max(1.0) as u32;
+    stats.iter().filter(|s| s.pixels >= min_pixels).collect()
 }
 
 /// Mean sphere tests per pixel over the pixels on the eye (those whose ray made any test), all

@@ -239,6 +239,14 @@ fn report_lens_stats_and_bench() {
         json["pupil"]["angle_to_camera_deg"].as_f64().unwrap() < 5.0,
         "{json}"
     );
+    // The side-pupil ring is measured where the optics puts it: 40-60° off the lens axes here.
+    let side = &json["side_pupil"];
+    let predicted = side["predicted_angle_deg"].as_f64().unwrap();
+    assert!((40.0..60.0).contains(&predicted), "{side}");
+    assert!(
+        side["facing_neighbour_lenses"].as_u64().unwrap() > 0,
+        "{side}"
+    );
     assert!(json["mean_sphere_tests_per_pixel"].as_f64().unwrap() >= 1.0);
     assert_eq!(json["bench"]["frames"], 2);
     assert!(json["bench"]["median_ms"].as_f64().unwrap() > 0.0);

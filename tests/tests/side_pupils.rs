@@ -7,12 +7,12 @@
 
 mod common;
 
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 use placement::{
     procedural, BakeParamsRaw, HashOptions, LayoutMesh, LensHash, LensLayout, LensRaw, Units,
 };
 use renderer::theory::{lattice_dark_fraction, paraxial_side_pupil_angle, side_pupil_angle};
-use renderer::{Camera, Optics, Quality, NO_LENS};
+use renderer::{lens_stats, side_pupil, Camera, Optics, Quality, NO_LENS};
 
 /// White background and environment, so that only rhabdoms are dark.
 fn white_world() -> Optics {
@@ -190,76 +190,38 @@ fn a_hex_eye_seen_head_on_has_a_ring_of_side_pupils_where_lenses_face_a_neighbou
             768,
         )
         .unwrap();
+    let ring = side_pupil(
+        &lens_stats(&frame, &layout, &camera),
+        &layout,
+        &camera,
+        &optics,
+    );
     let spacing = layout.bake.spacing;
-    let depth = focal_depth(&optics) * 0.5 * spacing;
-    let predicted = paraxial_side_pupil_angle(depth, spacing, 1.0).to_degrees();
-    let centres: Vec<DVec3> = (0..layout.lenses.len())
-        .map(|i| layout.world_center(i))
-        .collect();
-    // Per lens: its view angle, whether the view leans toward a neighbour (within 10° of a lattice
-    // direction, where the image can land on that neighbour's rhabdom) or between two (over 20°),
-    // and its brightness.
-    let lenses: Vec<(f64, Option<bool>, f64)> = renderer::lens_stats(&frame, &layout, &camera)
-        .iter()
-        .filter(|s| s.pixels >= 20)
-        .map(|s| {
-            let (c, axis) = (
-                centres[s.id as usize],
-                Vec3::from(layout.lenses[s.id as usize].axis).as_dvec3(),
-            );
-            let view = (camera.from - c).normalize();
-            let lean = (view - axis * view.dot(axis)).normalize_or_zero();
-            let off_lattice = centres
-                .iter()
-                .filter(|&&n| n != c && n.distance(c) < 1.4 * spacing)
-                .map(|&n| {
-                    let step = (n - c) - axis * (n - c).dot(axis);
-                    step.normalize()
-                        .dot(lean)
-                        .abs()
-                        .min(1.0)
-                        .acos()
-                        .to_degrees()
-                })
-                .fold(90.0, f64::min);
-            let facing = (off_lattice < 10.0)
-                .then_some(true)
-                .or((off_lattice > 20.0).then_some(false));
-            (
-                axis.dot(view).min(1.0).acos().to_degrees(),
-                facing,
-                s.brightness,
-            )
-        })
-        .collect();
-    let mean = |lo: f64, hi: f64, facing: bool| {
-        let b: Vec<f64> = lenses
-            .iter()
-            .filter(|l| l.1 == Some(facing) && (lo..hi).contains(&l.0))
-            .map(|l| l.2)
-            .collect();
-        (b.iter().sum::<f64>() / b.len().max(1) as f64, b.len())
-    };
-    let ring = (predicted - 4.0, predicted + 6.0);
-    let (in_ring, ring_count) = mean(ring.0, ring.1, true);
-    let (inside, _) = mean(30.0, 40.0, true);
-    let (between, between_count) = mean(ring.0, ring.1, false);
+    let paraxial = paraxial_side_pupil_angle(focal_depth(&optics) * 0.5 * spacing, spacing, 1.0);
     eprintln!(
-        "hemisphere head-on, side-pupil ring at {:.0}–{:.0}° (paraxial {predicted:.1}°): \
-         lenses facing a neighbour {in_ring:.3} ({ring_count}), between neighbours {between:.3} \
-         ({between_count}), facing a neighbour at 30–40° {inside:.3}",
-        ring.0, ring.1
+        "hemisphere head-on, side-pupil ring (paraxial {:.1}°): {ring:?}",
+        paraxial.to_degrees()
+    );
+    let predicted = ring.predicted_angle.expect("lenses judged");
+    assert!(
+        (predicted - paraxial.to_degrees()).abs() < 2.0,
+        "the lenses' own side-pupil angles ({predicted:.1}°) follow the unit sphere's"
     );
     assert!(
-        ring_count >= 50 && between_count >= 20,
+        ring.facing_lenses >= 50 && ring.between_lenses >= 20,
         "too few lenses to tell"
     );
-    assert!(
-        in_ring < 0.93 * inside,
-        "no side-pupil ring: {in_ring:.3} against {inside:.3} nearer the pupil"
+    let (facing, between, inner) = (
+        ring.facing.unwrap(),
+        ring.between.unwrap(),
+        ring.inner.unwrap(),
     );
     assert!(
-        in_ring < 0.96 * between,
-        "the ring is not where lenses face a neighbour: {in_ring:.3} against {between:.3}"
+        facing < 0.93 * inner,
+        "no side-pupil ring: {facing:.3} against {inner:.3} nearer the pupil"
+    );
+    assert!(
+        facing < 0.96 * between,
+        "the ring is not where lenses face a neighbour: {facing:.3} against {between:.3}"
     );
 }
