@@ -158,6 +158,16 @@ pub struct SidePupil {
 pub const FACING_NEIGHBOUR: f64 = 10.0;
 pub const BETWEEN_NEIGHBOURS: f64 = 20.0;
 
+/// A judged lens as the side-pupil ring sees it: its view angle and own side-pupil angle
+/// (degrees), whether its view leans toward a neighbour (`None`: neither toward nor between), and
+/// its brightness.
+struct RingLens {
+    view: f64,
+    theta_1: f64,
+    facing: Option<bool>,
+    brightness: f64,
+}
+
 /// The side-pupil ring (see the module docs) of a frame drawn with `optics`.
 pub fn side_pupil(
     stats: &[LensStat],
@@ -175,8 +185,7 @@ pub fn side_pupil(
     let axis = |i: usize| Vec3::from(layout.lenses[i].axis).as_dvec3();
     let grid = PointGrid::new(&centres, layout.bake.spacing.max(f64::MIN_POSITIVE));
     let angle = |a: DVec3, b: DVec3| a.dot(b).clamp(-1.0, 1.0).acos();
-    // Per judged lens: (view angle, own side-pupil angle, facing a neighbour?, brightness).
-    let lenses: Vec<(f64, f64, Option<bool>, f64)> = judged
+    let lenses: Vec<RingLens> = judged
         .iter()
         .filter_map(|s| {
             let i = s.id as usize;
@@ -212,20 +221,29 @@ pub fn side_pupil(
             } else {
                 None
             };
-            Some((angle(a, view).to_degrees(), theta_1, facing, s.brightness))
+            Some(RingLens {
+                view: angle(a, view).to_degrees(),
+                theta_1,
+                facing,
+                brightness: s.brightness,
+            })
         })
         .collect();
-    let mean = |keep: &dyn Fn(&(f64, f64, Option<bool>, f64)) -> bool| {
-        let b: Vec<f64> = lenses.iter().filter(|l| keep(l)).map(|l| l.3).collect();
+    let mean = |keep: &dyn Fn(&RingLens) -> bool| {
+        let b: Vec<f64> = lenses
+            .iter()
+            .filter(|l| keep(l))
+            .map(|l| l.brightness)
+            .collect();
         let n = b.len();
         ((n > 0).then(|| b.iter().sum::<f64>() / n as f64), n)
     };
-    let in_ring = |l: &(f64, f64, Option<bool>, f64)| (l.1 - 4.0..l.1 + 6.0).contains(&l.0);
-    let nearer = |l: &(f64, f64, Option<bool>, f64)| (l.1 - 22.0..l.1 - 12.0).contains(&l.0);
-    let (facing, facing_lenses) = mean(&|l| in_ring(l) && l.2 == Some(true));
-    let (between, between_lenses) = mean(&|l| in_ring(l) && l.2 == Some(false));
-    let (inner, inner_lenses) = mean(&|l| nearer(l) && l.2 == Some(true));
-    let mut predicted: Vec<f64> = lenses.iter().map(|l| l.1).collect();
+    let in_ring = |l: &RingLens| (l.theta_1 - 4.0..l.theta_1 + 6.0).contains(&l.view);
+    let nearer = |l: &RingLens| (l.theta_1 - 22.0..l.theta_1 - 12.0).contains(&l.view);
+    let (facing, facing_lenses) = mean(&|l| in_ring(l) && l.facing == Some(true));
+    let (between, between_lenses) = mean(&|l| in_ring(l) && l.facing == Some(false));
+    let (inner, inner_lenses) = mean(&|l| nearer(l) && l.facing == Some(true));
+    let mut predicted: Vec<f64> = lenses.iter().map(|l| l.theta_1).collect();
     predicted.sort_by(f64::total_cmp);
     SidePupil {
         predicted_angle: predicted.get(predicted.len() / 2).copied(),
