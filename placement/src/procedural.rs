@@ -1,10 +1,13 @@
-//! Procedural test surfaces: the meshes in `assets/` and the benchmarks' inputs are made here.
+//! Procedural test surfaces: the meshes in `assets/` and the benchmarks' inputs are made here, and
+//! one ready-made layout ([`hex_patch`], an ideal flat lattice for optics checks).
 //!
 //! Every shape is a parametric grid with UVs from its parameters, so each has the UV layout its
 //! name promises (seams, poles, islands); the grid is triangulated quad by quad and triangles that
 //! collapse at a pole are left out.
 
-use crate::mesh::{Mesh, Part};
+use crate::hash::{HashOptions, LensHash};
+use crate::layout::{BakeParamsRaw, LayoutMesh, LensLayout, LensRaw};
+use crate::mesh::{Mesh, Part, Units};
 use glam::DVec3;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -158,6 +161,39 @@ pub fn insect_head(rings: usize, segments: usize) -> Mesh {
     mesh
 }
 
+/// A flat hexagonal patch of touching lenses `spacing` apart in the plane z = 0, axes +z: `2 n + 1`
+/// rows of `2 n + 1`, one lattice direction along +x, on a square envelope twice as wide. The ideal
+/// lattice the optics is derived on (side pupils, cross-checks).
+pub fn hex_patch(n: i32, spacing: f32) -> LensLayout {
+    let row = spacing * 3f32.sqrt() / 2.0;
+    let lenses: Vec<LensRaw> = (-n..=n)
+        .flat_map(|j| (-n..=n).map(move |i| (i, j)))
+        .map(|(i, j)| LensRaw {
+            center: [(i as f32 + 0.5 * j as f32) * spacing, j as f32 * row, 0.0],
+            radius: 0.5 * spacing,
+            axis: [0.0, 0.0, 1.0],
+            spacing,
+        })
+        .collect();
+    let e = 2.0 * n as f32 * spacing;
+    LensLayout {
+        origin: DVec3::ZERO,
+        units: Units::Unspecified,
+        bake: BakeParamsRaw {
+            spacing: spacing as f64,
+            ..Default::default()
+        },
+        hash: LensHash::build(&lenses, &HashOptions::DEFAULT),
+        lenses,
+        mesh: LayoutMesh {
+            positions: vec![[-e, -e, 0.0], [e, -e, 0.0], [e, e, 0.0], [-e, e, 0.0]],
+            normals: vec![[0.0, 0.0, 1.0]; 4],
+            uvs: None,
+            indices: vec![[0, 1, 2], [0, 2, 3]],
+        },
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -185,6 +221,20 @@ mod tests {
                 surface.repairs
             );
         }
+    }
+
+    #[test]
+    fn the_hex_patch_is_a_valid_layout_of_touching_lenses() {
+        let patch = hex_patch(3, 2.0);
+        assert_eq!(patch.lenses.len(), 49);
+        patch.hash.validate(&patch.lenses).unwrap();
+        let bytes = patch.to_bytes();
+        let back = LensLayout::from_bytes(&bytes, std::path::Path::new("patch.lens")).unwrap();
+        assert_eq!(back.to_bytes(), bytes);
+        let c = |i: usize| glam::Vec3::from(patch.lenses[i].center);
+        // Neighbours along a row and across rows are one spacing apart.
+        assert!((c(25).distance(c(24)) - 2.0).abs() < 1e-5);
+        assert!((c(24).distance(c(31)) - 2.0).abs() < 1e-5);
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! Renders `assets/pseudopupil.png` (the default eye from three directions, the pseudopupil
-//! sliding over it as the camera moves) and `assets/drosophila.png` (the micro-CT fruit-fly eye
-//! baked with its real facet count). `cargo run --release -p renderer --example render_figures`
+//! sliding over it as the camera moves), `assets/drosophila.png` (the micro-CT fruit-fly eye
+//! baked with its real facet count) and `assets/side_pupils.png` (a flat hex patch seen 0°, 30°
+//! and 54° off its axes along a lattice direction, and 54° between two: the side pupil).
+//! `cargo run --release -p renderer --example render_figures`
 
 use glam::DVec3;
 use renderer::{Camera, Gpu, HashedRenderer, Optics, Quality};
@@ -66,6 +68,41 @@ fn main() -> anyhow::Result<()> {
     )?;
     let out = assets.join("drosophila.png");
     frame.to_image().save(&out)?;
+    println!("wrote {}", out.display());
+
+    // The side pupil: a white world, so only rhabdoms are dark.
+    let patch = placement::procedural::hex_patch(12, 1.0);
+    let mut white = Optics::DEFAULT;
+    white.background = [1.0; 3];
+    white.environment = [1.0; 3];
+    let side = 256;
+    let mut figure = image::RgbaImage::new(4 * side, side);
+    for (k, (theta, azimuth)) in [(0.0f64, 0.0f64), (30.0, 0.0), (54.0, 0.0), (54.0, 30.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let (t, a) = (theta.to_radians(), azimuth.to_radians());
+        let toward = DVec3::new(t.sin() * a.cos(), t.sin() * a.sin(), t.cos());
+        let camera = Camera {
+            from: toward * 60.0,
+            at: DVec3::ZERO,
+            up: DVec3::Z.cross(toward).cross(toward).normalize_or(DVec3::Y),
+            fov: 4.0,
+        };
+        let frame = renderer.render(
+            &gpu,
+            &patch,
+            "hex patch",
+            &camera,
+            &white,
+            &Quality::DEFAULT,
+            side,
+            side,
+        )?;
+        image::imageops::replace(&mut figure, &frame.to_image(), (k as u32 * side) as i64, 0);
+    }
+    let out = assets.join("side_pupils.png");
+    figure.save(&out)?;
     println!("wrote {}", out.display());
     Ok(())
 }

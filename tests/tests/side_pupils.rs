@@ -8,9 +8,7 @@
 mod common;
 
 use glam::DVec3;
-use placement::{
-    procedural, BakeParamsRaw, HashOptions, LayoutMesh, LensHash, LensLayout, LensRaw, Units,
-};
+use placement::{procedural, LensLayout};
 use renderer::theory::{lattice_dark_fraction, paraxial_side_pupil_angle, side_pupil_angle};
 use renderer::{lens_stats, side_pupil, Camera, Optics, Quality, NO_LENS};
 
@@ -25,38 +23,6 @@ fn white_world() -> Optics {
 /// The pigment layer's depth behind each lens centre, in lens radii, at the default focus.
 fn focal_depth(optics: &Optics) -> f64 {
     optics.ior / (2.0 * (optics.ior - 1.0))
-}
-
-/// A flat hexagonal patch of touching unit-spacing lenses in z = 0, `2n + 1` rows of `2n + 1`,
-/// one lattice direction along +x, axes +z.
-fn hex_patch(n: i32) -> LensLayout {
-    let row = 3f32.sqrt() / 2.0;
-    let lenses: Vec<LensRaw> = (-n..=n)
-        .flat_map(|j| (-n..=n).map(move |i| (i, j)))
-        .map(|(i, j)| LensRaw {
-            center: [i as f32 + 0.5 * j as f32, j as f32 * row, 0.0],
-            radius: 0.5,
-            axis: [0.0, 0.0, 1.0],
-            spacing: 1.0,
-        })
-        .collect();
-    let e = 2.0 * n as f32;
-    LensLayout {
-        origin: DVec3::ZERO,
-        units: Units::Unspecified,
-        bake: BakeParamsRaw {
-            spacing: 1.0,
-            ..Default::default()
-        },
-        hash: LensHash::build(&lenses, &HashOptions::DEFAULT),
-        lenses,
-        mesh: LayoutMesh {
-            positions: vec![[-e, -e, 0.0], [e, -e, 0.0], [e, e, 0.0], [-e, e, 0.0]],
-            normals: vec![[0.0, 0.0, 1.0]; 4],
-            uvs: None,
-            indices: vec![[0, 1, 2], [0, 2, 3]],
-        },
-    }
 }
 
 /// Mean linear luminance of the patch's lens pixels, seen from far away `theta_deg` off the axes
@@ -107,7 +73,7 @@ fn side_pupils_darken_a_flat_hex_patch_along_its_lattice_at_the_predicted_angle(
     let principal = renderer::theory::pupil_radius(n, depth, rhabdom, 0.5);
     let predicted = side_pupil_angle(n, depth, rhabdom, spacing, principal + 10f64.to_radians());
     let paraxial = paraxial_side_pupil_angle(depth, spacing, f64::INFINITY);
-    let layout = hex_patch(12);
+    let layout = procedural::hex_patch(12, 1.0);
     let sweep: Vec<(f64, f64, f64)> = (30..=70)
         .map(|deg| {
             let theta = deg as f64;
