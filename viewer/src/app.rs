@@ -6,7 +6,8 @@ use crate::overlay::{self, DebugView};
 use crate::panel::{side_panel, Action, Readout, Settings};
 use placement::{BakeOptions, LensLayout, Progress};
 use renderer::{
-    lens_stats, pupil, Camera, Frame, Gpu, HashedRenderer, UploadedLayout, UvGridRenderer, View,
+    lens_stats, pupil, side_pupil, Camera, Frame, Gpu, HashedRenderer, UploadedLayout,
+    UvGridRenderer, View,
 };
 use std::path::{Path, PathBuf};
 use std::sync::{mpsc, Arc};
@@ -529,6 +530,8 @@ impl App {
                     let p = pupil(&stats, &self.shown, &camera);
                     self.readout.dark_lenses = p.dark_lenses.len();
                     self.readout.pupil_angle = p.angle_to_camera;
+                    self.readout.side_pupil =
+                        side_pupil(&stats, &self.shown, &camera, &self.settings.optics);
                     let (pixels, top) = overlay::pixels(&frame, &self.shown, self.settings.debug);
                     self.readout.scale_top = top;
                     let size = [frame.width as usize, frame.height as usize];

@@ -71,6 +71,7 @@ pub struct Readout {
     pub view_size: (u32, u32),
     pub dark_lenses: usize,
     pub pupil_angle: Option<f64>,
+    pub side_pupil: renderer::SidePupil,
     pub command: String,
     pub status: String,
     /// A bake in progress: what it is doing and how far (0-1).
@@ -103,6 +104,18 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
         )),
         None => ui.label("pupil: none found"),
     };
+    let side = &r.side_pupil;
+    if let (Some(angle), Some(facing), Some(between)) =
+        (side.predicted_angle, side.facing, side.between)
+    {
+        ui.label(format!(
+            "side pupils at {angle:.0}°: lenses facing a neighbour {facing:.3}, between {between:.3}"
+        ))
+        .on_hover_text(
+            "mean brightness of the lenses seen about the side-pupil angle off their axes whose \
+             view leans toward a neighbour (whose rhabdom the image reaches) or between two",
+        );
+    }
     if let Some((stage, fraction)) = &r.baking {
         ui.add(egui::ProgressBar::new(*fraction).text(stage.as_str()));
     }
