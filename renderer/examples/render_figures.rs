@@ -83,12 +83,7 @@ fn main() -> anyhow::Result<()> {
     {
         let (t, a) = (theta.to_radians(), azimuth.to_radians());
         let toward = DVec3::new(t.sin() * a.cos(), t.sin() * a.sin(), t.cos());
-        let camera = Camera {
-            from: toward * 60.0,
-            at: DVec3::ZERO,
-            up: DVec3::Z.cross(toward).cross(toward).normalize_or(DVec3::Y),
-            fov: 4.0,
-        };
+        let camera = Camera::toward(DVec3::ZERO, toward, 60.0, 4.0);
         let frame = renderer.render(
             &gpu,
             &patch,

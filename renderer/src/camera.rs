@@ -39,15 +39,21 @@ impl Camera {
             .fold(0.0, f64::max)
             + r_max;
         let distance = 1.15 * extent.max(f64::MIN_POSITIVE) / (0.5 * fov.to_radians()).sin();
-        let up = if axis.z.abs() < 0.9 {
-            DVec3::Z
-        } else {
-            DVec3::Y
-        };
+        Camera::toward(centroid, axis, distance, fov)
+    }
+
+    /// Looks at `at` from `distance` away in `direction`; up is +z, or +y where the view is within
+    /// about 25° of vertical.
+    pub fn toward(at: DVec3, direction: DVec3, distance: f64, fov: f64) -> Camera {
+        let direction = direction.normalize_or(DVec3::Z);
         Camera {
-            from: centroid + axis * distance,
-            at: centroid,
-            up,
+            from: at + direction * distance,
+            at,
+            up: if direction.z.abs() < 0.9 {
+                DVec3::Z
+            } else {
+                DVec3::Y
+            },
             fov,
         }
     }

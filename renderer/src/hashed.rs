@@ -67,17 +67,15 @@ impl HashedRenderer {
         width: u32,
         height: u32,
     ) -> Result<Frame, RenderError> {
-        gpu.scoped(|| {
-            let uploaded = UploadedLayout::new(gpu, layout, path)?;
-            let view = View {
-                camera,
-                optics,
-                quality,
-                width,
-                height,
-            };
-            self.render_uploaded(gpu, &uploaded, &view)
-        })
+        let uploaded = gpu.scoped(|| UploadedLayout::new(gpu, layout, path))?;
+        let view = View {
+            camera,
+            optics,
+            quality,
+            width,
+            height,
+        };
+        self.render_uploaded(gpu, &uploaded, &view)
     }
 
     /// Renders a layout uploaded once (for many views, as a window draws them).

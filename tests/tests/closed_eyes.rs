@@ -19,16 +19,7 @@ fn a_closed_eye_shows_no_lens_from_its_far_side_and_matches_the_exact_tracer() {
     let optics = Optics::DEFAULT;
     let cpu = CpuRenderer::new(&layout, &optics);
     for toward in [DVec3::Z, DVec3::X, DVec3::new(0.3, -0.8, 0.5)] {
-        let toward = toward.normalize();
-        let camera = Camera {
-            from: framed.at + toward * framed.from.distance(framed.at),
-            up: if toward.z.abs() < 0.9 {
-                DVec3::Z
-            } else {
-                DVec3::Y
-            },
-            ..framed
-        };
+        let camera = Camera::toward(framed.at, toward, framed.from.distance(framed.at), 30.0);
         let frame = hashed
             .render(
                 gpu,

@@ -55,13 +55,7 @@ fn optics() -> Optics {
 
 /// Camera 6 units from the hemisphere's centre in direction `d`, looking at the centre.
 fn camera_toward(d: DVec3) -> Camera {
-    let d = d.normalize();
-    Camera {
-        from: d * 6.0,
-        at: DVec3::ZERO,
-        up: if d.z.abs() < 0.9 { DVec3::Z } else { DVec3::Y },
-        fov: 24.0,
-    }
+    Camera::toward(DVec3::ZERO, d, 6.0, 24.0)
 }
 
 /// Centroid and count of the dark (rhabdom) pixels: every channel far below the pigment's red

@@ -132,18 +132,7 @@ fn hashed_images_of_scrambled_uvs_equal_those_of_clean_uvs() {
 /// The camera `dir` from the layout's lens centroid, as far as [`Camera::framing`] would put it.
 fn camera_toward(layout: &LensLayout, dir: DVec3) -> Camera {
     let framed = Camera::framing(layout, 30.0);
-    let distance = framed.from.distance(framed.at);
-    let dir = dir.normalize();
-    Camera {
-        from: framed.at + dir * distance,
-        at: framed.at,
-        up: if dir.z.abs() < 0.9 {
-            DVec3::Z
-        } else {
-            DVec3::Y
-        },
-        fov: 30.0,
-    }
+    Camera::toward(framed.at, dir, framed.from.distance(framed.at), 30.0)
 }
 
 /// `camera` turned by `degrees` about `axis` through the point it looks at.

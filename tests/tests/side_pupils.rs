@@ -35,12 +35,7 @@ fn patch_brightness(
 ) -> f64 {
     let (t, p) = (theta_deg.to_radians(), azimuth_deg.to_radians());
     let toward = DVec3::new(t.sin() * p.cos(), t.sin() * p.sin(), t.cos());
-    let camera = Camera {
-        from: toward * 60.0,
-        at: DVec3::ZERO,
-        up: DVec3::Z.cross(toward).cross(toward).normalize_or(DVec3::Y),
-        fov: 4.0,
-    };
+    let camera = Camera::toward(DVec3::ZERO, toward, 60.0, 4.0);
     let (gpu, hashed) = common::gpu();
     let frame = hashed
         .render(

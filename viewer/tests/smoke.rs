@@ -23,9 +23,7 @@ fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
         fov: 35.0,
     };
     let v = |p: DVec3| format!("{},{},{}", p.x, p.y, p.z);
-    let viewer = env!("CARGO_BIN_EXE_viewer");
     let args = [
-        viewer.to_string(),
         default_layout().display().to_string(),
         "--frames".into(),
         "3".into(),
@@ -42,17 +40,7 @@ fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
         "--fov".into(),
         "35".into(),
     ];
-    let run = Command::new("xvfb-run")
-        .arg("-a")
-        .args(&args)
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap_or_else(|e| panic!("xvfb-run: {e}; install it (apt-get install xvfb xauth)"));
-    assert!(
-        run.status.success(),
-        "the viewer under Xvfb failed: {}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    viewer_under_xvfb(&args.iter().map(String::as_str).collect::<Vec<_>>());
     let shot = image::open(&shot).unwrap().to_rgba8();
     assert_eq!(shot.dimensions(), (160, 120));
 
