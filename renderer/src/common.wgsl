@@ -45,32 +45,37 @@ struct Globals {
     rhabdom_color: vec3<f32>,
     // Pigment depth from the lens centre as a multiple of the lens radius (focal by default).
     depth: f32,
-    // Most refraction/reflection events a ray may go through before it is shaded.
-    max_events: u32,
     // How far the proxy is pushed out along the normals: the largest lens radius.
     proxy_offset: f32,
-    fresnel: u32,
-    // Camera samples per pixel.
-    spp: u32,
-    // Whether stages the scene does not need are skipped (Quality::shortcuts).
-    shortcuts: u32,
-    // Whether reflections are looked up (not when the environment is black).
-    reflections: u32,
-    // Whether a ray landing far from its lens's axis is checked against the neighbours' rhabdoms.
-    neighbour_rhabdoms: u32,
-    // How many of the first lens's reflections are traced as second paths (0, 1: internal, 2: both).
-    traced_reflections: u32,
-    // Colour of camera samples that miss the eye.
-    background: vec3<f32>,
     // With shortcuts, no supersampling where the first lens spans more pixels than this.
     facet_pixels: f32,
     // View-space depth range of the projection: it holds the whole eye.
     near: f32,
     far: f32,
+    // Colour of camera samples that miss the eye.
+    background: vec3<f32>,
     pad0: u32,
-    pad1: u32,
     grid: Grid,
 }
+
+// The quality knobs that decide which stages run are pipeline constants (`quality::Stages`), not
+// uniforms, so that each set compiles only the stages it uses: a SIMD rasteriser such as llvmpipe
+// runs both sides of every branch, and pays for the code of a stage even where no pixel takes it.
+
+// Most refraction/reflection events a ray may go through before it is shaded.
+override MAX_EVENTS: u32 = 4u;
+override FRESNEL: bool = true;
+// Camera samples per pixel.
+override SPP: u32 = 1u;
+// Whether stages the scene does not need are skipped (Quality::shortcuts).
+override SHORTCUTS: bool = true;
+// Whether reflections are looked up (not when the environment is black).
+override REFLECTIONS: bool = true;
+// Whether a ray landing far from its lens's axis is checked against the neighbours' rhabdoms.
+override NEIGHBOUR_RHABDOMS: bool = true;
+// How many of the first lens's reflections are traced as second paths (0, 1: internal, 2: both).
+override TRACED_REFLECTIONS: u32 = 1u;
+
 const NO_LENS: u32 = 0xffffffffu;
 const INFINITY: f32 = 3.0e38;
 
@@ -136,7 +141,7 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
     let n = normalize(p - lens.center);
     var reflected = 0.0;
     var transmitted = 1.0;
-    if (globals.fresnel != 0u) {
+    if (FRESNEL) {
         reflected = fresnel(-dot(dir, n), 1.0, globals.ior);
         transmitted = 1.0 - reflected;
     }
@@ -151,7 +156,7 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
             var internal = 0.0;
             var q2 = q;
             var out2 = out;
-            if (globals.fresnel != 0u) {
+            if (FRESNEL) {
                 let r_exit = fresnel(dot(d, m), globals.ior, 1.0);
                 let back = reflect(d, m);
                 q2 = q + back * max(-2.0 * dot(q - lens.center, back), 0.0);

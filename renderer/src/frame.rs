@@ -2,6 +2,9 @@
 //! its readback.
 
 use crate::gpu::{Gpu, RenderError};
+use crate::quality::Stages;
+use std::collections::HashMap;
+use std::sync::Mutex;
 use wgpu::util::DeviceExt as _;
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -194,66 +197,110 @@ pub(crate) fn buffer(
     buffer
 }
 
-/// A pipeline drawing triangles from `vertex_buffers` into the colour and info targets, with the
-/// bind group layout of `entries`. The shader's entry points are `vs_main` and `fs_main`.
-pub(crate) fn pipeline(
-    gpu: &Gpu,
-    label: &str,
-    source: &'static str,
-    entries: &[wgpu::BindGroupLayoutEntry],
-    vertex_buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-) -> (wgpu::RenderPipeline, wgpu::BindGroupLayout) {
-    let device = &gpu.device;
-    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(label),
-        entries,
-    });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(label),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(&pipeline_layout),
-        vertex: wgpu::VertexState {
-            module: &shader,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers: vertex_buffers,
-        },
-        // The proxy may be seen from inside or behind: every fragment traces its own ray.
-        primitive: wgpu::PrimitiveState {
-            cull_mode: None,
+/// A method's pipelines: one shader drawing triangles from its vertex buffers into the colour and
+/// info targets, with one bind group layout, compiled once for each set of [`Stages`] it is drawn
+/// with (a preset changed in the viewer compiles once). The entry points are `vs_main` and
+/// `fs_main`.
+pub(crate) struct Pipelines {
+    label: &'static str,
+    shader: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    bind_group_layout: wgpu::BindGroupLayout,
+    vertex_buffers: Vec<wgpu::VertexBufferLayout<'static>>,
+    compiled: Mutex<HashMap<Stages, wgpu::RenderPipeline>>,
+}
+
+impl Pipelines {
+    pub fn new(
+        gpu: &Gpu,
+        label: &'static str,
+        source: &'static str,
+        entries: &[wgpu::BindGroupLayoutEntry],
+        vertex_buffers: Vec<wgpu::VertexBufferLayout<'static>>,
+    ) -> Pipelines {
+        let device = &gpu.device;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries,
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+        Pipelines {
+            label,
+            shader,
+            layout,
+            bind_group_layout,
+            vertex_buffers,
+            compiled: Mutex::default(),
+        }
+    }
+
+    pub fn bind_group_layout(&self) -> &wgpu::BindGroupLayout {
+        &self.bind_group_layout
+    }
+
+    /// The pipeline compiled for `stages` (compiled now if it was not yet).
+    pub fn get(&self, gpu: &Gpu, stages: &Stages) -> wgpu::RenderPipeline {
+        let mut compiled = self.compiled.lock().unwrap_or_else(|e| e.into_inner());
+        compiled
+            .entry(*stages)
+            .or_insert_with(|| self.compile(gpu, stages))
+            .clone()
+    }
+
+    fn compile(&self, gpu: &Gpu, stages: &Stages) -> wgpu::RenderPipeline {
+        let constants = stages.constants();
+        let options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
             ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &shader,
-            entry_point: Some("fs_main"),
-            compilation_options: Default::default(),
-            targets: &[Some(COLOR_FORMAT.into()), Some(INFO_FORMAT.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    (pipeline, layout)
+        };
+        let buffers: Vec<Option<wgpu::VertexBufferLayout<'_>>> =
+            self.vertex_buffers.iter().cloned().map(Some).collect();
+        gpu.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(self.label),
+                layout: Some(&self.layout),
+                vertex: wgpu::VertexState {
+                    module: &self.shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: options.clone(),
+                    buffers: &buffers,
+                },
+                // The proxy may be seen from inside or behind: every fragment traces its own ray.
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: options,
+                    targets: &[Some(COLOR_FORMAT.into()), Some(INFO_FORMAT.into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
 }
 
 /// What one draw needs.
 pub(crate) struct Draw<'a> {
-    pub pipeline: &'a wgpu::RenderPipeline,
+    pub pipeline: wgpu::RenderPipeline,
     pub bind_group: &'a wgpu::BindGroup,
     pub vertex_buffers: Vec<&'a wgpu::Buffer>,
     /// Indexed: the index buffer; otherwise `count` vertices.
@@ -374,7 +421,7 @@ fn encode(
         occlusion_query_set: None,
         multiview_mask: None,
     });
-    pass.set_pipeline(d.pipeline);
+    pass.set_pipeline(&d.pipeline);
     pass.set_bind_group(0, d.bind_group, &[]);
     for (slot, vb) in d.vertex_buffers.iter().enumerate() {
         pass.set_vertex_buffer(slot as u32, vb.slice(..));

@@ -3,12 +3,12 @@
 
 use crate::camera::Camera;
 use crate::frame::{
-    bind_group, buffer, draw, environment_entries, pipeline, storage_entry, uniform_entry, Draw,
-    Frame, Spheres,
+    bind_group, buffer, draw, environment_entries, storage_entry, uniform_entry, Draw, Frame,
+    Pipelines, Spheres,
 };
 use crate::gpu::{Gpu, RenderError};
 use crate::optics::Optics;
-use crate::quality::Quality;
+use crate::quality::{Quality, Stages};
 use crate::raw::GlobalsRaw;
 use placement::{LensLayout, Section};
 
@@ -20,10 +20,9 @@ pub const HASHED_WGSL: &str = concat!(include_str!("common.wgsl"), include_str!(
 /// Baked layouts list at most a few dozen.
 pub const MAX_CELL_LENSES: u32 = 1024;
 
-/// The compiled pipeline; build once, render many layouts and views.
+/// The method's pipelines; build once, render many layouts and views.
 pub struct HashedRenderer {
-    pipeline: wgpu::RenderPipeline,
-    layout: wgpu::BindGroupLayout,
+    pipelines: Pipelines,
 }
 
 impl HashedRenderer {
@@ -44,14 +43,15 @@ impl HashedRenderer {
             environment_entries()[0],
             environment_entries()[1],
         ];
-        let (pipeline, layout) = pipeline(
-            gpu,
-            "hashed",
-            HASHED_WGSL,
-            &entries,
-            &[Some(vec3(&POSITION)), Some(vec3(&NORMAL))],
-        );
-        HashedRenderer { pipeline, layout }
+        HashedRenderer {
+            pipelines: Pipelines::new(
+                gpu,
+                "hashed",
+                HASHED_WGSL,
+                &entries,
+                vec![vec3(&POSITION), vec3(&NORMAL)],
+            ),
+        }
     }
 
     /// Renders `layout` from `camera` into a `width × height` frame. `path` names the layout in errors.
@@ -87,9 +87,12 @@ impl HashedRenderer {
     ) -> Result<Frame, RenderError> {
         gpu.scoped(|| {
             let bind_group = self.bind_group(gpu, uploaded, view);
+            let pipeline = self
+                .pipelines
+                .get(gpu, &Stages::of(view.quality, view.optics));
             draw(
                 gpu,
-                &uploaded.draw(&self.pipeline, &bind_group, view.optics),
+                &uploaded.draw(pipeline, &bind_group, view.optics),
                 view.width,
                 view.height,
             )
@@ -113,7 +116,7 @@ impl HashedRenderer {
         let u = uploaded;
         bind_group(
             gpu,
-            &self.layout,
+            self.pipelines.bind_group_layout(),
             "hashed",
             &[&uniform, &u.lenses, &u.slots, &u.ids],
             v.optics,
@@ -224,7 +227,7 @@ impl UploadedLayout {
 
     fn draw<'a>(
         &'a self,
-        pipeline: &'a wgpu::RenderPipeline,
+        pipeline: wgpu::RenderPipeline,
         bind_group: &'a wgpu::BindGroup,
         optics: &Optics,
     ) -> Draw<'a> {
@@ -274,26 +277,12 @@ pub fn globals(
         rhabdom: optics.rhabdom as f32,
         rhabdom_color: optics.rhabdom_color,
         depth: optics.depth_in_radii() as f32,
-        max_events: quality.max_events.max(1),
         proxy_offset: layout.max_radius,
-        fresnel: quality.fresnel as u32,
-        spp: quality.spp.max(1),
-        shortcuts: quality.shortcuts as u32,
-        // Reflections of a black environment add nothing: with shortcuts they are not looked up.
-        reflections: (quality.fresnel && !(quality.shortcuts && optics.environment == [0.0; 3]))
-            as u32,
-        neighbour_rhabdoms: quality.neighbour_rhabdoms as u32,
-        traced_reflections: if quality.fresnel {
-            quality.traced_reflections.min(2)
-        } else {
-            0
-        },
-        background: optics.background,
         facet_pixels: quality.facet_pixels,
         near: near as f32,
         far: far as f32,
+        background: optics.background,
         _pad0: 0,
-        _pad1: 0,
         grid: layout.grid,
     }
 }

@@ -235,7 +235,7 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
     var t = plane_t(origin, dir, lenses[id]);
     for (var hop = 0u; hop < LANDING_HOPS; hop = hop + 1u) {
         let lens = lenses[lens_id];
-        if (t == INFINITY || globals.neighbour_rhabdoms == 0u) {
+        if (t == INFINITY || !NEIGHBOUR_RHABDOMS) {
             break;
         }
         let q = origin + dir * t;
@@ -315,7 +315,7 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
     var shaded_lens = NO_LENS;
     var floor = NO_LENS;
     let eps = 1e-5 * globals.grid.cell_size;
-    for (var event = 0u; event < globals.max_events; event = event + 1u) {
+    for (var event = 0u; event < MAX_EVENTS; event = event + 1u) {
         // After a lens, only spheres before the pigment layer can intercept the ray.
         // A secondary ray that meets no lens within a few spacings of where it left has left the
         // eye's lens layer.
@@ -323,7 +323,7 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         if (shaded_lens != NO_LENS) {
             let lens = lenses[shaded_lens];
             let t_plane = plane_t(origin, dir, lens);
-            if (globals.shortcuts != 0u && t_plane < INFINITY && stays_in_own_column(origin, dir, t_plane, lens)) {
+            if (SHORTCUTS && t_plane < INFINITY && stays_in_own_column(origin, dir, t_plane, lens)) {
                 break;
             }
             t_max = landing(origin, dir, shaded_lens).t;
@@ -359,9 +359,9 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // reflected back inside at its exit; with two, also the reflection at its surface.
         // Otherwise the surface reflection is taken to see the environment and the internal one
         // is lost.
-        let split = camera && event == 0u && globals.traced_reflections >= 1u;
-        let trace_entry = split && globals.traced_reflections >= 2u;
-        if (globals.reflections != 0u && !trace_entry) {
+        let split = camera && event == 0u && TRACED_REFLECTIONS >= 1u;
+        let trace_entry = split && TRACED_REFLECTIONS >= 2u;
+        if (REFLECTIONS && !trace_entry) {
             out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
         }
         if (split) {
@@ -406,10 +406,10 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
 @fragment
 fn fs_main(in: VertexOut) -> FragmentOut {
     let corner = floor(in.clip.xy);
-    let centre_dir = camera_ray(corner + sample_offset(0u, globals.spp));
+    let centre_dir = camera_ray(corner + sample_offset(0u, SPP));
     // Every sample starts from the proxy depth at the pixel centre: the margin covers the rest.
     let t_start = in.depth / dot(centre_dir, globals.forward) - 3.0 * globals.proxy_offset;
-    var spp = max(globals.spp, 1u);
+    var spp = SPP;
     var color = vec3<f32>(0.0);
     var tests = 0u;
     var reflection_tests = 0u;
@@ -440,7 +440,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             on_eye = on_eye || path.on_eye;
             if (i == 0u) {
                 first = path.first;
-                if (globals.shortcuts != 0u && first != NO_LENS) {
+                if (SHORTCUTS && first != NO_LENS) {
                     // A facet many pixels wide is smooth inside; sampling it more only sharpens
                     // its rim.
                     let pixel = 2.0 * globals.tan_half_fov / globals.height * path.t_first;

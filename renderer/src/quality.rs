@@ -162,3 +162,54 @@ impl Default for Quality {
         Self::DEFAULT
     }
 }
+
+/// The knobs of a [`Quality`] (and the optics) that decide which stages of a shader run, compiled
+/// into its pipeline as override constants rather than read from uniforms: each set of stages
+/// compiles only its own code. A SIMD rasteriser (llvmpipe) runs both sides of every branch its
+/// lanes may disagree on, so a stage left in the shader costs its time even where no pixel takes
+/// it; on llvmpipe this halves the `fast` preset's frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Stages {
+    pub max_events: u32,
+    pub fresnel: bool,
+    pub spp: u32,
+    pub shortcuts: bool,
+    /// Whether reflections are looked up: not, with shortcuts, when the environment is black.
+    pub reflections: bool,
+    pub neighbour_rhabdoms: bool,
+    /// 0 without Fresnel; at most 2.
+    pub traced_reflections: u32,
+}
+
+impl Stages {
+    pub fn of(quality: &Quality, optics: &crate::Optics) -> Stages {
+        let black = optics.environment == [0.0; 3];
+        Stages {
+            max_events: quality.max_events.max(1),
+            fresnel: quality.fresnel,
+            spp: quality.spp.max(1),
+            shortcuts: quality.shortcuts,
+            reflections: quality.fresnel && !(quality.shortcuts && black),
+            neighbour_rhabdoms: quality.neighbour_rhabdoms,
+            traced_reflections: if quality.fresnel {
+                quality.traced_reflections.min(2)
+            } else {
+                0
+            },
+        }
+    }
+
+    /// The shaders' override constants (declared in `common.wgsl`).
+    pub fn constants(&self) -> [(&'static str, f64); 7] {
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        [
+            ("MAX_EVENTS", self.max_events as f64),
+            ("FRESNEL", flag(self.fresnel)),
+            ("SPP", self.spp as f64),
+            ("SHORTCUTS", flag(self.shortcuts)),
+            ("REFLECTIONS", flag(self.reflections)),
+            ("NEIGHBOUR_RHABDOMS", flag(self.neighbour_rhabdoms)),
+            ("TRACED_REFLECTIONS", self.traced_reflections as f64),
+        ]
+    }
+}

@@ -3,12 +3,12 @@
 
 use crate::camera::Camera;
 use crate::frame::{
-    bind_group, buffer, draw, environment_entries, pipeline, uniform_entry, Draw, Frame, Spheres,
+    bind_group, buffer, draw, environment_entries, uniform_entry, Draw, Frame, Pipelines, Spheres,
 };
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::{globals, LayoutFrame};
 use crate::optics::Optics;
-use crate::quality::Quality;
+use crate::quality::{Quality, Stages};
 use crate::raw::UvGridRaw;
 use glam::{Vec2, Vec3};
 use placement::LensLayout;
@@ -112,10 +112,9 @@ pub fn uv_grid_centres(layout: &LensLayout, cells: Option<(u32, u32)>) -> Vec<gl
     centres
 }
 
-/// The compiled baseline pipeline.
+/// The baseline's pipelines.
 pub struct UvGridRenderer {
-    pipeline: wgpu::RenderPipeline,
-    layout: wgpu::BindGroupLayout,
+    pipelines: Pipelines,
 }
 
 impl UvGridRenderer {
@@ -126,7 +125,7 @@ impl UvGridRenderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &ATTRIBUTES,
         };
-        let (pipeline, layout) = pipeline(
+        let pipelines = Pipelines::new(
             gpu,
             "uv-grid",
             UV_GRID_WGSL,
@@ -136,9 +135,9 @@ impl UvGridRenderer {
                 environment_entries()[0],
                 environment_entries()[1],
             ],
-            &[Some(vertices)],
+            vec![vertices],
         );
-        UvGridRenderer { pipeline, layout }
+        UvGridRenderer { pipelines }
     }
 
     /// Renders with `cells` grid cells along u and v ([`default_cells`] when `None`).
@@ -214,13 +213,13 @@ impl UvGridRenderer {
             );
             let bind_group = bind_group(
                 gpu,
-                &self.layout,
+                self.pipelines.bind_group_layout(),
                 "uv-grid",
                 &[&uniform, &grid_buffer],
                 optics,
             );
             let d = Draw {
-                pipeline: &self.pipeline,
+                pipeline: self.pipelines.get(gpu, &Stages::of(quality, optics)),
                 bind_group: &bind_group,
                 vertex_buffers: vec![&vertex_buffer],
                 indices: None,

@@ -74,7 +74,8 @@ struct Out {
     pad: [f32; 2],
 }
 
-/// Runs the cases through the shader's optics with n = 1.491 and Fresnel on.
+/// Runs the cases through the shader's optics with n = 1.491 and Fresnel on (the `FRESNEL`
+/// override's default).
 fn run(cases: &[Case]) -> Vec<Out> {
     let gpu = Gpu::new()
         .unwrap_or_else(|e| panic!("the optics tests run the shader on a GPU adapter: {e}"));
@@ -86,7 +87,6 @@ fn run(cases: &[Case]) -> Vec<Out> {
     });
     let globals = GlobalsRaw {
         ior: IOR,
-        fresnel: 1,
         ..Default::default()
     };
     let init = |contents: &[u8], usage| {
