@@ -77,6 +77,9 @@ override NEIGHBOUR_RHABDOMS: bool = true;
 override TRACED_REFLECTIONS: u32 = 1u;
 
 const NO_LENS: u32 = 0xffffffffu;
+// A facet (facets.wgsl) that is the pigment layer around a lens rather than its sphere: bit 31 of
+// the lens id.
+const FLOOR_FACET: u32 = 0x80000000u;
 const INFINITY: f32 = 3.0e38;
 
 // Unpolarised Fresnel reflectance for a ray meeting a surface at cos_i, from index n1 into n2.
@@ -96,6 +99,36 @@ fn plane_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
     let facing = dot(dir, lens.axis);
     let t = dot(lens.center - lens.axis * (globals.depth * lens.radius) - origin, lens.axis) / facing;
     return select(INFINITY, t, facing < -1e-6 && t >= 0.0);
+}
+
+// Nearest entry of the ray into `lens` from outside beyond `t_min` (INFINITY if none), and how
+// near the ray's line passes the centre, as (distance / radius)^2.
+// The half-chord comes from the ray's closest approach to the centre, not b^2 - c: from a camera
+// thousands of radii away, b^2 - c cancels every bit of f32 that r^2 needs.
+fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> vec2<f32> {
+    let oc = origin - lens.center;
+    let b = dot(oc, dir);
+    let r2 = lens.radius * lens.radius;
+    let closest = oc - b * dir;
+    let approach = dot(closest, closest) / r2;
+    let h = r2 - dot(closest, closest);
+    if (h < 0.0) {
+        return vec2<f32>(INFINITY, approach);
+    }
+    let s = sqrt(h);
+    return vec2<f32>(select(INFINITY, -b - s, -b - s > t_min), approach);
+}
+
+// A camera ray that passes between the spheres sees the pigment layer where it crosses a lens's
+// pigment plane within this many lens spacings of that lens's axis: the disk of pigment layer each
+// lens brings to the facet pass (facets.wgsl), and the floor of a walk (hashed.wgsl).
+const FLOOR_REACH: f32 = 1.0;
+// Where the ray crosses the pigment plane of `lens` within FLOOR_REACH spacings of its axis
+// (INFINITY if it does not: it passed outside the eye there).
+fn floor_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
+    let t = plane_t(origin, dir, lens);
+    let foot = lens.center - lens.axis * (globals.depth * lens.radius);
+    return select(INFINITY, t, t < INFINITY && distance(origin + dir * t, foot) < FLOOR_REACH * lens.spacing);
 }
 
 // Whether point `q` of a pigment layer lies on the rhabdom disk of `lens`: within the disk's radius

@@ -8,8 +8,9 @@ use std::sync::Mutex;
 use wgpu::util::DeviceExt as _;
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const INFO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
+pub(crate) const FACET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
 /// `lens_ids` value of a pixel whose ray entered no lens of the layout.
 pub const NO_LENS: u32 = u32::MAX;
@@ -134,13 +135,14 @@ pub(crate) fn environment(
     (texture.create_view(&Default::default()), sampler)
 }
 
-/// A bind group of `buffers` at bindings 0, 1, ... and the environment map of `optics` at 8 and 9,
-/// as every method's layout has them.
+/// A bind group of `buffers` at bindings 0, 1, ..., then `textures` at the next bindings, and the
+/// environment map of `optics` at 8 and 9, as every method's layout has them.
 pub(crate) fn bind_group(
     gpu: &Gpu,
     layout: &wgpu::BindGroupLayout,
     label: &str,
     buffers: &[&wgpu::Buffer],
+    textures: &[&wgpu::TextureView],
     optics: &crate::Optics,
 ) -> wgpu::BindGroup {
     let (view, sampler) = environment(gpu, optics.environment_map.as_deref());
@@ -152,6 +154,15 @@ pub(crate) fn bind_group(
             resource: b.as_entire_binding(),
         })
         .collect();
+    entries.extend(
+        textures
+            .iter()
+            .enumerate()
+            .map(|(i, view)| wgpu::BindGroupEntry {
+                binding: (buffers.len() + i) as u32,
+                resource: wgpu::BindingResource::TextureView(view),
+            }),
+    );
     entries.push(wgpu::BindGroupEntry {
         binding: 8,
         resource: wgpu::BindingResource::TextureView(&view),
@@ -309,6 +320,19 @@ pub(crate) struct Draw<'a> {
     pub background: [f32; 3],
     /// What the info target's first channel names.
     pub spheres: Spheres,
+    /// A pass drawn first (timed with the draw), whose targets the draw's bind group reads.
+    pub prepass: Option<Prepass<'a>>,
+}
+
+/// A pass before the draw: `vertices` vertices for each of `instances` instances, no vertex
+/// buffers, into an integer target cleared to [`NO_LENS`] and a depth target.
+pub(crate) struct Prepass<'a> {
+    pub pipeline: &'a wgpu::RenderPipeline,
+    pub bind_group: &'a wgpu::BindGroup,
+    pub vertices: u32,
+    pub instances: u32,
+    pub target: &'a wgpu::Texture,
+    pub depth: &'a wgpu::Texture,
 }
 
 /// The spheres a shader's info target names per pixel.
@@ -378,6 +402,14 @@ fn encode(
         view(&targets.info),
         view(&targets.depth),
     );
+    let prepass_views = d.prepass.as_ref().map(|p| (view(p.target), view(p.depth)));
+    // Integer targets clear to exact values: no lens, no tests.
+    let no_lens = wgpu::Color {
+        r: NO_LENS as f64,
+        g: 0.0,
+        b: 0.0,
+        a: 0.0,
+    };
     let attachment = |view, clear| {
         Some(wgpu::RenderPassColorAttachment {
             view,
@@ -389,33 +421,45 @@ fn encode(
             },
         })
     };
-    let [r, g, b] = d.background.map(f64::from);
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: None,
-        color_attachments: &[
-            attachment(&color_view, wgpu::Color { r, g, b, a: 1.0 }),
-            // Integer targets clear to exact values: no lens, no tests.
-            attachment(
-                &info_view,
-                wgpu::Color {
-                    r: NO_LENS as f64,
-                    g: 0.0,
-                    b: 0.0,
-                    a: 0.0,
-                },
-            ),
-        ],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &depth_view,
+    let depth_attachment = |view| {
+        Some(wgpu::RenderPassDepthStencilAttachment {
+            view,
             depth_ops: Some(wgpu::Operations {
                 load: wgpu::LoadOp::Clear(1.0),
                 store: wgpu::StoreOp::Discard,
             }),
             stencil_ops: None,
-        }),
+        })
+    };
+    // The timestamps bracket the prepass and the draw together.
+    if let (Some(p), Some((target, depth))) = (&d.prepass, &prepass_views) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: None,
+            color_attachments: &[attachment(target, no_lens)],
+            depth_stencil_attachment: depth_attachment(depth),
+            timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(0),
+                end_of_pass_write_index: None,
+            }),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(p.pipeline);
+        pass.set_bind_group(0, p.bind_group, &[]);
+        pass.draw(0..p.vertices, 0..p.instances);
+    }
+    let [r, g, b] = d.background.map(f64::from);
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: None,
+        color_attachments: &[
+            attachment(&color_view, wgpu::Color { r, g, b, a: 1.0 }),
+            attachment(&info_view, no_lens),
+        ],
+        depth_stencil_attachment: depth_attachment(&depth_view),
         timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
             query_set,
-            beginning_of_pass_write_index: Some(0),
+            beginning_of_pass_write_index: d.prepass.is_none().then_some(0),
             end_of_pass_write_index: Some(1),
         }),
         occlusion_query_set: None,
@@ -435,11 +479,13 @@ fn encode(
     }
 }
 
-/// Draws once into fresh `width × height` targets and reads both back.
-pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
-    // The info target (8 bytes a pixel) is read back through one buffer.
-    let side = gpu.limits.max_texture_dimension_2d;
-    let pixels = gpu.limits.max_buffer_size / 8;
+/// Refuses an image larger than this GPU draws in one pass: a side over its largest texture, or
+/// more pixels than one buffer reads back (the info target, 8 bytes a pixel) or one storage
+/// binding holds (the facet pass's test counts, 4 bytes a pixel).
+pub(crate) fn check_image_size(gpu: &Gpu, width: u32, height: u32) -> Result<(), RenderError> {
+    let limits = &gpu.limits;
+    let side = limits.max_texture_dimension_2d;
+    let pixels = (limits.max_buffer_size / 8).min(limits.max_storage_buffer_binding_size / 4);
     let fits = (1..=side).contains(&width) && (1..=side).contains(&height);
     if !fits || width as u64 * height as u64 > pixels {
         return Err(RenderError::ImageSize {
@@ -449,6 +495,12 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
             pixels,
         });
     }
+    Ok(())
+}
+
+/// Draws once into fresh `width × height` targets and reads both back.
+pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
+    check_image_size(gpu, width, height)?;
     let device = &gpu.device;
     let targets = Targets::new(gpu, width, height);
     let extent = targets.extent();

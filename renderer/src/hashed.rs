@@ -2,9 +2,10 @@
 //! `hashed.wgsl` tracing each pixel through the baked hash.
 
 use crate::camera::Camera;
+use crate::facets::FacetPass;
 use crate::frame::{
-    bind_group, buffer, draw, environment_entries, storage_entry, uniform_entry, Draw, Frame,
-    Pipelines, Spheres,
+    bind_group, buffer, check_image_size, draw, environment_entries, storage_entry, uniform_entry,
+    Draw, Frame, Pipelines, Spheres,
 };
 use crate::gpu::{Gpu, RenderError};
 use crate::optics::Optics;
@@ -22,6 +23,7 @@ pub const MAX_CELL_LENSES: u32 = 1024;
 
 /// The method's pipelines; build once, render many layouts and views.
 pub struct HashedRenderer {
+    facets: FacetPass,
     pipelines: Pipelines,
 }
 
@@ -40,10 +42,22 @@ impl HashedRenderer {
             storage_entry(1),
             storage_entry(2),
             storage_entry(3),
+            storage_entry(4),
+            wgpu::BindGroupLayoutEntry {
+                binding: 5,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Uint,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            },
             environment_entries()[0],
             environment_entries()[1],
         ];
         HashedRenderer {
+            facets: FacetPass::new(gpu),
             pipelines: Pipelines::new(
                 gpu,
                 "hashed",
@@ -85,42 +99,40 @@ impl HashedRenderer {
         uploaded: &UploadedLayout,
         view: &View<'_>,
     ) -> Result<Frame, RenderError> {
+        check_image_size(gpu, view.width, view.height)?;
         gpu.scoped(|| {
-            let bind_group = self.bind_group(gpu, uploaded, view);
-            let pipeline = self
-                .pipelines
-                .get(gpu, &Stages::of(view.quality, view.optics));
-            draw(
+            let v = view;
+            let uniform = buffer(
                 gpu,
-                &uploaded.draw(pipeline, &bind_group, view.optics),
-                view.width,
-                view.height,
-            )
-        })
-    }
-
-    fn bind_group(&self, gpu: &Gpu, uploaded: &UploadedLayout, v: &View<'_>) -> wgpu::BindGroup {
-        let uniform = buffer(
-            gpu,
-            "globals",
-            bytemuck::bytes_of(&globals(
-                &uploaded.frame,
-                v.camera,
+                "globals",
+                bytemuck::bytes_of(&globals(
+                    &uploaded.frame,
+                    v.camera,
+                    v.optics,
+                    v.quality,
+                    v.width,
+                    v.height,
+                )),
+                wgpu::BufferUsages::UNIFORM,
+            );
+            let u = uploaded;
+            let facets =
+                self.facets
+                    .targets(gpu, &uniform, &u.lenses, u.lens_count, v.width, v.height);
+            let facet_view = facets.facets.create_view(&Default::default());
+            let bind_group = bind_group(
+                gpu,
+                self.pipelines.bind_group_layout(),
+                "hashed",
+                &[&uniform, &u.lenses, &u.slots, &u.ids, &facets.tests],
+                &[&facet_view],
                 v.optics,
-                v.quality,
-                v.width,
-                v.height,
-            )),
-            wgpu::BufferUsages::UNIFORM,
-        );
-        let u = uploaded;
-        bind_group(
-            gpu,
-            self.pipelines.bind_group_layout(),
-            "hashed",
-            &[&uniform, &u.lenses, &u.slots, &u.ids],
-            v.optics,
-        )
+            );
+            let pipeline = self.pipelines.get(gpu, &Stages::of(v.quality, v.optics));
+            let mut d = u.draw(pipeline, &bind_group, v.optics);
+            d.prepass = Some(facets.prepass(&self.facets));
+            draw(gpu, &d, v.width, v.height)
+        })
     }
 }
 
@@ -142,6 +154,7 @@ pub struct UploadedLayout {
     normals: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
+    lens_count: u32,
     frame: LayoutFrame,
 }
 
@@ -221,6 +234,7 @@ impl UploadedLayout {
             normals: section(Section::Normals, wgpu::BufferUsages::VERTEX),
             indices: section(Section::Indices, wgpu::BufferUsages::INDEX),
             index_count: 3 * layout.mesh.indices.len() as u32,
+            lens_count: layout.lenses.len() as u32,
             frame: LayoutFrame::of(layout),
         })
     }
@@ -239,6 +253,7 @@ impl UploadedLayout {
             count: self.index_count,
             background: optics.background,
             spheres: Spheres::LayoutLenses,
+            prepass: None,
         }
     }
 }

@@ -5,6 +5,10 @@
 @group(0) @binding(1) var<storage, read> lenses: array<Lens>;
 @group(0) @binding(2) var<storage, read> slots: array<CellSlot>;
 @group(0) @binding(3) var<storage, read> lens_ids: array<u32>;
+// The facet pass (facets.wgsl): each pixel centre's first lens or pigment disk, and the tests made
+// finding it.
+@group(0) @binding(4) var<storage, read> facet_tests: array<u32>;
+@group(0) @binding(5) var facets: texture_2d<u32>;
 
 const EMPTY_KEY: u32 = 0xffffffffu;
 
@@ -54,28 +58,6 @@ fn find_slot(cell: vec3<u32>) -> CellSlot {
     }
     return CellSlot(EMPTY_KEY, 0u, 0u);
 }
-
-// Nearest entry of the ray into `lens` from outside beyond `t_min` (INFINITY if none), and how
-// near the ray's line passes the centre, as (distance / radius)^2.
-// The half-chord comes from the ray's closest approach to the centre, not b^2 - c: from a camera
-// thousands of radii away, b^2 - c cancels every bit of f32 that r^2 needs.
-fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> vec2<f32> {
-    let oc = origin - lens.center;
-    let b = dot(oc, dir);
-    let r2 = lens.radius * lens.radius;
-    let closest = oc - b * dir;
-    let approach = dot(closest, closest) / r2;
-    let h = r2 - dot(closest, closest);
-    if (h < 0.0) {
-        return vec2<f32>(INFINITY, approach);
-    }
-    let s = sqrt(h);
-    return vec2<f32>(select(INFINITY, -b - s, -b - s > t_min), approach);
-}
-
-// A camera ray that passes between the spheres sees the pigment layer where it crosses a lens's
-// pigment plane within this many lens spacings of that lens's axis (see FLOOR_NEAREST).
-const FLOOR_REACH: f32 = 1.0;
 
 // With shortcuts, a ray leaving a lens is not walked to its neighbours when it stays within this
 // many lens spacings (less a radius) of the lens's axis all the way to the pigment plane: the
@@ -257,14 +239,6 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
     return Landing(t, lens_id, false);
 }
 
-// Where the ray crosses the pigment plane of `lens` within FLOOR_REACH spacings of its axis
-// (INFINITY if it does not: it passed outside the eye there).
-fn floor_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
-    let t = plane_t(origin, dir, lens);
-    let foot = lens.center - lens.axis * (globals.depth * lens.radius);
-    return select(INFINITY, t, t < INFINITY && distance(origin + dir * t, foot) < FLOOR_REACH * lens.spacing);
-}
-
 // Whether the camera lies behind the pigment plane of `lens`: the lens is across the eye, or just
 // past its limb.
 fn camera_behind(lens: Lens) -> bool {
@@ -278,6 +252,29 @@ fn shade(origin: vec3<f32>, dir: vec3<f32>, at: Landing) -> vec3<f32> {
         return environment(dir);
     }
     return select(globals.pigment, globals.rhabdom_color, on_rhabdom(origin + dir * at.t, lenses[at.lens]));
+}
+
+// The camera ray's first hit at a pixel centre, from its facet: the entry into the facet's sphere,
+// or, for a pigment disk, that lens as the floor.
+fn facet_hit(dir: vec3<f32>, facet: u32, tests: u32) -> Hit {
+    var hit = Hit(INFINITY, NO_LENS, tests, NO_LENS, INFINITY);
+    let id = facet & ~FLOOR_FACET;
+    if (facet == NO_LENS) {
+        return hit;
+    }
+    if ((facet & FLOOR_FACET) != 0u) {
+        hit.floor = id;
+        return hit;
+    }
+    // The facet pass found the entry with the same ray: where rounding now puts the ray a hair
+    // outside, it grazes the sphere.
+    let lens = lenses[id];
+    let oc = globals.eye - lens.center;
+    let b = dot(oc, dir);
+    let closest = oc - b * dir;
+    hit.t = -b - sqrt(max(lens.radius * lens.radius - dot(closest, closest), 0.0));
+    hit.lens = id;
+    return hit;
 }
 
 // How far (in lens spacings) a secondary ray leaving the first lens is followed looking for another
@@ -306,7 +303,9 @@ struct Traced {
 }
 
 // One path: a camera ray (from t_start, met by the proxy) or a secondary ray leaving lens `skip`.
-fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool) -> Traced {
+// A camera ray through the pixel centre starts at its facet (`facet`, with `facet_tests`) instead
+// of walking the hash to it.
+fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool, at_centre: bool, facet: u32, tests: u32) -> Traced {
     var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
     var origin = origin_in;
     var dir = dir_in;
@@ -320,7 +319,10 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // A secondary ray that meets no lens within a few spacings of where it left has left the
         // eye's lens layer.
         var t_max = select(INFINITY, SECONDARY_REACH * lenses[skip].spacing, !camera && event == 0u);
-        if (shaded_lens != NO_LENS) {
+        // (The constant tests on MAX_EVENTS and the rest say to the compiler what the loops'
+        // bounds imply: llvmpipe does not unroll them, so without it a stage a preset leaves out
+        // would still be compiled, and run.)
+        if (MAX_EVENTS > 1u && shaded_lens != NO_LENS) {
             let lens = lenses[shaded_lens];
             let t_plane = plane_t(origin, dir, lens);
             if (SHORTCUTS && t_plane < INFINITY && stays_in_own_column(origin, dir, t_plane, lens)) {
@@ -332,19 +334,27 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // lens centres, so a margin of two radii keeps every sphere entry ahead of it).
         let t_from = select(eps, max(eps, t_start), event == 0u);
         let first = camera && event == 0u;
-        var hit = first_hit(origin, dir, t_from, t_max, last, select(FLOOR_NONE, FLOOR_NEAREST, first));
-        out.tests = out.tests + hit.tests;
-        // A camera ray that finds a lens with the camera behind its pigment layer may have
-        // passed between the near lenses and crossed the layer first (on a closed eye): walk it
-        // again to the hit, stopping at the layer. Rare (the limb and the gaps), so the common
-        // walk stays cheap.
-        if (first && hit.lens != NO_LENS && camera_behind(lenses[hit.lens])) {
-            let stop = first_hit(origin, dir, t_from, hit.t, last, FLOOR_FIRST);
-            out.tests = out.tests + stop.tests;
-            if (stop.floor_key < hit.t) {
-                hit = Hit(INFINITY, NO_LENS, hit.tests, stop.floor, stop.floor_key);
+        // Only the camera rays of samples off the pixel centre, rays leaving a lens and traced
+        // reflections walk the hash.
+        let walks = SPP > 1u || MAX_EVENTS > 1u || TRACED_REFLECTIONS > 0u;
+        var hit = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
+        if (first && (SPP == 1u || at_centre)) {
+            hit = facet_hit(dir, facet, tests);
+        } else if (walks) {
+            hit = first_hit(origin, dir, t_from, t_max, last, select(FLOOR_NONE, FLOOR_NEAREST, first));
+            // A camera ray that finds a lens with the camera behind its pigment layer may have
+            // passed between the near lenses and crossed the layer first (on a closed eye): walk
+            // it again to the hit, stopping at the layer. Rare (the limb and the gaps), so the
+            // common walk stays cheap.
+            if (SPP > 1u && first && hit.lens != NO_LENS && camera_behind(lenses[hit.lens])) {
+                let stop = first_hit(origin, dir, t_from, hit.t, last, FLOOR_FIRST);
+                hit.tests = hit.tests + stop.tests;
+                if (stop.floor_key < hit.t) {
+                    hit = Hit(INFINITY, NO_LENS, hit.tests, stop.floor, stop.floor_key);
+                }
             }
         }
+        out.tests = out.tests + hit.tests;
         if (hit.lens == NO_LENS) {
             floor = hit.floor;
             break;
@@ -409,25 +419,32 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     let centre_dir = camera_ray(corner + sample_offset(0u, SPP));
     // Every sample starts from the proxy depth at the pixel centre: the margin covers the rest.
     let t_start = in.depth / dot(centre_dir, globals.forward) - 3.0 * globals.proxy_offset;
+    let pixel = vec2<u32>(corner);
+    let facet = textureLoad(facets, pixel, 0).x;
+    let centre_tests = facet_tests[pixel.x + pixel.y * u32(globals.width)];
     var spp = SPP;
     var color = vec3<f32>(0.0);
     var tests = 0u;
     var reflection_tests = 0u;
     var on_eye = false;
     var first = NO_LENS;
-    for (var i = 0u; i < spp; i = i + 1u) {
+    // Loops bounded by the pipeline constants, so that a stage a preset leaves out compiles away.
+    for (var i = 0u; i < SPP; i = i + 1u) {
+        if (i >= spp) {
+            break;
+        }
         var origin = globals.eye;
         var dir = camera_ray(corner + sample_offset(i, spp));
         var weight = 1.0;
         var skip = NO_LENS;
         var camera = true;
         var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
-        for (var k = 0u; k < 3u; k = k + 1u) {
-            let path = trace_path(origin, dir, select(0.0, t_start, camera), skip, camera);
+        for (var k = 0u; k <= TRACED_REFLECTIONS; k = k + 1u) {
+            let path = trace_path(origin, dir, select(0.0, t_start, camera), skip, camera, i == 0u, facet, centre_tests);
             color = color + weight * path.color;
-            if (!camera) {
+            if (TRACED_REFLECTIONS > 0u && !camera) {
                 reflection_tests = reflection_tests + path.tests;
-                if (k == 2u || entry.entry_weight == 0.0) {
+                if (k == TRACED_REFLECTIONS || entry.entry_weight == 0.0) {
                     break;
                 }
                 // Then the reflection at the first lens's surface.
@@ -440,7 +457,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             on_eye = on_eye || path.on_eye;
             if (i == 0u) {
                 first = path.first;
-                if (SHORTCUTS && first != NO_LENS) {
+                if (SPP > 1u && SHORTCUTS && first != NO_LENS) {
                     // A facet many pixels wide is smooth inside; sampling it more only sharpens
                     // its rim.
                     let pixel = 2.0 * globals.tan_half_fov / globals.height * path.t_first;

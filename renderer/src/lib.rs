@@ -25,8 +25,7 @@
 //! - Its pigment layer is the plane perpendicular to `a` at depth `D` behind the centre, by default
 //!   the ball lens's focal distance `D = n r / (2 (n − 1))`. On it a dark rhabdom disk of radius
 //!   `ρ = 0.25 ×` the local lens spacing is centred on the axis; elsewhere it has the pigment colour.
-//! - A view ray takes the first sphere it meets (found by a 3D DDA over the hash grid's cells),
-//!   refracts in, leaves through the far wall (or is totally internally reflected), may enter
+//! - A view ray takes the first sphere it meets, refracts in, leaves through the far wall (or is totally internally reflected), may enter
 //!   neighbouring spheres up to [`Quality::max_events`] entries in all, and lands on the pigment
 //!   layer behind the last lens it passed. Where it lands more than half a spacing off that lens's
 //!   axis it has crossed into another ommatidium: it is followed onto the plane of the lens nearest
@@ -35,10 +34,24 @@
 //!   reflection at the lens surface shows the environment; the light reflected back inside at the
 //!   first lens's exit (and, in `high`, its surface reflection) is traced on as a second path
 //!   ([`Quality::traced_reflections`]). A ray that passes between the spheres sees the pigment
-//!   layer directly (of the lens it passed nearest), which stops it: where a camera ray finds a
-//!   lens with the camera behind its pigment layer (across a closed eye, or just past the limb) it
-//!   is walked again, stopping at the first pigment plane it crosses near a lens's axis, so on a
-//!   closed eye no lens of the far side shows through the gaps.
+//!   layer directly, which stops it: on a closed eye no lens of the far side shows through the
+//!   gaps between the near lenses.
+//!
+//! ## Finding the spheres
+//!
+//! - **The camera ray's first lens** at each pixel centre comes from a first pass (`facets.wgsl`):
+//!   every lens draws a quad holding its sphere's outline and a quad over the disk of pigment layer
+//!   around its axis (one spacing across); each fragment tests its own ray against that one sphere
+//!   or disk and writes the hit's exact depth, so the depth test keeps whatever the ray meets
+//!   first. The rasteriser does the search; a pixel pays for the few quads that cover it.
+//! - **Every other ray** — camera samples off the pixel centre, rays leaving a lens for its
+//!   neighbours, traced reflections — walks the baked hash: a 3D DDA over the grid's cells, each
+//!   sphere tested once, stopping once the nearest hit lies within the current cell. A camera
+//!   sample that finds a lens with the camera behind its pigment layer (across a closed eye, or
+//!   just past the limb) is walked again, stopping at the first pigment plane it crosses near a
+//!   lens's axis.
+//! - The quality knobs that choose stages are compiled into each pipeline ([`Stages`]): a preset
+//!   that traces no neighbours and one sample per pixel has no walk in its shader at all.
 //!
 //! Rays nearly parallel to a lens's axis focus inside its rhabdom disk: those lenses look dark, and
 //! together they form the pseudopupil, which follows the viewer over the eye.
@@ -69,6 +82,7 @@ mod camera;
 mod color;
 mod compare;
 mod cpu;
+mod facets;
 mod frame;
 mod gpu;
 mod hashed;
@@ -87,6 +101,7 @@ pub use camera::Camera;
 pub use color::{decode_srgb, encode_srgb, luminance};
 pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
+pub use facets::FACETS_WGSL;
 pub use frame::{Frame, NO_LENS};
 pub use gpu::{Gpu, RenderError};
 pub use hashed::{
@@ -94,7 +109,7 @@ pub use hashed::{
 };
 pub use job::{run, JobError, JobSummary, Method, RenderJob};
 pub use optics::Optics;
-pub use quality::{Backend, Preset, Quality};
+pub use quality::{Backend, Preset, Quality, Stages};
 pub use sampling::sample_offset;
 pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};
 pub use seam_image::{

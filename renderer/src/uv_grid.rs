@@ -216,6 +216,7 @@ impl UvGridRenderer {
                 self.pipelines.bind_group_layout(),
                 "uv-grid",
                 &[&uniform, &grid_buffer],
+                &[],
                 optics,
             );
             let d = Draw {
@@ -226,6 +227,7 @@ impl UvGridRenderer {
                 count: vertices.len() as u32,
                 background: optics.background,
                 spheres: Spheres::GridCells,
+                prepass: None,
             };
             draw(gpu, &d, width, height)
         })

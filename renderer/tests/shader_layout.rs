@@ -155,3 +155,54 @@ fn uv_grid_shader_validates_and_mirrors_its_structs() {
         "both methods share Globals"
     );
 }
+
+#[test]
+fn facet_shader_validates_and_shares_the_structs() {
+    for name in ["Globals", "Lens"] {
+        assert_eq!(
+            wgsl_struct_in(renderer::FACETS_WGSL, name),
+            wgsl_struct_in(renderer::HASHED_WGSL, name),
+            "the facet pass and the shading pass read the same {name}"
+        );
+    }
+}
+
+#[test]
+fn every_presets_stage_constants_are_overrides_of_both_shaders() {
+    use renderer::{Optics, Preset, Stages};
+    for source in [renderer::HASHED_WGSL, renderer::UV_GRID_WGSL] {
+        let (module, _) = reflect_source(source);
+        let overrides: Vec<String> = module
+            .overrides
+            .iter()
+            .filter_map(|(_, o)| o.name.clone())
+            .collect();
+        for preset in Preset::ALL {
+            let stages = Stages::of(&preset.quality(), &Optics::DEFAULT);
+            let constants = stages.constants();
+            let names: Vec<&str> = constants.iter().map(|(name, _)| *name).collect();
+            assert_eq!(
+                names.len(),
+                overrides.len(),
+                "{} sets every override",
+                preset.name()
+            );
+            for name in names {
+                assert!(overrides.iter().any(|o| o == name), "{name} is an override");
+            }
+            // The constants specialise the module into one that still validates.
+            let values: naga::back::PipelineConstants = constants
+                .iter()
+                .map(|(name, value)| (name.to_string(), *value))
+                .collect();
+            let info = naga::valid::Validator::new(
+                naga::valid::ValidationFlags::all(),
+                naga::valid::Capabilities::all(),
+            )
+            .validate(&module)
+            .unwrap();
+            naga::back::pipeline_constants::process_overrides(&module, &info, None, &values)
+                .unwrap_or_else(|e| panic!("{} specialises: {e}", preset.name()));
+        }
+    }
+}

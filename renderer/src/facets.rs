@@ -1,0 +1,164 @@
+//! The hashed method's first pass (`facets.wgsl`): the rasteriser finds each pixel centre's first
+//! lens (or the pigment layer between lenses), so the shading pass starts there instead of walking
+//! the hash from the camera. Each lens draws two quads, its sphere's outline and its disk of
+//! pigment layer; each fragment tests one sphere or disk and writes the hit's exact depth.
+
+use crate::frame::{buffer, Prepass, DEPTH_FORMAT, FACET_FORMAT};
+use crate::gpu::Gpu;
+
+/// The facet pass's shader: the shared optics, then the pass.
+pub const FACETS_WGSL: &str = concat!(include_str!("common.wgsl"), include_str!("facets.wgsl"));
+
+/// Vertices a lens draws: two quads of two triangles.
+const VERTICES_PER_LENS: u32 = 12;
+
+/// The compiled pass.
+pub(crate) struct FacetPass {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+/// One frame's facet targets: each pixel's facet (read by the shading pass), the depth test's
+/// target, and each pixel's test count.
+pub(crate) struct FacetTargets {
+    pub facets: wgpu::Texture,
+    pub depth: wgpu::Texture,
+    pub tests: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    lenses: u32,
+}
+
+impl FacetTargets {
+    pub fn prepass<'a>(&'a self, pass: &'a FacetPass) -> Prepass<'a> {
+        Prepass {
+            pipeline: &pass.pipeline,
+            bind_group: &self.bind_group,
+            vertices: VERTICES_PER_LENS,
+            instances: self.lenses,
+            target: &self.facets,
+            depth: &self.depth,
+        }
+    }
+}
+
+impl FacetPass {
+    pub fn new(gpu: &Gpu) -> FacetPass {
+        let device = &gpu.device;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("facets"),
+            source: wgpu::ShaderSource::Wgsl(FACETS_WGSL.into()),
+        });
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("facets"),
+            entries: &[
+                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(1, storage(true)),
+                wgpu::BindGroupLayoutEntry {
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ..entry(2, storage(false))
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("facets"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("facets"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_facet"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            // A sphere's quad faces the camera; a pigment disk is seen from its front only, which
+            // the fragment's plane test decides.
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_facet"),
+                compilation_options: Default::default(),
+                targets: &[Some(FACET_FORMAT.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        FacetPass { pipeline, layout }
+    }
+
+    /// Targets for a `width × height` frame of `lenses` lenses, with the view's uniforms.
+    pub fn targets(
+        &self,
+        gpu: &Gpu,
+        globals: &wgpu::Buffer,
+        lenses: &wgpu::Buffer,
+        lens_count: u32,
+        width: u32,
+        height: u32,
+    ) -> FacetTargets {
+        let texture = |format, usage| {
+            gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("facets"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let facets = texture(FACET_FORMAT, usage | wgpu::TextureUsages::TEXTURE_BINDING);
+        let depth = texture(DEPTH_FORMAT, usage);
+        let zeros = vec![0u8; 4 * width as usize * height as usize];
+        let tests = buffer(gpu, "facet tests", &zeros, wgpu::BufferUsages::STORAGE);
+        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("facets"),
+            layout: &self.layout,
+            entries: &[globals, lenses, &tests]
+                .iter()
+                .enumerate()
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource: b.as_entire_binding(),
+                })
+                .collect::<Vec<_>>(),
+        });
+        FacetTargets {
+            facets,
+            depth,
+            tests,
+            bind_group,
+            lenses: lens_count,
+        }
+    }
+}

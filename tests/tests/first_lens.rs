@@ -1,0 +1,110 @@
+//! The hashed method's facet pass (needs an adapter): the rasteriser, not a walk through the hash,
+//! finds each pixel centre's first lens. Checked against a brute-force f64 answer over every lens:
+//! the first sphere the pixel's ray enters, unless it first crosses the pigment layer near a
+//! lens's axis (between lenses, or on a closed eye before reaching the far side).
+
+mod common;
+
+use glam::DVec3;
+use placement::{procedural, LensLayout};
+use renderer::{Camera, Optics, Quality, NO_LENS};
+
+const SIZE: u32 = 128;
+
+/// How far from a lens's axis its pigment layer stops a ray, in lens spacings (the shaders'
+/// FLOOR_REACH).
+const FLOOR_REACH: f64 = 1.0;
+
+/// The first lens each pixel centre's ray enters, or NO_LENS where the pigment layer (or nothing)
+/// comes first: every lens's sphere and pigment disk tested, in f64.
+fn brute_force_first_lenses(layout: &LensLayout, camera: &Camera, depth: f64) -> Vec<u32> {
+    let (right, up, forward) = camera.basis();
+    let tan = (0.5 * camera.fov.to_radians()).tan();
+    let mut ids = Vec::with_capacity((SIZE * SIZE) as usize);
+    for py in 0..SIZE {
+        for px in 0..SIZE {
+            let x = (px as f64 + 0.5) / SIZE as f64 * 2.0 - 1.0;
+            let y = 1.0 - (py as f64 + 0.5) / SIZE as f64 * 2.0;
+            let dir = (forward + right * (x * tan) + up * (y * tan)).normalize();
+            let (mut best, mut best_t) = (NO_LENS, f64::INFINITY);
+            for (i, lens) in layout.lenses.iter().enumerate() {
+                let c = layout.origin + DVec3::from(lens.center.map(f64::from));
+                let (r, axis) = (lens.radius as f64, DVec3::from(lens.axis.map(f64::from)));
+                let oc = camera.from - c;
+                let b = oc.dot(dir);
+                let h = r * r - (oc - b * dir).length_squared();
+                if h >= 0.0 && -b - h.sqrt() > 0.0 && -b - h.sqrt() < best_t {
+                    (best, best_t) = (i as u32, -b - h.sqrt());
+                }
+                let foot = c - axis * (depth * r);
+                let facing = dir.dot(axis);
+                if facing < -1e-6 {
+                    let t = (foot - camera.from).dot(axis) / facing;
+                    let reach = FLOOR_REACH * lens.spacing as f64;
+                    if t > 0.0 && t < best_t && (camera.from + dir * t).distance(foot) < reach {
+                        (best, best_t) = (NO_LENS, t);
+                    }
+                }
+            }
+            ids.push(best);
+        }
+    }
+    ids
+}
+
+fn assert_first_lenses_match(layout: &LensLayout, name: &str, camera: &Camera) {
+    let (gpu, hashed) = common::gpu();
+    let optics = Optics::DEFAULT;
+    let frame = hashed
+        .render(
+            gpu,
+            layout,
+            name,
+            camera,
+            &optics,
+            &Quality::DEFAULT,
+            SIZE,
+            SIZE,
+        )
+        .unwrap();
+    let expected = brute_force_first_lenses(layout, camera, optics.depth_in_radii());
+    let on_lenses = expected.iter().filter(|&&id| id != NO_LENS).count();
+    let differing = frame
+        .lens_ids
+        .iter()
+        .zip(&expected)
+        .filter(|(a, b)| a != b)
+        .count();
+    // Only rays within rounding of two surfaces' crossing may disagree.
+    assert!(
+        on_lenses > 2000 && differing * 1000 <= on_lenses,
+        "{name} from {:?}: {differing} of {on_lenses} lens pixels have another first lens",
+        camera.from
+    );
+}
+
+#[test]
+fn the_facet_pass_finds_each_pixels_first_lens_on_an_open_eye() {
+    let layout = common::bake(&procedural::hemisphere(1.0, 24, 48), 1500);
+    let framed = Camera::framing(&layout, 30.0);
+    let distance = framed.from.distance(framed.at);
+    for toward in [
+        DVec3::Z,
+        DVec3::new(0.6, 0.0, 0.8),
+        DVec3::new(-0.2, 0.9, 0.4),
+    ] {
+        let camera = Camera::toward(framed.at, toward, distance, 30.0);
+        assert_first_lenses_match(&layout, "hemisphere", &camera);
+    }
+}
+
+#[test]
+fn the_facet_pass_stops_at_the_pigment_layer_of_a_closed_eye() {
+    let layout = common::bake(&procedural::uv_sphere(1.0, 32, 64), 1500);
+    let framed = Camera::framing(&layout, 30.0);
+    let distance = framed.from.distance(framed.at);
+    for toward in [DVec3::Z, DVec3::new(0.3, -0.8, 0.5)] {
+        let camera = Camera::toward(framed.at, toward, distance, 30.0);
+        assert_first_lenses_match(&layout, "uv sphere", &camera);
+    }
+}
