@@ -1,10 +1,15 @@
-//! `cargo bench -p renderer`: frame time of the hashed method against the UV-grid baseline, same
-//! eye, view and size (the hemisphere, 20,000 lenses, 512x512), on whatever adapter wgpu picks.
+//! `cargo bench -p renderer --bench methods`: frame time of the hashed method against the UV-grid
+//! baseline, same eye, view and size (the hemisphere, 20,000 lenses, 512x512), on whatever adapter
+//! wgpu picks, at two presets: `fast` models what the baseline models (the first sphere, its own
+//! pigment plane), `balanced` (the default) adds neighbouring lenses, crosstalk and a traced
+//! reflection, which the baseline does not have. Each frame is drawn and read back.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use placement::{bake_mesh, procedural, BakeOptions};
-use renderer::{Camera, Gpu, HashedRenderer, Optics, Quality, UvGridRenderer};
+use renderer::{Camera, Gpu, HashedRenderer, Optics, Preset, UploadedLayout, UvGridRenderer, View};
 use std::time::Duration;
+
+const SIZE: u32 = 512;
 
 fn methods(c: &mut Criterion) {
     let gpu =
@@ -18,44 +23,42 @@ fn methods(c: &mut Criterion) {
     .layout;
     let camera = Camera::framing(&layout, Camera::DEFAULT_FOV);
     let (hashed, uv_grid) = (HashedRenderer::new(&gpu), UvGridRenderer::new(&gpu));
+    let uploaded = UploadedLayout::new(&gpu, &layout, "bench").unwrap();
     let mut group = c.benchmark_group(format!("20k lenses 512x512 on {}", gpu.describe()));
     group
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(10));
-    group.bench_function("hashed", |b| {
-        b.iter(|| {
-            hashed
-                .render(
-                    &gpu,
-                    &layout,
-                    "bench",
-                    &camera,
-                    &Optics::DEFAULT,
-                    &Quality::DEFAULT,
-                    512,
-                    512,
-                )
-                .unwrap()
-        })
-    });
-    group.bench_function("uv-grid", |b| {
-        b.iter(|| {
-            uv_grid
-                .render(
-                    &gpu,
-                    &layout,
-                    "bench",
-                    &camera,
-                    &Optics::DEFAULT,
-                    &Quality::DEFAULT,
-                    None,
-                    512,
-                    512,
-                )
-                .unwrap()
-        })
-    });
+        .measurement_time(Duration::from_secs(8));
+    for preset in [Preset::Fast, Preset::Balanced] {
+        let quality = preset.quality();
+        let view = View {
+            camera: &camera,
+            optics: &Optics::DEFAULT,
+            quality: &quality,
+            width: SIZE,
+            height: SIZE,
+        };
+        group.bench_function(format!("hashed {}", preset.name()), |b| {
+            b.iter(|| hashed.render_uploaded(&gpu, &uploaded, &view).unwrap())
+        });
+        group.bench_function(format!("uv-grid {}", preset.name()), |b| {
+            b.iter(|| {
+                uv_grid
+                    .render(
+                        &gpu,
+                        &layout,
+                        "bench",
+                        &camera,
+                        &Optics::DEFAULT,
+                        &quality,
+                        None,
+                        SIZE,
+                        SIZE,
+                    )
+                    .unwrap()
+            })
+        });
+    }
     group.finish();
 }
 

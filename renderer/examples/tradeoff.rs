@@ -64,8 +64,8 @@ fn measure(
         p99: 0.0,
         jaccard: 1.0,
         dark: exact_dark.len(),
-        tests: renderer::mean_tests_per_pixel(&exact).0,
-        walk_tests: renderer::mean_tests_per_pixel(&exact).1,
+        tests: renderer::mean_tests_per_pixel(&exact).spheres,
+        walk_tests: renderer::mean_tests_per_pixel(&exact).walk,
     }];
     for preset in [Preset::Fast, Preset::Balanced, Preset::High] {
         let quality = preset.quality();
@@ -96,8 +96,8 @@ fn measure(
             p99: error.p99,
             jaccard: jaccard(&frame_dark, &exact_dark),
             dark: frame_dark.len(),
-            tests: renderer::mean_tests_per_pixel(&frame).0,
-            walk_tests: renderer::mean_tests_per_pixel(&frame).1,
+            tests: renderer::mean_tests_per_pixel(&frame).spheres,
+            walk_tests: renderer::mean_tests_per_pixel(&frame).walk,
         });
     }
     Ok(rows)

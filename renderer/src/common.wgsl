@@ -240,8 +240,9 @@ fn sample_offset(i: u32, spp: u32) -> vec2<f32> {
 
 struct FragmentOut {
     @location(0) color: vec4<f32>,
-    // First lens entered (NO_LENS if none) and sphere tests made, for lens statistics and cost.
-    @location(1) info: vec2<u32>,
+    // First lens entered (NO_LENS if none), sphere tests made and disk tests made, for lens
+    // statistics and cost.
+    @location(1) info: vec4<u32>,
 }
 
 

@@ -6,7 +6,7 @@
 // the layer behind it, and the near side's layer before a closed eye's far side.
 
 @group(0) @binding(1) var<storage, read> lenses: array<Lens>;
-// Per pixel: the sphere and disk tests its fragments made.
+// Per pixel: the sphere tests its fragments made (bits 0-15) and the disk tests (bits 16-31).
 @group(0) @binding(2) var<storage, read_write> facet_tests: array<atomic<u32>>;
 
 struct FacetVertex {
@@ -59,7 +59,7 @@ struct Facet {
 @fragment
 fn fs_facet(in: FacetVertex) -> Facet {
     let pixel = vec2<u32>(in.clip.xy);
-    atomicAdd(&facet_tests[pixel.x + pixel.y * u32(globals.width)], 1u);
+    atomicAdd(&facet_tests[pixel.x + pixel.y * u32(globals.width)], select(1u, 0x10000u, in.part == 1u));
     let dir = camera_ray(in.clip.xy);
     let lens = lenses[in.lens];
     let t = select(sphere_hit(globals.eye, dir, lens, 0.0).x, floor_t(globals.eye, dir, lens), in.part == 1u);

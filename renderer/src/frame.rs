@@ -9,7 +9,7 @@ use wgpu::util::DeviceExt as _;
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-const INFO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
+const INFO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 pub(crate) const FACET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
 /// `lens_ids` value of a pixel whose ray entered no lens of the layout.
@@ -32,6 +32,9 @@ pub struct Frame {
     /// Per pixel: those of `tests` made walking the camera rays' paths through the hash (not
     /// tracing their reflections); the same as `tests` where nothing else is traced.
     pub walk_tests: Vec<u32>,
+    /// Per pixel: ray–disk tests of the pigment layer (the hashed method's facet pass), besides
+    /// `tests`.
+    pub disk_tests: Vec<u32>,
     /// Pixels whose colour came out NaN or infinite (before the 8-bit target clamped it); always 0
     /// unless something is wrong.
     pub non_finite_pixels: usize,
@@ -480,12 +483,12 @@ fn encode(
 }
 
 /// Refuses an image larger than this GPU draws in one pass: a side over its largest texture, or
-/// more pixels than one buffer reads back (the info target, 8 bytes a pixel) or one storage
+/// more pixels than one buffer reads back (the info target, 16 bytes a pixel) or one storage
 /// binding holds (the facet pass's test counts, 4 bytes a pixel).
 pub(crate) fn check_image_size(gpu: &Gpu, width: u32, height: u32) -> Result<(), RenderError> {
     let limits = &gpu.limits;
     let side = limits.max_texture_dimension_2d;
-    let pixels = (limits.max_buffer_size / 8).min(limits.max_storage_buffer_binding_size / 4);
+    let pixels = (limits.max_buffer_size / 16).min(limits.max_storage_buffer_binding_size / 4);
     let fits = (1..=side).contains(&width) && (1..=side).contains(&height);
     if !fits || width as u64 * height as u64 > pixels {
         return Err(RenderError::ImageSize {
@@ -516,7 +519,7 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         timer.as_ref().map(|t| &t.queries),
     );
     let color_rows = Readback::new(device, &mut encoder, &targets.color, 4, extent);
-    let info_rows = Readback::new(device, &mut encoder, &targets.info, 8, extent);
+    let info_rows = Readback::new(device, &mut encoder, &targets.info, 16, extent);
     if let Some(t) = &timer {
         t.resolve(&mut encoder);
     }
@@ -529,7 +532,9 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         None => wall_seconds,
     };
     let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
-    let (facets, packed): (Vec<u32>, Vec<u32>) = info.chunks_exact(2).map(|p| (p[0], p[1])).unzip();
+    let facets: Vec<u32> = info.chunks_exact(4).map(|p| p[0]).collect();
+    let packed: Vec<u32> = info.chunks_exact(4).map(|p| p[1]).collect();
+    let disk_tests: Vec<u32> = info.chunks_exact(4).map(|p| p[2]).collect();
     let lens_ids = match d.spheres {
         Spheres::LayoutLenses => facets.clone(),
         Spheres::GridCells => vec![NO_LENS; facets.len()],
@@ -550,6 +555,7 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         facets,
         tests,
         walk_tests,
+        disk_tests,
         non_finite_pixels,
         timestamps: timer.is_some(),
         gpu_seconds,

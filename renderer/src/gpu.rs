@@ -159,12 +159,14 @@ impl Gpu {
         ]
         .map(|filter| self.device.push_error_scope(filter));
         let result = work();
-        // Scopes pop innermost first.
-        let caught = scopes
+        // Scopes pop innermost first, every one of them (a scope left to drop out of order
+        // panics), before the first error caught is taken.
+        let popped: Vec<Option<wgpu::Error>> = scopes
             .into_iter()
             .rev()
-            .filter_map(|scope| pollster::block_on(scope.pop()))
-            .next();
+            .map(|scope| pollster::block_on(scope.pop()))
+            .collect();
+        let caught = popped.into_iter().flatten().next();
         if let Some(reason) = self.lost() {
             return Err(RenderError::DeviceLost(reason));
         }

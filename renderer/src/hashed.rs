@@ -8,6 +8,7 @@ use crate::frame::{
     Draw, Frame, Pipelines, Spheres,
 };
 use crate::gpu::{Gpu, RenderError};
+use crate::neighbours::neighbour_lists;
 use crate::optics::Optics;
 use crate::quality::{Quality, Stages};
 use crate::raw::GlobalsRaw;
@@ -43,8 +44,9 @@ impl HashedRenderer {
             storage_entry(2),
             storage_entry(3),
             storage_entry(4),
+            storage_entry(5),
             wgpu::BindGroupLayoutEntry {
-                binding: 5,
+                binding: 6,
                 visibility: wgpu::ShaderStages::FRAGMENT,
                 ty: wgpu::BindingType::Texture {
                     sample_type: wgpu::TextureSampleType::Uint,
@@ -124,7 +126,14 @@ impl HashedRenderer {
                 gpu,
                 self.pipelines.bind_group_layout(),
                 "hashed",
-                &[&uniform, &u.lenses, &u.slots, &u.ids, &facets.tests],
+                &[
+                    &uniform,
+                    &u.lenses,
+                    &u.slots,
+                    &u.ids,
+                    &facets.tests,
+                    &u.neighbours,
+                ],
                 &[&facet_view],
                 v.optics,
             );
@@ -148,6 +157,7 @@ pub struct View<'a> {
 /// A layout's sections in GPU buffers, uploaded once and drawn from many views.
 pub struct UploadedLayout {
     lenses: wgpu::Buffer,
+    neighbours: wgpu::Buffer,
     slots: wgpu::Buffer,
     ids: wgpu::Buffer,
     positions: wgpu::Buffer,
@@ -226,8 +236,16 @@ impl UploadedLayout {
         }
         let section = |s: Section, usage| buffer(gpu, s.name(), layout.section_bytes(s), usage);
         let storage = wgpu::BufferUsages::STORAGE;
+        // As large as the lenses section (8 ids a lens against 8 floats), so within the same limit.
+        let neighbours = neighbour_lists(layout);
         Ok(UploadedLayout {
             lenses: section(Section::Lenses, storage),
+            neighbours: buffer(
+                gpu,
+                "neighbours",
+                bytemuck::cast_slice(&neighbours),
+                storage,
+            ),
             slots: section(Section::HashSlots, storage),
             ids: section(Section::HashIds, storage),
             positions: section(Section::Positions, wgpu::BufferUsages::VERTEX),

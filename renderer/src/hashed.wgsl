@@ -8,7 +8,11 @@
 // The facet pass (facets.wgsl): each pixel centre's first lens or pigment disk, and the tests made
 // finding it.
 @group(0) @binding(4) var<storage, read> facet_tests: array<u32>;
-@group(0) @binding(5) var facets: texture_2d<u32>;
+@group(0) @binding(6) var facets: texture_2d<u32>;
+// Per lens, NEIGHBOUR_SLOTS neighbours nearest first, padded with NO_LENS (`neighbours.rs`, whose
+// NEIGHBOUR_SLOTS a test holds equal to this one).
+@group(0) @binding(5) var<storage, read> neighbours: array<u32>;
+const NEIGHBOUR_SLOTS: u32 = 8u;
 
 const EMPTY_KEY: u32 = 0xffffffffu;
 
@@ -77,7 +81,6 @@ struct Hit {
 // line passes nearest (key: the approach over the radius, squared), whose pigment plane a ray that
 // meets no lens lands on. FLOOR_FIRST: the missed lens whose pigment plane the ray crosses first
 // within FLOOR_REACH spacings of its axis (key: how far along); the hit counts only before it.
-const FLOOR_NONE: u32 = 0u;
 const FLOOR_NEAREST: u32 = 1u;
 const FLOOR_FIRST: u32 = 2u;
 
@@ -174,6 +177,72 @@ fn stays_in_own_column(origin: vec3<f32>, dir: vec3<f32>, t_plane: f32, lens: Le
     let p = e + dir * t_plane;
     let lateral = max(length(e - lens.axis * dot(e, lens.axis)), length(p - lens.axis * dot(p, lens.axis)));
     return lateral < NEIGHBOUR_CLEARANCE * lens.spacing - lens.radius;
+}
+
+// Of lens `id` and its neighbours, the one whose centre is nearest `p`.
+fn nearest_around(p: vec3<f32>, id: u32) -> u32 {
+    var best = id;
+    var best_d = distance(p, lenses[id].center);
+    for (var k = 0u; k < NEIGHBOUR_SLOTS; k = k + 1u) {
+        let n = neighbours[id * NEIGHBOUR_SLOTS + k];
+        if (n == NO_LENS) {
+            break;
+        }
+        let d = distance(p, lenses[n].center);
+        if (d < best_d) {
+            best = n;
+            best_d = d;
+        }
+    }
+    return best;
+}
+
+// The first of lens `around`'s neighbours, other than `skip`, the ray enters in (t_min, t_max).
+fn neighbour_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, around: u32, skip: u32) -> Hit {
+    var best = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
+    for (var k = 0u; k < NEIGHBOUR_SLOTS; k = k + 1u) {
+        let id = neighbours[around * NEIGHBOUR_SLOTS + k];
+        if (id == NO_LENS) {
+            break;
+        }
+        if (id == skip) {
+            continue;
+        }
+        best.tests = best.tests + 1u;
+        let t = sphere_hit(origin, dir, lenses[id], t_min).x;
+        if (t < best.t && t < t_max) {
+            best.t = t;
+            best.lens = id;
+        }
+    }
+    return best;
+}
+
+// A ray leaving lens `left` is followed from neighbourhood to neighbourhood: when it enters none
+// of a lens's neighbours, the walk moves to the neighbour nearest the far end of the ray's reach
+// (no farther than SECONDARY_REACH spacings) and tests its neighbours, at most WALK_HOPS times.
+// Where the far end lies nearest the lens itself, the ray cannot meet any other.
+const WALK_HOPS: u32 = 3u;
+
+fn neighbour_walk(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, left: u32) -> Hit {
+    let far = origin + dir * min(t_max, SECONDARY_REACH * lenses[left].spacing);
+    var around = left;
+    var found = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
+    for (var hop = 0u; hop < WALK_HOPS; hop = hop + 1u) {
+        let hit = neighbour_hit(origin, dir, t_min, t_max, around, left);
+        found.tests = found.tests + hit.tests;
+        if (hit.lens != NO_LENS) {
+            found.t = hit.t;
+            found.lens = hit.lens;
+            break;
+        }
+        let next = nearest_around(far, around);
+        if (next == around) {
+            break;
+        }
+        around = next;
+    }
+    return found;
 }
 
 // With neighbour rhabdoms, a ray landing on its lens's pigment plane farther than this many lens
@@ -334,19 +403,20 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // lens centres, so a margin of two radii keeps every sphere entry ahead of it).
         let t_from = select(eps, max(eps, t_start), event == 0u);
         let first = camera && event == 0u;
-        // Only the camera rays of samples off the pixel centre, rays leaving a lens and traced
-        // reflections walk the hash.
-        let walks = SPP > 1u || MAX_EVENTS > 1u || TRACED_REFLECTIONS > 0u;
         var hit = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
         if (first && (SPP == 1u || at_centre)) {
             hit = facet_hit(dir, facet, tests);
-        } else if (walks) {
-            hit = first_hit(origin, dir, t_from, t_max, last, select(FLOOR_NONE, FLOOR_NEAREST, first));
-            // A camera ray that finds a lens with the camera behind its pigment layer may have
-            // passed between the near lenses and crossed the layer first (on a closed eye): walk
-            // it again to the hit, stopping at the layer. Rare (the limb and the gaps), so the
+        } else if (!first && (MAX_EVENTS > 1u || TRACED_REFLECTIONS > 0u)) {
+            // A ray leaving a lens, or reflected off it: that lens's neighbours.
+            hit = neighbour_walk(origin, dir, t_from, t_max, last);
+        } else if (SPP > 1u) {
+            // A camera sample off the pixel centre walks the hash.
+            hit = first_hit(origin, dir, t_from, t_max, last, FLOOR_NEAREST);
+            // One that finds a lens with the camera behind its pigment layer may have passed
+            // between the near lenses and crossed the layer first (on a closed eye): walk it
+            // again to the hit, stopping at the layer. Rare (the limb and the gaps), so the
             // common walk stays cheap.
-            if (SPP > 1u && first && hit.lens != NO_LENS && camera_behind(lenses[hit.lens])) {
+            if (hit.lens != NO_LENS && camera_behind(lenses[hit.lens])) {
                 let stop = first_hit(origin, dir, t_from, hit.t, last, FLOOR_FIRST);
                 hit.tests = hit.tests + stop.tests;
                 if (stop.floor_key < hit.t) {
@@ -440,7 +510,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         var camera = true;
         var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
         for (var k = 0u; k <= TRACED_REFLECTIONS; k = k + 1u) {
-            let path = trace_path(origin, dir, select(0.0, t_start, camera), skip, camera, i == 0u, facet, centre_tests);
+            let path = trace_path(origin, dir, select(0.0, t_start, camera), skip, camera, i == 0u, facet, centre_tests & 0xffffu);
             color = color + weight * path.color;
             if (TRACED_REFLECTIONS > 0u && !camera) {
                 reflection_tests = reflection_tests + path.tests;
@@ -487,5 +557,5 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     let bits = bitcast<vec3<u32>>(rgb) & vec3<u32>(0x7f800000u);
     let non_finite = select(0u, 0x80000000u, any(bits == vec3<u32>(0x7f800000u)));
     let packed = min(tests, 0xffffu) | (min(reflection_tests, 0x7fffu) << 16u) | non_finite;
-    return FragmentOut(vec4<f32>(rgb, 1.0), vec2<u32>(first, packed));
+    return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, centre_tests >> 16u, 0u));
 }

@@ -193,10 +193,12 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "shortcuts": quality.shortcuts,
         },
         "camera": { "from": camera.from.to_array(), "at": camera.at.to_array(), "up": camera.up.to_array(), "fov": camera.fov },
-        "mean_sphere_tests_per_pixel": tests.0,
-        // Of those, the tests walking the camera rays' paths (neighbouring lenses followed),
-        // without the first lens's traced reflections.
-        "mean_walk_tests_per_pixel": tests.1,
+        "mean_sphere_tests_per_pixel": tests.spheres,
+        // Of those, the tests on the camera rays' paths (the first lens found and neighbouring
+        // lenses followed), without the first lens's traced reflections.
+        "mean_walk_tests_per_pixel": tests.walk,
+        // Ray-disk tests of the pigment layer between the lenses, besides.
+        "mean_disk_tests_per_pixel": tests.disks,
         "non_finite_pixels": frame.non_finite_pixels,
         "pupil": {
             "dark_lenses": pupil.dark_lenses.len(),

@@ -87,6 +87,7 @@ mod frame;
 mod gpu;
 mod hashed;
 mod job;
+mod neighbours;
 mod optics;
 mod quality;
 pub mod raw;
@@ -108,6 +109,7 @@ pub use hashed::{
     globals, HashedRenderer, LayoutFrame, UploadedLayout, View, HASHED_WGSL, MAX_CELL_LENSES,
 };
 pub use job::{run, JobError, JobSummary, Method, RenderJob};
+pub use neighbours::{neighbour_lists, NEIGHBOUR_REACH, NEIGHBOUR_SLOTS};
 pub use optics::Optics;
 pub use quality::{Backend, Preset, Quality, Stages};
 pub use sampling::sample_offset;
@@ -116,7 +118,7 @@ pub use seam_image::{
     image_seam_score, pixels_per_spacing, FacetJumps, ImageFeatures, ImageSeamOptions, SeamView,
 };
 pub use stats::{
-    lens_stats, mean_tests_per_pixel, pupil, side_pupil, LensStat, Pupil, SidePupil,
+    lens_stats, mean_tests_per_pixel, pupil, side_pupil, LensStat, Pupil, SidePupil, TestsPerPixel,
     BETWEEN_NEIGHBOURS, FACING_NEIGHBOUR,
 };
 pub use uv_grid::{default_cells, uv_grid_centres, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};

@@ -22,6 +22,7 @@ fn frame(size: u32, id_at: impl Fn(u32, u32) -> u32) -> Frame {
         facets,
         tests: vec![0; n],
         walk_tests: vec![0; n],
+        disk_tests: vec![0; n],
         non_finite_pixels: 0,
         timestamps: false,
         gpu_seconds: 0.0,

@@ -268,13 +268,28 @@ fn judged(stats: &[LensStat]) -> Vec<&LensStat> {
     stats.iter().filter(|s| s.pixels >= min_pixels).collect()
 }
 
-/// Mean sphere tests per pixel over the pixels on the eye (those whose ray made any test), all
-/// told and of the walk alone (see [`Frame::walk_tests`]).
-pub fn mean_tests_per_pixel(frame: &Frame) -> (f64, f64) {
+/// Mean tests a pixel made, over the pixels on the eye (those whose ray made any test).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TestsPerPixel {
+    /// Ray–sphere tests, all told.
+    pub spheres: f64,
+    /// Of those, the tests on the camera rays' paths, without traced reflections (see
+    /// [`Frame::walk_tests`]).
+    pub walk: f64,
+    /// Ray–disk tests of the pigment layer besides (see [`Frame::disk_tests`]).
+    pub disks: f64,
+}
+
+pub fn mean_tests_per_pixel(frame: &Frame) -> TestsPerPixel {
+    let disks = |i: usize| frame.disk_tests.get(i).copied().unwrap_or(0);
     let on_eye: Vec<usize> = (0..frame.tests.len())
-        .filter(|&i| frame.tests[i] > 0)
+        .filter(|&i| frame.tests[i] + disks(i) > 0)
         .collect();
     let n = on_eye.len().max(1) as f64;
-    let mean = |v: &[u32]| on_eye.iter().map(|&i| v[i] as f64).sum::<f64>() / n;
-    (mean(&frame.tests), mean(&frame.walk_tests))
+    let mean = |v: &dyn Fn(usize) -> u32| on_eye.iter().map(|&i| v(i) as f64).sum::<f64>() / n;
+    TestsPerPixel {
+        spheres: mean(&|i| frame.tests[i]),
+        walk: mean(&|i| frame.walk_tests[i]),
+        disks: mean(&disks),
+    }
 }

@@ -98,5 +98,5 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         }
     }
     // The info target records the grid sphere (not a layout lens) and the steps taken.
-    return FragmentOut(vec4<f32>(color, 1.0), vec2<u32>(sphere, steps_taken));
+    return FragmentOut(vec4<f32>(color, 1.0), vec4<u32>(sphere, steps_taken, 0u, 0u));
 }

@@ -143,3 +143,24 @@ fn a_device_lost_during_a_render_is_an_error_not_a_panic_or_a_hang() {
     });
     assert!(gpu.lost().is_some(), "the loss was recorded");
 }
+
+#[test]
+fn a_validation_error_inside_a_render_is_an_error_not_a_panic() {
+    let gpu = gpu_with(|_| {});
+    let result = gpu.scoped(|| {
+        // Mapping for reading is not allowed together with storage use.
+        let _invalid = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("invalid"),
+            size: 16,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        Ok(())
+    });
+    assert!(
+        matches!(result, Err(RenderError::Gpu(_))),
+        "caught as a GPU error: {result:?}"
+    );
+    // Every scope was popped: the next render works.
+    draw(&gpu, &default_layout(), 16, &Quality::DEFAULT).expect("renders after the caught error");
+}

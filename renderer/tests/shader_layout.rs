@@ -206,3 +206,19 @@ fn every_presets_stage_constants_are_overrides_of_both_shaders() {
         }
     }
 }
+
+#[test]
+fn the_shaders_neighbour_slots_are_the_uploaded_lists() {
+    let (module, _) = reflect_source(renderer::HASHED_WGSL);
+    let (_, constant) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some("NEIGHBOUR_SLOTS"))
+        .expect("hashed.wgsl declares NEIGHBOUR_SLOTS");
+    match module.global_expressions[constant.init] {
+        naga::Expression::Literal(naga::Literal::U32(slots)) => {
+            assert_eq!(slots as usize, renderer::NEIGHBOUR_SLOTS)
+        }
+        ref other => panic!("NEIGHBOUR_SLOTS is {other:?}"),
+    }
+}

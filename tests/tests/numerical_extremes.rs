@@ -256,6 +256,6 @@ fn a_million_lenses_render_with_bounded_work() {
             eye_pixels(frame)
         );
     }
-    let (_, walk) = renderer::mean_tests_per_pixel(&on_gpu);
+    let walk = renderer::mean_tests_per_pixel(&on_gpu).walk;
     assert!(walk < 40.0, "{walk} sphere tests a pixel on the walk");
 }

@@ -100,6 +100,7 @@ impl CpuRenderer {
             facets: Vec::new(),
             tests: Vec::with_capacity((width * height) as usize),
             walk_tests: Vec::new(),
+            disk_tests: vec![0; (width * height) as usize],
             non_finite_pixels: 0,
             timestamps: false,
             gpu_seconds: 0.0,
