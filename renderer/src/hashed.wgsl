@@ -314,15 +314,6 @@ fn camera_behind(lens: Lens) -> bool {
     return dot(globals.eye - (lens.center - lens.axis * (globals.depth * lens.radius)), lens.axis) < 0.0;
 }
 
-// The pigment layer where the ray lands: dark on the rhabdom, the environment when the ray never
-// reaches the layer or has passed beyond the eye's edge.
-fn shade(origin: vec3<f32>, dir: vec3<f32>, at: Landing) -> vec3<f32> {
-    if (at.t == INFINITY || at.off_eye) {
-        return environment(dir);
-    }
-    return select(globals.pigment, globals.rhabdom_color, on_rhabdom(origin + dir * at.t, lenses[at.lens]));
-}
-
 // The camera ray's first hit at a pixel centre, from its facet: the entry into the facet's sphere,
 // or, for a pigment disk, that lens as the floor.
 fn facet_hit(dir: vec3<f32>, facet: u32, tests: u32) -> Hit {
@@ -464,19 +455,27 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         last = hit.lens;
         shaded_lens = hit.lens;
     }
-    out.on_eye = true;
-    if (shaded_lens != NO_LENS) {
-        out.color = out.color + weight * shade(origin, dir, landing(origin, dir, shaded_lens));
-    } else if (!camera) {
-        // A secondary ray that meets no lens leaves the eye.
-        out.color = out.color + weight * environment(dir);
-    } else if (floor != NO_LENS && floor_t(origin, dir, lenses[floor]) < INFINITY) {
-        // Between the lenses: the pigment layer directly.
-        out.color = shade(origin, dir, landing(origin, dir, floor));
-    } else {
+    // One landing and one environment lookup for every way a path ends: a SIMD rasteriser runs
+    // each copy of them for every pixel.
+    let floor_seen = camera && shaded_lens == NO_LENS && floor != NO_LENS && floor_t(origin, dir, lenses[floor]) < INFINITY;
+    let lands_on = select(shaded_lens, floor, floor_seen);
+    if (camera && lands_on == NO_LENS) {
         out.color = globals.background;
-        out.on_eye = false;
+        return out;
     }
+    out.on_eye = true;
+    // A secondary ray that meets no lens leaves the eye; so does a ray that never reaches the
+    // pigment layer or lands beyond the eye's edge. Otherwise the layer is dark on the rhabdom.
+    var sees_environment = true;
+    var layer = globals.pigment;
+    if (lands_on != NO_LENS) {
+        let at = landing(origin, dir, lands_on);
+        sees_environment = at.t == INFINITY || at.off_eye;
+        if (!sees_environment && on_rhabdom(origin + dir * at.t, lenses[at.lens])) {
+            layer = globals.rhabdom_color;
+        }
+    }
+    out.color = out.color + weight * select(layer, environment(dir), sees_environment);
     return out;
 }
 

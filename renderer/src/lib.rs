@@ -25,8 +25,9 @@
 //! - Its pigment layer is the plane perpendicular to `a` at depth `D` behind the centre, by default
 //!   the ball lens's focal distance `D = n r / (2 (n − 1))`. On it a dark rhabdom disk of radius
 //!   `ρ = 0.25 ×` the local lens spacing is centred on the axis; elsewhere it has the pigment colour.
-//! - A view ray takes the first sphere it meets, refracts in, leaves through the far wall (or is totally internally reflected), may enter
-//!   neighbouring spheres up to [`Quality::max_events`] entries in all, and lands on the pigment
+//! - A view ray takes the first sphere it meets, refracts in, leaves through the far wall (or is
+//!   totally internally reflected), may enter neighbouring spheres up to
+//!   [`Quality::max_events`] entries in all, and lands on the pigment
 //!   layer behind the last lens it passed. Where it lands more than half a spacing off that lens's
 //!   axis it has crossed into another ommatidium: it is followed onto the plane of the lens nearest
 //!   the landing point (so the layer curves with the eye) and shaded by that lens's rhabdom; where
@@ -41,15 +42,21 @@
 //!
 //! - **The camera ray's first lens** at each pixel centre comes from a first pass (`facets.wgsl`):
 //!   every lens draws a quad holding its sphere's outline and a quad over the disk of pigment layer
-//!   around its axis (one spacing across); each fragment tests its own ray against that one sphere
+//!   around its axis (one spacing in radius); each fragment tests its own ray against that one sphere
 //!   or disk and writes the hit's exact depth, so the depth test keeps whatever the ray meets
 //!   first. The rasteriser does the search; a pixel pays for the few quads that cover it.
-//! - **Every other ray** — camera samples off the pixel centre, rays leaving a lens for its
-//!   neighbours, traced reflections — walks the baked hash: a 3D DDA over the grid's cells, each
-//!   sphere tested once, stopping once the nearest hit lies within the current cell. A camera
-//!   sample that finds a lens with the camera behind its pigment layer (across a closed eye, or
-//!   just past the limb) is walked again, stopping at the first pigment plane it crosses near a
-//!   lens's axis.
+//! - **A ray leaving a lens** (for a neighbouring lens, or reflected off it) tests that lens's
+//!   neighbours: the lenses within 1.5 of its spacings ([`neighbour_lists`], derived from the
+//!   layout's centres on upload, at most 8, nearest first). Where it enters none, it moves on to
+//!   the neighbour nearest the far end of its reach and tests that one's, at most three times. A
+//!   short fixed list runs every SIMD lane through the same few iterations, where a walk through
+//!   the hash would run each group of pixels for as long as its longest walk.
+//! - **A camera sample off the pixel centre** (`high`'s supersampling) walks the baked hash: a 3D
+//!   DDA over the grid's cells, each sphere tested once, stopping once the nearest hit lies within
+//!   the current cell. One that finds a lens with the camera behind its pigment layer (across a
+//!   closed eye, or just past the limb) is walked again, stopping at the first pigment plane it
+//!   crosses near a lens's axis. Where a ray crosses into another ommatidium, the hash also names
+//!   the lens whose pigment plane it lands on.
 //! - The quality knobs that choose stages are compiled into each pipeline ([`Stages`]): a preset
 //!   that traces no neighbours and one sample per pixel has no walk in its shader at all.
 //!
