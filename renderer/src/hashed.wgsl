@@ -9,10 +9,11 @@
 // finding it.
 @group(0) @binding(4) var<storage, read> facet_tests: array<u32>;
 @group(0) @binding(6) var facets: texture_2d<u32>;
-// Per lens, NEIGHBOUR_SLOTS neighbours nearest first, padded with NO_LENS (`neighbours.rs`, whose
-// NEIGHBOUR_SLOTS a test holds equal to this one).
+// Per lens, NEIGHBOUR_SLOTS neighbours within NEIGHBOUR_REACH of its spacing, nearest first,
+// padded with NO_LENS (`neighbours.rs`, whose constants a test holds equal to these).
 @group(0) @binding(5) var<storage, read> neighbours: array<u32>;
 const NEIGHBOUR_SLOTS: u32 = 8u;
+const NEIGHBOUR_REACH: f32 = 1.5;
 
 const EMPTY_KEY: u32 = 0xffffffffu;
 
@@ -197,19 +198,30 @@ fn nearest_around(p: vec3<f32>, id: u32) -> u32 {
     return best;
 }
 
-// The first of lens `around`'s neighbours, other than `skip`, the ray enters in (t_min, t_max).
-fn neighbour_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, around: u32, skip: u32) -> Hit {
+// Whether lens `id` is on the neighbour list of `lens` (every lens within NEIGHBOUR_REACH of its
+// spacing, as `neighbours.rs` lists them).
+fn listed_around(id: Lens, lens: Lens) -> bool {
+    return distance(id.center, lens.center) < NEIGHBOUR_REACH * lens.spacing;
+}
+
+// The first of lens `around`'s neighbours the ray enters in (t_min, t_max), leaving out lens
+// `left` and the neighbours of `left` and of `tested` (already tested).
+fn neighbour_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, around: u32, left: u32, tested: u32) -> Hit {
     var best = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
+    let start = lenses[left];
+    let before = lenses[tested];
+    let first_hop = around == left;
     for (var k = 0u; k < NEIGHBOUR_SLOTS; k = k + 1u) {
         let id = neighbours[around * NEIGHBOUR_SLOTS + k];
         if (id == NO_LENS) {
             break;
         }
-        if (id == skip) {
+        let lens = lenses[id];
+        if (id == left || (!first_hop && (listed_around(lens, start) || listed_around(lens, before)))) {
             continue;
         }
         best.tests = best.tests + 1u;
-        let t = sphere_hit(origin, dir, lenses[id], t_min).x;
+        let t = sphere_hit(origin, dir, lens, t_min).x;
         if (t < best.t && t < t_max) {
             best.t = t;
             best.lens = id;
@@ -220,16 +232,17 @@ fn neighbour_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, arou
 
 // A ray leaving lens `left` is followed from neighbourhood to neighbourhood: when it enters none
 // of a lens's neighbours, the walk moves to the neighbour nearest the far end of the ray's reach
-// (no farther than SECONDARY_REACH spacings) and tests its neighbours, at most WALK_HOPS times.
-// Where the far end lies nearest the lens itself, the ray cannot meet any other.
+// (no farther than SECONDARY_REACH spacings) and tests its neighbours not yet tested, at most
+// WALK_HOPS times. Where the far end lies nearest the lens itself, the ray cannot meet any other.
 const WALK_HOPS: u32 = 3u;
 
 fn neighbour_walk(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, left: u32) -> Hit {
     let far = origin + dir * min(t_max, SECONDARY_REACH * lenses[left].spacing);
     var around = left;
+    var tested = left;
     var found = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
     for (var hop = 0u; hop < WALK_HOPS; hop = hop + 1u) {
-        let hit = neighbour_hit(origin, dir, t_min, t_max, around, left);
+        let hit = neighbour_hit(origin, dir, t_min, t_max, around, left, tested);
         found.tests = found.tests + hit.tests;
         if (hit.lens != NO_LENS) {
             found.t = hit.t;
@@ -240,6 +253,7 @@ fn neighbour_walk(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, lef
         if (next == around) {
             break;
         }
+        tested = around;
         around = next;
     }
     return found;

@@ -46,8 +46,8 @@
 //!   or disk and writes the hit's exact depth, so the depth test keeps whatever the ray meets
 //!   first. The rasteriser does the search; a pixel pays for the few quads that cover it.
 //! - **A ray leaving a lens** (for a neighbouring lens, or reflected off it) tests that lens's
-//!   neighbours: the lenses within 1.5 of its spacings ([`neighbour_lists`], derived from the
-//!   layout's centres on upload, at most 8, nearest first). Where it enters none, it moves on to
+//!   neighbours: the lenses within 1.5 of its spacings ([`neighbour_lists`], found through the
+//!   baked hash on upload, at most 8, nearest first). Where it enters none, it moves on to
 //!   the neighbour nearest the far end of its reach and tests that one's, at most three times. A
 //!   short fixed list runs every SIMD lane through the same few iterations, where a walk through
 //!   the hash would run each group of pixels for as long as its longest walk.

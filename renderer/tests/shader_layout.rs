@@ -208,17 +208,26 @@ fn every_presets_stage_constants_are_overrides_of_both_shaders() {
 }
 
 #[test]
-fn the_shaders_neighbour_slots_are_the_uploaded_lists() {
+fn the_shaders_neighbour_constants_are_the_uploaded_lists() {
     let (module, _) = reflect_source(renderer::HASHED_WGSL);
-    let (_, constant) = module
-        .constants
-        .iter()
-        .find(|(_, c)| c.name.as_deref() == Some("NEIGHBOUR_SLOTS"))
-        .expect("hashed.wgsl declares NEIGHBOUR_SLOTS");
-    match module.global_expressions[constant.init] {
+    let literal = |name: &str| {
+        let (_, constant) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("hashed.wgsl declares {name}"));
+        module.global_expressions[constant.init].clone()
+    };
+    match literal("NEIGHBOUR_SLOTS") {
         naga::Expression::Literal(naga::Literal::U32(slots)) => {
             assert_eq!(slots as usize, renderer::NEIGHBOUR_SLOTS)
         }
-        ref other => panic!("NEIGHBOUR_SLOTS is {other:?}"),
+        other => panic!("NEIGHBOUR_SLOTS is {other:?}"),
+    }
+    match literal("NEIGHBOUR_REACH") {
+        naga::Expression::Literal(naga::Literal::F32(reach)) => {
+            assert_eq!(reach, renderer::NEIGHBOUR_REACH)
+        }
+        other => panic!("NEIGHBOUR_REACH is {other:?}"),
     }
 }
