@@ -16,7 +16,10 @@ fn the_head_on_hemisphere_costs_at_most_12_sphere_tests_a_pixel_with_neighbours_
             .unwrap();
     let (gpu, hashed) = common::gpu();
     let quality = Preset::Balanced.quality();
-    assert!(quality.max_events > 1, "balanced follows neighbouring spheres");
+    assert!(
+        quality.max_events > 1,
+        "balanced follows neighbouring spheres"
+    );
     let frame = hashed
         .render(
             gpu,
