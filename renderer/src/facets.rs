@@ -3,7 +3,9 @@
 //! the hash from the camera. Each lens draws two quads, its sphere's outline and its disk of
 //! pigment layer; each fragment tests one sphere or disk and writes the hit's exact depth.
 
-use crate::frame::{buffer, Prepass, DEPTH_FORMAT, FACET_FORMAT};
+use crate::frame::{
+    both_faces, buffer, nearest_kept, render_target, Prepass, DEPTH_FORMAT, FACET_FORMAT,
+};
 use crate::gpu::Gpu;
 
 /// The facet pass's shader: the shared optics, then the pass.
@@ -86,17 +88,8 @@ impl FacetPass {
             },
             // A sphere's quad faces the camera; a pigment disk is seen from its front only, which
             // the fragment's plane test decides.
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            primitive: both_faces(),
+            depth_stencil: nearest_kept(),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &shader,
@@ -120,25 +113,9 @@ impl FacetPass {
         width: u32,
         height: u32,
     ) -> FacetTargets {
-        let texture = |format, usage| {
-            gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("facets"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let facets = texture(FACET_FORMAT, usage | wgpu::TextureUsages::TEXTURE_BINDING);
-        let depth = texture(DEPTH_FORMAT, usage);
+        let texture = |format, usage| render_target(gpu, format, usage, width, height);
+        let facets = texture(FACET_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING);
+        let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::empty());
         let zeros = vec![0u8; 4 * width as usize * height as usize];
         let tests = buffer(gpu, "facet tests", &zeros, wgpu::BufferUsages::STORAGE);
         let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {

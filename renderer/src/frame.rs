@@ -211,6 +211,25 @@ pub(crate) fn buffer(
     buffer
 }
 
+/// Triangles drawn whichever way they face.
+pub(crate) fn both_faces() -> wgpu::PrimitiveState {
+    wgpu::PrimitiveState {
+        cull_mode: None,
+        ..Default::default()
+    }
+}
+
+/// A depth test that keeps the nearest fragment.
+pub(crate) fn nearest_kept() -> Option<wgpu::DepthStencilState> {
+    Some(wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: Default::default(),
+        bias: Default::default(),
+    })
+}
+
 /// A method's pipelines: one shader drawing triangles from its vertex buffers into the colour and
 /// info targets, with one bind group layout, compiled once for each set of [`Stages`] it is drawn
 /// with (a preset changed in the viewer compiles once). The entry points are `vs_main` and
@@ -288,17 +307,8 @@ impl Pipelines {
                     buffers: &buffers,
                 },
                 // The proxy may be seen from inside or behind: every fragment traces its own ray.
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: None,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
+                primitive: both_faces(),
+                depth_stencil: nearest_kept(),
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &self.shader,
@@ -345,6 +355,30 @@ pub(crate) enum Spheres {
     GridCells,
 }
 
+/// A `width × height` texture drawn into (and used as `usage` says).
+pub(crate) fn render_target(
+    gpu: &Gpu,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+    width: u32,
+    height: u32,
+) -> wgpu::Texture {
+    gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: usage | wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    })
+}
+
 /// The render targets of one view size: colour (sRGB), info (first lens and tests per pixel) and
 /// depth.
 pub(crate) struct Targets {
@@ -357,29 +391,14 @@ pub(crate) struct Targets {
 
 impl Targets {
     fn new(gpu: &Gpu, width: u32, height: u32) -> Targets {
-        let target = |format, usage| {
-            gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: None,
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let readable = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        let target = |format, usage| render_target(gpu, format, usage, width, height);
+        let readable = wgpu::TextureUsages::COPY_SRC;
         Targets {
             width,
             height,
             color: target(COLOR_FORMAT, readable),
             info: target(INFO_FORMAT, readable),
-            depth: target(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
+            depth: target(DEPTH_FORMAT, wgpu::TextureUsages::empty()),
         }
     }
 
