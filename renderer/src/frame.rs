@@ -29,8 +29,9 @@ pub struct Frame {
     pub facets: Vec<u32>,
     /// Per pixel: ray–sphere (or, for the UV grid, plane-step) tests the shader made, all told.
     pub tests: Vec<u32>,
-    /// Per pixel: those of `tests` made walking the camera rays' paths through the hash (not
-    /// tracing their reflections); the same as `tests` where nothing else is traced.
+    /// Per pixel: those of `tests` made along the camera rays' paths — finding the first lens and
+    /// the neighbours followed — not tracing their reflections; the same as `tests` where nothing
+    /// else is traced.
     pub walk_tests: Vec<u32>,
     /// Per pixel: ray–disk tests of the pigment layer (the hashed method's facet pass), besides
     /// `tests`.

@@ -1,6 +1,7 @@
-// The hashed method (after common.wgsl): every pixel of the eye's proxy traces its camera ray through
-// the baked lens hash (never through UVs), refracts through the glass spheres it meets and shades the
-// pigment layer behind them.
+// The hashed method's shading pass (after common.wgsl): every pixel of the eye's proxy starts its
+// camera ray at the lens the facet pass found, refracts through the glass spheres it meets — the
+// neighbours of each lens it leaves, found through the baked hash, never through UVs — and shades
+// the pigment layer behind them. Camera samples off the pixel centre walk the hash itself.
 
 @group(0) @binding(1) var<storage, read> lenses: array<Lens>;
 @group(0) @binding(2) var<storage, read> slots: array<CellSlot>;
@@ -357,7 +358,8 @@ const SECONDARY_REACH: f32 = 2.0;
 
 struct Traced {
     color: vec3<f32>,
-    // Sphere tests of the path's walk through the hash, and of its traced reflections.
+    // Sphere tests along the path (its first lens's facet tests included), and of its traced
+    // reflections.
     tests: u32,
     reflection_tests: u32,
     // The first lens the camera ray entered (NO_LENS if none), and where.
