@@ -3,9 +3,7 @@
 //! the hash from the camera. Each lens draws two quads, its sphere's outline and its disk of
 //! pigment layer; each fragment tests one sphere or disk and writes the hit's exact depth.
 
-use crate::frame::{
-    both_faces, buffer, nearest_kept, render_target, Prepass, DEPTH_FORMAT, FACET_FORMAT,
-};
+use crate::frame::{both_faces, nearest_kept, render_target, Prepass, DEPTH_FORMAT, FACET_FORMAT};
 use crate::gpu::Gpu;
 
 /// The facet pass's shader: the shared optics, then the pass.
@@ -24,7 +22,7 @@ pub(crate) struct FacetPass {
 /// target, and each pixel's test count.
 pub(crate) struct FacetTargets {
     pub facets: wgpu::Texture,
-    pub depth: wgpu::Texture,
+    depth: wgpu::Texture,
     pub tests: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     lenses: u32,
@@ -116,8 +114,13 @@ impl FacetPass {
         let texture = |format, usage| render_target(gpu, format, usage, width, height);
         let facets = texture(FACET_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING);
         let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::empty());
-        let zeros = vec![0u8; 4 * width as usize * height as usize];
-        let tests = buffer(gpu, "facet tests", &zeros, wgpu::BufferUsages::STORAGE);
+        // New buffers start zeroed: no counts to upload.
+        let tests = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("facet tests"),
+            size: 4 * width as u64 * height as u64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("facets"),
             layout: &self.layout,

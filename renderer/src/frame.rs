@@ -521,9 +521,9 @@ pub(crate) fn check_image_size(gpu: &Gpu, width: u32, height: u32) -> Result<(),
     Ok(())
 }
 
-/// Draws once into fresh `width × height` targets and reads both back.
+/// Draws once into fresh `width × height` targets (sized within [`check_image_size`], which the
+/// caller checks before making anything) and reads both back.
 pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
-    check_image_size(gpu, width, height)?;
     let device = &gpu.device;
     let targets = Targets::new(gpu, width, height);
     let extent = targets.extent();

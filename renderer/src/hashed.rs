@@ -101,9 +101,10 @@ impl HashedRenderer {
         uploaded: &UploadedLayout,
         view: &View<'_>,
     ) -> Result<Frame, RenderError> {
-        check_image_size(gpu, view.width, view.height)?;
+        let (v, u) = (view, uploaded);
+        // Before any target is made: an image too large is refused as such, not as a GPU error.
+        check_image_size(gpu, v.width, v.height)?;
         gpu.scoped(|| {
-            let v = view;
             let uniform = buffer(
                 gpu,
                 "globals",
@@ -117,7 +118,6 @@ impl HashedRenderer {
                 )),
                 wgpu::BufferUsages::UNIFORM,
             );
-            let u = uploaded;
             let facets =
                 self.facets
                     .targets(gpu, &uniform, &u.lenses, u.lens_count, v.width, v.height);
@@ -138,8 +138,16 @@ impl HashedRenderer {
                 v.optics,
             );
             let pipeline = self.pipelines.get(gpu, &Stages::of(v.quality, v.optics));
-            let mut d = u.draw(pipeline, &bind_group, v.optics);
-            d.prepass = Some(facets.prepass(&self.facets));
+            let d = Draw {
+                pipeline,
+                bind_group: &bind_group,
+                vertex_buffers: vec![&u.positions, &u.normals],
+                indices: Some(&u.indices),
+                count: u.index_count,
+                background: v.optics.background,
+                spheres: Spheres::LayoutLenses,
+                prepass: Some(facets.prepass(&self.facets)),
+            };
             draw(gpu, &d, v.width, v.height)
         })
     }
@@ -255,24 +263,6 @@ impl UploadedLayout {
             lens_count: layout.lenses.len() as u32,
             frame: LayoutFrame::of(layout),
         })
-    }
-
-    fn draw<'a>(
-        &'a self,
-        pipeline: wgpu::RenderPipeline,
-        bind_group: &'a wgpu::BindGroup,
-        optics: &Optics,
-    ) -> Draw<'a> {
-        Draw {
-            pipeline,
-            bind_group,
-            vertex_buffers: vec![&self.positions, &self.normals],
-            indices: Some(&self.indices),
-            count: self.index_count,
-            background: optics.background,
-            spheres: Spheres::LayoutLenses,
-            prepass: None,
-        }
     }
 }
 

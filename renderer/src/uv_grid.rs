@@ -3,7 +3,8 @@
 
 use crate::camera::Camera;
 use crate::frame::{
-    bind_group, buffer, draw, environment_entries, uniform_entry, Draw, Frame, Pipelines, Spheres,
+    bind_group, buffer, check_image_size, draw, environment_entries, uniform_entry, Draw, Frame,
+    Pipelines, Spheres,
 };
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::{globals, LayoutFrame};
@@ -154,6 +155,7 @@ impl UvGridRenderer {
         width: u32,
         height: u32,
     ) -> Result<Frame, RenderError> {
+        check_image_size(gpu, width, height)?;
         gpu.scoped(|| {
             let no_uvs = || RenderError::NoUvs { path: path.into() };
             let uvs = layout.mesh.uvs.as_ref().ok_or_else(no_uvs)?;
