@@ -30,21 +30,26 @@
 //! to the layout's origin, in a `*Raw` `#[repr(C)]` struct.
 
 mod bake;
+mod export;
 mod grid;
 mod hash;
 mod layout;
 mod lens;
 mod mesh;
 mod metrics;
+pub mod optics;
 pub mod procedural;
+mod reconstruct;
 mod sample;
 mod seams;
 mod surface;
 mod voronoi;
 
 pub use bake::{
-    bake, bake_mesh, BakeError, BakeOptions, BakeReport, Baked, Placement, Progress, Target,
+    bake, bake_mesh, bake_points, BakeError, BakeOptions, BakeReport, Baked, EyeChoice, EyeReport,
+    Placement, Progress, Target,
 };
+pub use export::{compound_ray_eye, EyeExportOptions};
 pub use grid::PointGrid;
 pub use hash::{
     cell_hash, CellSlot, GridRaw, HashError, HashMode, HashOptions, LensHash, EMPTY_KEY,
@@ -57,8 +62,12 @@ pub use lens::{build_lenses, Lens, RadiusMode};
 pub use mesh::{Mesh, MeshError, Part, Units};
 pub use metrics::{lens_valences, measure_packing, Packing};
 pub use sample::{
-    eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError,
-    ImportedLens, PoissonOptions,
+    eliminate, grow_lattice, is_eye_file, parse_lenses, read_lenses, relax_hex, spread, HexOptions,
+    HexStats, ImportError, ImportedLens, PoissonOptions,
+};
+pub use reconstruct::{
+    eye_stats, median_spacing, split_eyes, topology, triangulate_eye, EyeStats, ReconstructError,
+    ReconstructOptions, Topology,
 };
 pub use seams::{
     seam_score, uv_distorted_vertices, uv_seam_edges, SeamScore, UvFeatures, DISTORTION,

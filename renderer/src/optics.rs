@@ -6,7 +6,7 @@
 pub struct Optics {
     /// Refractive index of the lens glass (air is 1).
     ///
-    /// Default value: `1.491`.
+    /// Default value: `1.491` ([`placement::optics::BALL_IOR`]).
     pub ior: f64,
     /// Depth of the pigment layer behind each lens centre, in lens radii. `None` puts it at the ball
     /// lens's focal distance, `n / (2 (n - 1))` radii (1.518 for n = 1.491).
@@ -15,7 +15,7 @@ pub struct Optics {
     pub depth: Option<f64>,
     /// Radius of the dark rhabdom disk on each lens's axis, as a fraction of its local lens spacing.
     ///
-    /// Default value: `0.25`.
+    /// Default value: `0.25` ([`placement::optics::RHABDOM_FRACTION`]).
     pub rhabdom: f64,
     /// Pigment colour around the rhabdoms.
     ///
@@ -42,9 +42,9 @@ pub struct Optics {
 
 impl Optics {
     pub const DEFAULT: Optics = Optics {
-        ior: 1.491,
+        ior: placement::optics::BALL_IOR,
         depth: None,
-        rhabdom: 0.25,
+        rhabdom: placement::optics::RHABDOM_FRACTION,
         pigment: [0.55, 0.20, 0.08],
         rhabdom_color: [0.01, 0.01, 0.012],
         environment: [0.60, 0.65, 0.72],
@@ -54,7 +54,8 @@ impl Optics {
 
     /// The pigment depth in lens radii that this model uses.
     pub fn depth_in_radii(&self) -> f64 {
-        self.depth.unwrap_or(self.ior / (2.0 * (self.ior - 1.0)))
+        self.depth
+            .unwrap_or_else(|| placement::optics::ball_focal_depth(self.ior))
     }
 
     pub fn with_ior(mut self, ior: f64) -> Self {

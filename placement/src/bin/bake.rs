@@ -4,7 +4,7 @@
 use anyhow::Context;
 use clap::{Parser, ValueEnum};
 use placement::{
-    BakeError, BakeOptions, HexOptions, Placement, PoissonOptions, Progress, RadiusMode, Target,
+    BakeError, BakeOptions, EyeChoice, HexOptions, Placement, PoissonOptions, Progress, RadiusMode, Target,
     Units,
 };
 use std::path::PathBuf;
@@ -19,18 +19,22 @@ use std::process::ExitCode;
 ///   bake head.glb --select left_eye -o left.lens --spacing 0.02
 ///   bake LEye.stl -o fly.lens --count 750 --units m
 ///   bake eye.obj -o measured.lens --method import --lenses ommatidia.csv
+///   bake --lenses AM_60185-real.eye --eye left -o bee.lens     (no mesh: the surface is rebuilt)
 #[derive(Parser, Debug)]
 #[command(name = "bake", version, verbatim_doc_comment)]
 struct Args {
-    /// The eye mesh: .obj, .gltf, .glb or .stl (binary or ASCII).
-    mesh: PathBuf,
+    /// The eye mesh: .obj, .gltf, .glb or .stl (binary or ASCII). Leave it out with --lenses to
+    /// rebuild the corneal surface from the lens centres themselves.
+    #[arg(required_unless_present = "lenses")]
+    mesh: Option<PathBuf>,
     /// The layout file to write.
     #[arg(short, long, value_name = "OUT.lens")]
     output: PathBuf,
     /// How lens centres are made: `hex` relaxes a Poisson set into near-hexagonal packing like a real
-    /// eye; `poisson` is Poisson-disk sampling; `import` reads measured lenses from --lenses.
-    #[arg(long, value_enum, default_value_t = MethodArg::Hex)]
-    method: MethodArg,
+    /// eye; `poisson` is Poisson-disk sampling; `import` reads measured lenses from --lenses
+    /// [default: import with --lenses, else hex].
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
     /// Exactly this many lenses [default: 5000 unless --spacing is given].
     #[arg(long, conflicts_with = "spacing")]
     count: Option<usize>,
@@ -48,10 +52,19 @@ struct Args {
     /// the outer side of a closed eye mesh, where the facets are. Example: --facing 0,1,0
     #[arg(long, value_name = "X,Y,Z[,COS]", value_parser = parse_facing)]
     facing: Option<(glam::DVec3, f64)>,
-    /// Measured lenses for --method import: CSV x,y,z[,nx,ny,nz[,r]] (header optional or named
-    /// columns) or a CompoundRay .eye file.
+    /// Measured lenses: CSV x,y,z[,nx,ny,nz[,r]] (header optional or named columns) or a
+    /// CompoundRay .eye file (x y z dx dy dz acceptance focal_offset, mm). Their axes are used as
+    /// the optical axes, as given. Without a mesh the corneal surface is rebuilt from the centres:
+    /// triangulated in a chart of the eye's best-fit sphere, triangles longer than 2 spacings left
+    /// open.
     #[arg(long, value_name = "FILE", required_if_eq("method", "import"))]
     lenses: Option<PathBuf>,
+    /// Which eye of a --lenses file that holds several (a bee .eye holds both). The file is split
+    /// into its connected eyes (lenses within 3 spacings of each other); of two, the one at
+    /// smaller x is the left: CompoundRay's head frame has -z forward and +y up, so +x is the
+    /// animal's right. `all` bakes every eye into one layout. [default: the file's only eye]
+    #[arg(long, value_enum)]
+    eye: Option<EyeArg>,
     /// One radius for every lens [default: half the distance to the nearest neighbour, so that
     /// neighbouring spheres touch].
     #[arg(long, conflicts_with = "cover")]
@@ -99,6 +112,13 @@ fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum EyeArg {
+    Left,
+    Right,
+    All,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum MethodArg {
     Poisson,
     Hex,
@@ -124,7 +144,12 @@ fn main() -> ExitCode {
 struct OutputError(String);
 
 fn options(args: &Args) -> BakeOptions {
-    let placement = match args.method {
+    let method = args.method.unwrap_or(if args.lenses.is_some() {
+        MethodArg::Import
+    } else {
+        MethodArg::Hex
+    });
+    let placement = match method {
         MethodArg::Poisson => Placement::Poisson,
         MethodArg::Hex => Placement::Hex,
         MethodArg::Import => Placement::Import(args.lenses.clone().unwrap_or_default()),
@@ -154,6 +179,12 @@ fn options(args: &Args) -> BakeOptions {
     options.facing = args.facing;
     options.hash = placement::HashOptions::DEFAULT.with_cell_scale(args.hash_cell_scale);
     options.units = args.units.as_deref().and_then(Units::from_name);
+    options.eye = match args.eye {
+        None => EyeChoice::Only,
+        Some(EyeArg::Left) => EyeChoice::Left,
+        Some(EyeArg::Right) => EyeChoice::Right,
+        Some(EyeArg::All) => EyeChoice::All,
+    };
     options
 }
 
@@ -195,7 +226,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
         indicatif::ProgressStyle::with_template("{spinner} {msg} {wide_bar} {pos}/{len}")
             .expect("valid template"),
     );
-    let baked = placement::bake(&args.mesh, &options(args), &mut |p| match p {
+    let mut on_progress = |p| match p {
         Progress::Stage(stage) => {
             bar.set_length(0);
             bar.set_message(stage);
@@ -210,17 +241,34 @@ fn run(args: &Args) -> anyhow::Result<()> {
             bar.set_position(iteration as u64);
             bar.set_message(format!("relaxing (move {last_move:.1e} a)"));
         }
-    })?;
+    };
+    let options = options(args);
+    if let (Some(mesh), Some(lenses), Placement::Poisson | Placement::Hex) =
+        (&args.mesh, &args.lenses, &options.placement)
+    {
+        return Err(OutputError(format!(
+            "{}: --lenses {} is read only by --method import",
+            mesh.display(),
+            lenses.display()
+        ))
+        .into());
+    }
+    let baked = match (&args.mesh, &args.lenses) {
+        (Some(mesh), _) => placement::bake(mesh, &options, &mut on_progress)?,
+        (None, Some(lenses)) => placement::bake_points(lenses, &options, &mut on_progress)?,
+        (None, None) => unreachable!("clap requires a mesh or --lenses"),
+    };
     bar.finish_and_clear();
+    let input = args.mesh.as_ref().or(args.lenses.as_ref()).expect("an input");
     for repair in &baked.report.repairs {
-        eprintln!("warning: {}: {repair}", args.mesh.display());
+        eprintln!("warning: {}: {repair}", input.display());
     }
     let open = baked.report.packing.open_cells;
     if open > 0 {
         eprintln!(
             "warning: {}: {open} lens(es) sit at a fold sharper than the lens spacing (the rim of a thin closed shell?); \
              for a closed eye mesh, --facing X,Y,Z keeps only its outer side",
-            args.mesh.display()
+            input.display()
         );
     }
     baked

@@ -1,6 +1,6 @@
 //! Measured ommatidia: CSV `x,y,z[,nx,ny,nz[,r]]` (header optional, or named columns in any order)
-//! or a CompoundRay `.eye` file (`x y z dx dy dz acceptance_angle focal_offset` per line; the last two
-//! are not used by this optical model).
+//! or a CompoundRay `.eye` file (`x y z dx dy dz acceptance_angle focal_offset` per line, in mm; the
+//! last two are not used by this optical model but are kept, so that an export gives them back).
 
 use glam::DVec3;
 use std::path::{Path, PathBuf};
@@ -13,6 +13,10 @@ pub struct ImportedLens {
     pub axis: Option<DVec3>,
     /// Lens radius, if the file gives one.
     pub radius: Option<f64>,
+    /// CompoundRay's acceptance angle (radians) and focal-point offset, if the file gives them.
+    pub compound_ray: Option<[f64; 2]>,
+    /// The line of the file it was read from (1-based), for error messages.
+    pub line: usize,
 }
 
 /// What went wrong reading a lens file.
@@ -33,19 +37,32 @@ pub enum ImportError {
     Empty { path: PathBuf },
 }
 
+/// Whether `path` names a CompoundRay `.eye` file (any case), whose lengths are millimetres.
+pub fn is_eye_file(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("eye"))
+}
+
 /// Reads a lens file; the format follows the extension (`.eye` is CompoundRay, anything else CSV).
 pub fn read_lenses(path: &Path) -> Result<Vec<ImportedLens>, ImportError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ImportError::Io {
+    let bytes = std::fs::read(path).map_err(|source| ImportError::Io {
         path: path.into(),
         source,
     })?;
-    let eye = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("eye"));
-    let lenses = if eye {
-        parse_eye(path, &text)?
+    parse_lenses(path, &bytes)
+}
+
+/// Parses a lens file's bytes; `path` chooses the format (as [`read_lenses`]) and names the file in
+/// errors.
+pub fn parse_lenses(path: &Path, bytes: &[u8]) -> Result<Vec<ImportedLens>, ImportError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
+        parse_error(path, line, "not UTF-8 text")
+    })?;
+    let lenses = if is_eye_file(path) {
+        parse_eye(path, text)?
     } else {
-        parse_csv(path, &text)?
+        parse_csv(path, text)?
     };
     if lenses.is_empty() {
         return Err(ImportError::Empty { path: path.into() });
@@ -92,21 +109,31 @@ fn parse_eye(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
         .filter(|(_, l)| !l.trim().is_empty())
     {
         let fields: Vec<&str> = line.split_whitespace().collect();
-        if fields.len() < 6 {
+        if fields.len() != 8 {
             return Err(parse_error(
                 path,
                 k + 1,
                 format!(
-                    "a .eye line needs at least 6 values (x y z dx dy dz), found {}",
+                    "a .eye line has 8 values (x y z dx dy dz acceptance focal_offset), found {}",
                     fields.len()
                 ),
             ));
         }
         let v = numbers(path, k + 1, &fields)?;
+        let axis = axis_from(&v[3..6], path, k + 1)?;
+        if v[6] <= 0.0 {
+            return Err(parse_error(
+                path,
+                k + 1,
+                format!("the acceptance angle must be positive, not {}", v[6]),
+            ));
+        }
         lenses.push(ImportedLens {
             position: DVec3::new(v[0], v[1], v[2]),
-            axis: Some(axis_from(&v[3..6], path, k + 1)?),
+            axis: Some(axis),
             radius: None,
+            compound_ray: Some([v[6], v[7]]),
+            line: k + 1,
         });
     }
     Ok(lenses)
@@ -117,6 +144,8 @@ struct Columns {
     position: [usize; 3],
     axis: Option<[usize; 3]>,
     radius: Option<usize>,
+    /// How many fields each row has (the header's count; `None` without a header).
+    width: Option<usize>,
 }
 
 fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> {
@@ -155,6 +184,7 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
                 position: [x, y, z],
                 axis,
                 radius: find(&["r", "radius"]),
+                width: Some(fields.len()),
             });
             lines.next();
         }
@@ -170,6 +200,7 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
                     position: [0, 1, 2],
                     axis: (v.len() >= 6).then_some([3, 4, 5]),
                     radius: (v.len() == 7).then_some(6),
+                    width: None,
                 },
                 n => {
                     return Err(parse_error(
@@ -180,6 +211,13 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
                 }
             },
         };
+        if let Some(width) = cols.width.filter(|w| *w != v.len()) {
+            return Err(parse_error(
+                path,
+                k + 1,
+                format!("the header names {width} columns, this row has {}", v.len()),
+            ));
+        }
         let get = |c: usize| {
             v.get(c)
                 .copied()
@@ -212,6 +250,8 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
             position,
             axis,
             radius,
+            compound_ray: None,
+            line: k + 1,
         });
     }
     Ok(lenses)

@@ -10,5 +10,5 @@ mod tests;
 
 pub use grow::grow_lattice;
 pub use hex::{relax_hex, HexOptions, HexStats};
-pub use import::{read_lenses, ImportError, ImportedLens};
+pub use import::{is_eye_file, parse_lenses, read_lenses, ImportError, ImportedLens};
 pub use poisson::{eliminate, spread, PoissonOptions};

@@ -26,11 +26,18 @@ pub struct SurfaceOptions {
     ///
     /// Default value: `1e-6`.
     pub weld_tolerance: f64,
+    /// Flip the faces when they are wound inward on balance (away from the area-weighted centroid).
+    /// Off for surfaces wound by something that knows better: a mesh-free import winds each face
+    /// along its lenses' axes, and a nearly flat eye has no inward to judge by.
+    ///
+    /// Default value: `true`.
+    pub orient_outward: bool,
 }
 
 impl SurfaceOptions {
     pub const DEFAULT: SurfaceOptions = SurfaceOptions {
         weld_tolerance: 1e-6,
+        orient_outward: true,
     };
 
     pub fn with_weld_tolerance(mut self, tolerance: f64) -> Self {

@@ -81,7 +81,7 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
         .iter()
         .map(|t| face_normal(t).dot(positions[t[0] as usize] - centroid))
         .sum();
-    let flip = outwardness < 0.0;
+    let flip = options.orient_outward && outwardness < 0.0;
     if flip {
         triangles.iter_mut().for_each(|t| t.swap(1, 2));
         repairs.push("faces were wound inward; flipped them so that normals point outward".into());

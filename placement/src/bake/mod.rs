@@ -1,13 +1,19 @@
-//! The whole bake: mesh → surface → lens centres → lenses → hash → layout, with a report.
+//! The whole bake: mesh → surface → lens centres → lenses → hash → layout, with a report; or, for
+//! measured lenses without a mesh, lenses → eyes → rebuilt surface → the same.
+
+mod eyes;
+
+pub use eyes::{EyeChoice, EyeReport};
 
 use crate::hash::{HashOptions, LensHash};
 use crate::layout::{BakeParamsRaw, LayoutError, LayoutMesh, LensLayout, LensRaw, Method};
 use crate::lens::{build_lenses, RadiusMode};
 use crate::mesh::{Mesh, MeshError, Units};
 use crate::metrics::{measure_packing, Packing};
+use crate::reconstruct::{ReconstructError, ReconstructOptions};
 use crate::sample::{
     eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError,
-    PoissonOptions,
+    ImportedLens, PoissonOptions,
 };
 use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfaceOptions, SurfacePoint};
 use glam::DVec3;
@@ -52,10 +58,14 @@ pub struct BakeOptions {
     pub units: Option<Units>,
     /// Counts above this are refused rather than attempted. Default value: `10_000_000`.
     pub max_lenses: usize,
+    /// Which eye of an imported file with several. Default value: [`EyeChoice::Only`].
+    pub eye: EyeChoice,
     pub poisson: PoissonOptions,
     pub hex: HexOptions,
     pub surface: SurfaceOptions,
     pub hash: HashOptions,
+    /// How imported lenses are split into eyes and, without a mesh, rebuilt into a surface.
+    pub reconstruct: ReconstructOptions,
 }
 
 impl BakeOptions {
@@ -68,10 +78,12 @@ impl BakeOptions {
         radius: RadiusMode::HalfNearest,
         units: None,
         max_lenses: 10_000_000,
+        eye: EyeChoice::Only,
         poisson: PoissonOptions::DEFAULT,
         hex: HexOptions::DEFAULT,
         surface: SurfaceOptions::DEFAULT,
         hash: HashOptions::DEFAULT,
+        reconstruct: ReconstructOptions::DEFAULT,
     };
 
     pub fn with_placement(mut self, placement: Placement) -> Self {
@@ -121,6 +133,13 @@ pub enum BakeError {
     /// The options cannot be honoured for this mesh.
     #[error("{path}: {detail}")]
     Options { path: PathBuf, detail: String },
+    /// Imported lenses that make no eye surface.
+    #[error("{}: {}{source}", path.display(), line.map(|l| format!("line {l}: ")).unwrap_or_default())]
+    Eye {
+        path: PathBuf,
+        line: Option<usize>,
+        source: ReconstructError,
+    },
 }
 
 /// Progress of a long stage, for a progress bar.
@@ -140,6 +159,8 @@ pub enum Progress {
 pub struct Baked {
     pub layout: LensLayout,
     pub report: BakeReport,
+    /// For imports, the lenses as read, in layout order (what an export gives back).
+    pub imported: Vec<ImportedLens>,
 }
 
 /// Measurements of a bake (written with `--report`).
@@ -158,6 +179,8 @@ pub struct BakeReport {
     pub hash_mode: &'static str,
     pub hash_slots: usize,
     pub hash_max_cell: u32,
+    /// For imports, each eye baked.
+    pub eyes: Vec<EyeReport>,
 }
 
 impl BakeReport {
@@ -188,6 +211,21 @@ impl BakeReport {
             "import_max_projection": self.import_max_projection,
             "hash": { "mode": self.hash_mode, "slots": self.hash_slots, "max_cell_lenses": self.hash_max_cell },
             "repairs": self.repairs,
+            "eyes": self.eyes.iter().map(|e| serde_json::json!({
+                "eye": e.name,
+                "lenses": e.stats.lenses,
+                "spacing": e.stats.spacing,
+                "delta_phi_degrees": e.stats.delta_phi_degrees,
+                "facet_diameter": { "min": e.stats.facet_diameter[0], "median": e.stats.facet_diameter[1], "max": e.stats.facet_diameter[2] },
+                "surface": e.topology.map(|t| serde_json::json!({
+                    "disc": t.is_disc(),
+                    "euler": t.euler,
+                    "boundary_loops": t.boundary_loops,
+                    "triangles": t.faces,
+                    "max_fold_degrees": t.max_fold_degrees,
+                    "slivers": t.slivers,
+                })),
+            })).collect::<Vec<_>>(),
         })
     }
 
@@ -210,6 +248,29 @@ impl BakeReport {
                 } else {
                     " (stopped at the iteration limit)"
                 }
+            );
+        }
+        for e in &self.eyes {
+            let d = e.stats.facet_diameter;
+            s += &format!(
+                "  {}: {} lenses, spacing {:.4e}, median Δφ {:.2}°, facets {:.4e}–{:.4e} across{}\n",
+                e.name,
+                e.stats.lenses,
+                e.stats.spacing,
+                e.stats.delta_phi_degrees,
+                d[0],
+                d[2],
+                e.topology
+                    .map(|t| format!(
+                        "; surface {} ({} triangles, χ = {}, {} boundary loop(s), folds ≤ {:.1}°, {} rim slivers)",
+                        if t.is_disc() { "a disc" } else { "not a disc" },
+                        t.faces,
+                        t.euler,
+                        t.boundary_loops,
+                        t.max_fold_degrees,
+                        t.slivers
+                    ))
+                    .unwrap_or_default()
             );
         }
         s += &format!(
@@ -235,9 +296,71 @@ pub fn bake(
     Ok(baked)
 }
 
+/// Bakes measured lenses with no mesh (`options.placement` is ignored): the lenses of the eye
+/// `options.eye` chooses, on the corneal surface rebuilt from their centres.
+pub fn bake_points(
+    lenses_path: &Path,
+    options: &BakeOptions,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Baked, BakeError> {
+    progress(Progress::Stage("reading lenses"));
+    let start = Instant::now();
+    let lenses = read_lenses(lenses_path)?;
+    let read_seconds = start.elapsed().as_secs_f64();
+    progress(Progress::Stage("rebuilding the surface"));
+    let start = Instant::now();
+    let chosen = eyes::choose(lenses_path, &lenses, options.eye, &options.reconstruct)?;
+    let (mesh, topologies) = chosen.rebuild(lenses_path, &options.reconstruct)?;
+    let rebuild_seconds = start.elapsed().as_secs_f64();
+    let mut options = options.clone();
+    options.placement = Placement::Import(lenses_path.into());
+    options.select = None;
+    options.facing = None;
+    options.surface.orient_outward = false;
+    let imported = Imported {
+        lenses: chosen.lenses(),
+        eyes: chosen.indices(),
+        topologies: Some(topologies),
+    };
+    let mut baked = bake_with(&mesh, Some(imported), &options, progress)?;
+    baked.report.seconds.splice(
+        0..0,
+        [("read", read_seconds), ("rebuild", rebuild_seconds)],
+    );
+    Ok(baked)
+}
+
+/// Imported lenses as a bake takes them: in layout order, grouped into eyes.
+struct Imported {
+    lenses: Vec<ImportedLens>,
+    eyes: Vec<(String, Vec<usize>)>,
+    topologies: Option<Vec<crate::reconstruct::Topology>>,
+}
+
 /// Bakes a mesh already in memory.
 pub fn bake_mesh(
     mesh: &Mesh,
+    options: &BakeOptions,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Baked, BakeError> {
+    let imported = match &options.placement {
+        Placement::Import(path) => {
+            let lenses = read_lenses(path)?;
+            let chosen = eyes::choose(path, &lenses, options.eye, &options.reconstruct)?;
+            Some(Imported {
+                lenses: chosen.lenses(),
+                eyes: chosen.indices(),
+                topologies: None,
+            })
+        }
+        _ => None,
+    };
+    bake_with(mesh, imported, options, progress)
+}
+
+fn bake_with(
+    mesh: &Mesh,
+    imported: Option<Imported>,
     options: &BakeOptions,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Baked, BakeError> {
@@ -271,12 +394,8 @@ pub fn bake_mesh(
     let surface = Surface::new(mesh, &options.surface)?;
     lap("weld", &mut seconds);
 
-    let imported = match &options.placement {
-        Placement::Import(path) => Some(read_lenses(path)?),
-        _ => None,
-    };
     let count = match (&imported, options.target) {
-        (Some(lenses), _) => lenses.len(),
+        (Some(imported), _) => imported.lenses.len(),
         (None, Target::Count(n)) => n,
         (None, Target::Spacing(s)) if s.is_finite() && s > 0.0 => {
             (2.0 * surface.total_area / (3f64.sqrt() * s * s)).round() as usize
@@ -375,7 +494,7 @@ pub fn bake_mesh(
         }
         Placement::Import(_) => {
             progress(Progress::Stage("projecting"));
-            let lenses = imported.as_deref().unwrap_or_default();
+            let lenses = imported.as_ref().map_or(&[][..], |i| &i.lenses[..]);
             let closest = ClosestPoint::new(&surface);
             let points: Vec<SurfacePoint> = lenses
                 .iter()
@@ -406,6 +525,18 @@ pub fn bake_mesh(
         options.radius,
     );
     lap("lenses", &mut seconds);
+
+    let eyes = imported.as_ref().map_or_else(Vec::new, |i| {
+        let centres: Vec<DVec3> = lenses.iter().map(|l| l.center).collect();
+        let axes: Vec<DVec3> = lenses.iter().map(|l| l.axis).collect();
+        eyes::eye_reports(
+            &i.eyes,
+            &centres,
+            &axes,
+            i.topologies.as_deref(),
+            &options.reconstruct,
+        )
+    });
 
     progress(Progress::Stage("hash"));
     let (lo, hi) = lenses
@@ -481,6 +612,11 @@ pub fn bake_mesh(
         hash_mode: ["dense", "sparse"][layout.hash.grid.mode as usize],
         hash_slots: layout.hash.slots.len(),
         hash_max_cell: layout.hash.grid.max_cell_count,
+        eyes,
     };
-    Ok(Baked { layout, report })
+    Ok(Baked {
+        layout,
+        report,
+        imported: imported.map(|i| i.lenses).unwrap_or_default(),
+    })
 }

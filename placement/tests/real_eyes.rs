@@ -1,0 +1,89 @@
+//! Real eyes as the field records them: the eight bee `.eye` files (Taylor's µCT scans converted
+//! by CompoundRay, CC BY 4.0; see assets/real/bees/SOURCE.md), baked with no mesh.
+
+use placement::{bake_points, read_lenses, BakeOptions, EyeChoice, Units};
+use std::path::PathBuf;
+
+fn bee(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../assets/real/bees/{name}-real.eye"))
+}
+
+/// Lenses per eye, from the table in assets/real/bees/SOURCE.md.
+const BEES: [(&str, usize); 8] = [
+    ("AM_60185", 3187),
+    ("AM_60186", 3250),
+    ("BT_77966", 4300),
+    ("BT_77967", 4827),
+    ("BT_77970", 2873),
+    ("BT_77971", 3239),
+    ("BT_77973", 1889),
+    ("BT_77974", 2105),
+];
+
+fn options(eye: EyeChoice) -> BakeOptions {
+    BakeOptions {
+        eye,
+        ..BakeOptions::DEFAULT
+    }
+}
+
+#[test]
+fn every_bee_file_splits_into_two_eyes_that_each_bake_onto_a_disc_without_folds() {
+    for (name, per_eye) in BEES {
+        let path = bee(name);
+        let read = read_lenses(&path).unwrap();
+        assert_eq!(read.len(), 2 * per_eye, "{name}");
+        for eye in [EyeChoice::Left, EyeChoice::Right] {
+            let baked = bake_points(&path, &options(eye), &mut |_| {}).unwrap();
+            let layout = &baked.layout;
+            assert_eq!(layout.lenses.len(), per_eye, "{name} {eye:?}");
+            assert_eq!(layout.units, Units::Millimetre);
+            let [report] = &baked.report.eyes[..] else {
+                panic!("one eye reported: {:?}", baked.report.eyes)
+            };
+            assert_eq!(report.name, eye.name());
+            let t = report.topology.unwrap();
+            assert!(t.is_disc(), "{name} {eye:?}: {t:?}");
+            assert_eq!(t.vertices, per_eye, "every lens centre is on the surface");
+            assert!(t.max_fold_degrees < 30.0, "{name} {eye:?}: {t:?}");
+            // Left is the eye at smaller x (CompoundRay's frame: +x is the animal's right).
+            let mean_x = (0..layout.lenses.len()).map(|i| layout.world_center(i).x).sum::<f64>()
+                / per_eye as f64;
+            assert_eq!(mean_x < 0.0, eye == EyeChoice::Left, "{name} {eye:?}");
+            // The centres and axes are the file's, as given (f32 in the layout).
+            for (i, l) in baked.imported.iter().enumerate() {
+                let c = layout.world_center(i);
+                assert!(c.distance(l.position) < 1e-6, "{name} lens {i}");
+                let a = glam::Vec3::from(layout.lenses[i].axis).as_dvec3();
+                assert!(a.distance(l.axis.unwrap()) < 1e-6, "{name} lens {i}");
+            }
+            // Bees: facets about 25 µm apart, Δφ 1.3–1.9° (SOURCE.md's nearest-neighbour figures).
+            let s = report.stats;
+            assert!((0.024..0.027).contains(&s.spacing), "{name}: {s:?}");
+            assert!((1.0..2.5).contains(&s.delta_phi_degrees), "{name}: {s:?}");
+        }
+    }
+}
+
+#[test]
+fn a_file_of_two_eyes_asks_which_and_all_keeps_both_in_file_order() {
+    let path = bee("BT_77973");
+    let err = bake_points(&path, &BakeOptions::DEFAULT, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("holds 2 eyes") && err.contains("--eye left|right|all"),
+        "{err}"
+    );
+    let baked = bake_points(&path, &options(EyeChoice::All), &mut |_| {}).unwrap();
+    assert_eq!(baked.layout.lenses.len(), 2 * 1889);
+    assert_eq!(baked.report.eyes.len(), 2);
+    // The bumblebee files interleave their eyes; the layout keeps the file's order.
+    let read = read_lenses(&path).unwrap();
+    for (i, l) in read.iter().enumerate() {
+        assert!(baked.layout.world_center(i).distance(l.position) < 1e-6);
+    }
+    for e in &baked.report.eyes {
+        assert!(e.topology.unwrap().is_disc(), "{e:?}");
+    }
+}
