@@ -213,7 +213,7 @@ impl Chosen {
                 name: format!("{name} eye").replace("eye eye", "eye"),
                 faces: first..mesh.indices.len(),
             });
-            reports.push(topology(&positions, &triangles, options.rim_sliver));
+            reports.push(topology(&positions, &triangles, options.sliver));
         }
         Ok((mesh, reports))
     }

@@ -94,6 +94,15 @@ struct Args {
     /// Write the lenses as CSV id,x,y,z,nx,ny,nz,r (world coordinates) here.
     #[arg(long, value_name = "CSV")]
     export_csv: Option<PathBuf>,
+    /// Write the lenses as a CompoundRay .eye file here (what the insect sees): one ommatidium a line,
+    /// `px py pz dx dy dz acceptance focal_offset`, mm. The acceptance angle is the rhabdom's
+    /// angular diameter d/f (d = 2 x 0.25 x the lens spacing, f = the pigment depth 1.518 r behind
+    /// the centre), the focal offset is f; lenses imported from a .eye keep the file's own values.
+    #[arg(long, value_name = "FILE.eye")]
+    export_eye: Option<PathBuf>,
+    /// One acceptance angle (radians) for every lens of --export-eye.
+    #[arg(long, value_name = "RADIANS", requires = "export_eye")]
+    acceptance: Option<f64>,
 }
 
 fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
@@ -216,7 +225,30 @@ fn check_writable(path: &std::path::Path, what: &str) -> Result<(), OutputError>
 
 fn run(args: &Args) -> anyhow::Result<()> {
     check_writable(&args.output, "layout")?;
-    for (path, what) in [(&args.report, "report"), (&args.export_csv, "CSV")] {
+    if let (Some(a), Some(path)) = (args.acceptance, &args.export_eye) {
+        if !(a.is_finite() && a > 0.0) {
+            return Err(OutputError(format!(
+                "{}: the acceptance angle must be a positive number of radians, not {a}",
+                path.display()
+            ))
+            .into());
+        }
+    }
+    if let (None, Some(lenses), Some(method @ (MethodArg::Hex | MethodArg::Poisson))) =
+        (&args.mesh, &args.lenses, args.method)
+    {
+        return Err(OutputError(format!(
+            "{}: --method {} places lenses on a mesh; give one, or leave --method out to import these lenses",
+            lenses.display(),
+            if method == MethodArg::Hex { "hex" } else { "poisson" }
+        ))
+        .into());
+    }
+    for (path, what) in [
+        (&args.report, "report"),
+        (&args.export_csv, "CSV"),
+        (&args.export_eye, ".eye file"),
+    ] {
         if let Some(path) = path {
             check_writable(path, what)?;
         }
@@ -292,6 +324,21 @@ fn run(args: &Args) -> anyhow::Result<()> {
             );
         }
         placement::write_atomically(path, csv.as_bytes())
+            .map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
+    }
+    if let Some(path) = &args.export_eye {
+        if baked.layout.units == Units::Unspecified {
+            eprintln!(
+                "warning: {}: the layout's unit is unspecified; written as millimetres (--units says otherwise)",
+                path.display()
+            );
+        }
+        let options = placement::EyeExportOptions {
+            acceptance: args.acceptance,
+            ..placement::EyeExportOptions::DEFAULT
+        };
+        let text = placement::compound_ray_eye(&baked.layout, &baked.imported, &options);
+        placement::write_atomically(path, text.as_bytes())
             .map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
     }
     eprintln!("{}", baked.report.summary());

@@ -3,7 +3,8 @@
 //! measured centres are not smooth in depth, and across a non-planar quad one diagonal makes a
 //! valley where the other makes a ridge. An interior edge is flipped when that lowers the largest
 //! angle between neighbouring faces' normals over the quad's five edges, and only where the quad is
-//! convex in the chart, so the surface stays a one-to-one image of the chart (no fold).
+//! convex in the chart, so the surface stays a one-to-one image of the chart (no fold), and never
+//! into a sliver.
 
 use glam::{DVec2, DVec3};
 use std::collections::HashMap;
@@ -23,6 +24,7 @@ struct Mesh<'a> {
     chart: &'a [DVec2],
     triangles: Vec<[u32; 3]>,
     faces: HashMap<Edge, [usize; 2]>,
+    sliver: f64,
 }
 
 const NONE: usize = usize::MAX;
@@ -99,6 +101,11 @@ impl Mesh<'_> {
         if self.chart_area(new_f) * sign <= 0.0 || self.chart_area(new_g) * sign <= 0.0 {
             return false;
         }
+        // Smoothness bought with slivers is no gain: a sliver's normal is noise.
+        let worst = shape(self.positions, new_f).min(shape(self.positions, new_g));
+        if worst < self.sliver.min(shape(self.positions, tf).min(shape(self.positions, self.triangles[g]))) {
+            return false;
+        }
         let (nf, ng) = (self.normal(self.triangles[f]), self.normal(self.triangles[g]));
         let outer = [
             (key(b, c), f),
@@ -143,6 +150,7 @@ pub(super) fn smoothest(
     positions: &[DVec3],
     chart: &[DVec2],
     triangles: Vec<[u32; 3]>,
+    sliver: f64,
 ) -> Vec<[u32; 3]> {
     let mut faces: HashMap<Edge, [usize; 2]> = HashMap::new();
     for (i, t) in triangles.iter().enumerate() {
@@ -160,6 +168,7 @@ pub(super) fn smoothest(
         chart,
         triangles,
         faces,
+        sliver,
     };
     for _ in 0..MAX_SWEEPS {
         let mut edges: Vec<Edge> = mesh

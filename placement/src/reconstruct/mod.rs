@@ -43,19 +43,20 @@ pub struct ReconstructOptions {
     ///
     /// Default value: `3.0`.
     pub link: f64,
-    /// Rim triangles flatter than this (twice the area over the longest edge squared: 0.87 for an
-    /// equilateral triangle) are peeled off where that leaves every lens on the surface: they are
-    /// the hull reaching across a gap between rim lenses, and stand at any angle to the surface.
+    /// A triangle flatter than this is a sliver (twice the area over the longest edge squared: 0.87
+    /// for an equilateral triangle), whose normal is noise: edge flips never make one, and rim
+    /// slivers are peeled off where that leaves every lens on the surface (they are the hull
+    /// reaching across a gap between rim lenses, and stand at any angle to the surface).
     ///
     /// Default value: `0.2`.
-    pub rim_sliver: f64,
+    pub sliver: f64,
 }
 
 impl ReconstructOptions {
     pub const DEFAULT: ReconstructOptions = ReconstructOptions {
         max_edge: 2.0,
         link: 3.0,
-        rim_sliver: 0.2,
+        sliver: 0.2,
     };
 }
 

@@ -21,7 +21,7 @@ pub struct Topology {
     /// The largest angle between the normals of two faces sharing an edge, in degrees, over faces
     /// that are not slivers (a sliver's three corners are nearly in line, so its normal is noise).
     pub max_fold_degrees: f64,
-    /// Faces flatter than the sliver shape (see [`super::ReconstructOptions::rim_sliver`]).
+    /// Faces flatter than the sliver shape (see [`super::ReconstructOptions::sliver`]).
     pub slivers: usize,
 }
 

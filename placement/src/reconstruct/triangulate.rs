@@ -84,8 +84,8 @@ pub fn triangulate_eye(
     if let Some(lens) = used.iter().position(|u| !u) {
         return Err(sparse(positions, lens, spacing, options));
     }
-    let triangles = super::flip::smoothest(positions, &chart, triangles);
-    let mut triangles = super::flip::peel_rim(positions, triangles, options.rim_sliver);
+    let triangles = super::flip::smoothest(positions, &chart, triangles, options.sliver);
+    let mut triangles = super::flip::peel_rim(positions, triangles, options.sliver);
     orient(positions, axes, &mut triangles)?;
     // Spade orders its faces by insertion history; sorting makes the mesh depend on the centres alone.
     triangles.sort_unstable();

@@ -95,10 +95,17 @@ fn numbers(path: &Path, line: usize, fields: &[&str]) -> Result<Vec<f64>, Import
 
 fn axis_from(v: &[f64], path: &Path, line: usize) -> Result<DVec3, ImportError> {
     let axis = DVec3::new(v[0], v[1], v[2]);
-    if axis.length() < 1e-12 {
+    let length = axis.length();
+    if length < 1e-12 {
         return Err(parse_error(path, line, "the axis has zero length"));
     }
-    Ok(axis.normalize())
+    // An axis already unit to the file's own precision is kept as written, so that an export can
+    // give it back digit for digit.
+    Ok(if (length - 1.0).abs() < 1e-9 {
+        axis
+    } else {
+        axis / length
+    })
 }
 
 fn parse_eye(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> {
