@@ -61,13 +61,13 @@ pub use layout::{
 pub use lens::{build_lenses, Lens, RadiusMode};
 pub use mesh::{Mesh, MeshError, Part, Units};
 pub use metrics::{lens_valences, measure_packing, Packing};
-pub use sample::{
-    eliminate, grow_lattice, is_eye_file, parse_lenses, read_lenses, relax_hex, spread, HexOptions,
-    HexStats, ImportError, ImportedLens, PoissonOptions,
-};
 pub use reconstruct::{
     eye_stats, median_spacing, split_eyes, topology, triangulate_eye, EyeStats, ReconstructError,
     ReconstructOptions, Topology,
+};
+pub use sample::{
+    eliminate, grow_lattice, is_eye_file, parse_lenses, read_lenses, relax_hex, spread, HexOptions,
+    HexStats, ImportError, ImportedLens, PoissonOptions,
 };
 pub use seams::{
     seam_score, uv_distorted_vertices, uv_seam_edges, SeamScore, UvFeatures, DISTORTION,

@@ -88,12 +88,23 @@ fn a_placed_eye_exported_to_compound_ray_and_csv_imports_as_the_same_lenses() {
     // CompoundRay's format exactly: 8 values, single spaces, no header.
     let eye = std::fs::read_to_string(p("placed.eye")).unwrap();
     assert_eq!(eye.lines().count(), 600);
-    assert!(eye.lines().all(|l| l.split(' ').count() == 8 && !l.contains("  ")));
-    let first: Vec<f64> = eye.lines().next().unwrap().split(' ').map(|v| v.parse().unwrap()).collect();
+    assert!(eye
+        .lines()
+        .all(|l| l.split(' ').count() == 8 && !l.contains("  ")));
+    let first: Vec<f64> = eye
+        .lines()
+        .next()
+        .unwrap()
+        .split(' ')
+        .map(|v| v.parse().unwrap())
+        .collect();
     // Acceptance d / f with d = 2 × 0.25 spacing and f = 1.518 r; focal offset f.
     let l0 = placed.lenses[0];
     let f = 1.491 / (2.0 * 0.491) * l0.radius as f64;
-    assert!((first[6] - 0.5 * l0.spacing as f64 / f).abs() < 1e-6, "{first:?}");
+    assert!(
+        (first[6] - 0.5 * l0.spacing as f64 / f).abs() < 1e-6,
+        "{first:?}"
+    );
     assert!((first[7] - f).abs() < 1e-6, "{first:?}");
     for (file, extra) in [("placed.eye", None), ("placed.csv", Some("r"))] {
         let back = p(&format!("{file}.lens"));
@@ -103,11 +114,20 @@ fn a_placed_eye_exported_to_compound_ray_and_csv_imports_as_the_same_lenses() {
         assert_eq!(back.lenses.len(), 600);
         for i in 0..600 {
             let (a, b) = (placed.world_center(i), back.world_center(i));
-            assert!(a.distance(b) <= 1e-6 * a.length().max(1.0), "{file} lens {i}: {a} {b}");
+            assert!(
+                a.distance(b) <= 1e-6 * a.length().max(1.0),
+                "{file} lens {i}: {a} {b}"
+            );
             let (x, y) = (placed.lenses[i].axis, back.lenses[i].axis);
-            assert!((0..3).all(|k| (x[k] - y[k]).abs() < 1e-6), "{file} lens {i}");
+            assert!(
+                (0..3).all(|k| (x[k] - y[k]).abs() < 1e-6),
+                "{file} lens {i}"
+            );
             if extra.is_some() {
-                assert_eq!(placed.lenses[i].radius, back.lenses[i].radius, "{file} lens {i}");
+                assert_eq!(
+                    placed.lenses[i].radius, back.lenses[i].radius,
+                    "{file} lens {i}"
+                );
             }
         }
     }
@@ -126,7 +146,10 @@ fn assert_refused(dir: &Path, name: &str, text: &str, line: Option<usize>, what:
     assert_eq!(errors.len(), 1, "{name}: one error line: {err}");
     assert!(errors[0].contains(s(&file)), "{name} names the file: {err}");
     if let Some(line) = line {
-        assert!(errors[0].contains(&format!("line {line}:")), "{name} names line {line}: {err}");
+        assert!(
+            errors[0].contains(&format!("line {line}:")),
+            "{name} names line {line}: {err}"
+        );
     }
     assert!(errors[0].contains(what), "{name} says '{what}': {err}");
     assert!(!err.contains("panicked"), "{err}");
@@ -151,18 +174,66 @@ fn bad_lens_files_are_refused_naming_the_file_and_line() {
         p[k] = line.to_string();
         p.join("\n")
     };
-    assert_refused(d, "columns.eye", &with(4, "1 2 3 0 0 1 0.04"), Some(5), "8 values");
-    assert_refused(d, "nan.eye", &with(6, "1 NaN 3 0 0 1 0.04 0.2"), Some(7), "'NaN' is not a finite number");
-    assert_refused(d, "axis.eye", &with(2, "9 9 0 0 0 0 0.04 0.2"), Some(3), "zero length");
+    assert_refused(
+        d,
+        "columns.eye",
+        &with(4, "1 2 3 0 0 1 0.04"),
+        Some(5),
+        "8 values",
+    );
+    assert_refused(
+        d,
+        "nan.eye",
+        &with(6, "1 NaN 3 0 0 1 0.04 0.2"),
+        Some(7),
+        "'NaN' is not a finite number",
+    );
+    assert_refused(
+        d,
+        "axis.eye",
+        &with(2, "9 9 0 0 0 0 0.04 0.2"),
+        Some(3),
+        "zero length",
+    );
     let dup = with(50, &patch[10]);
     assert_refused(d, "duplicate.eye", &dup, Some(51), "same position as lens");
-    assert_refused(d, "two.eye", &patch[..2].join("\n"), None, "at least 3 lenses");
+    assert_refused(
+        d,
+        "two.eye",
+        &patch[..2].join("\n"),
+        None,
+        "at least 3 lenses",
+    );
     let line: Vec<String> = (0..10).map(|i| format!("{i} 0 0 0 0 1 0.04 0.2")).collect();
     assert_refused(d, "line.eye", &line.join("\n"), None, "collinear");
-    assert_refused(d, "sparse.eye", &with(99, "30 30 0 0 0 1 0.04 0.2"), None, "file holds 2 eyes");
+    assert_refused(
+        d,
+        "sparse.eye",
+        &with(99, "30 30 0 0 0 1 0.04 0.2"),
+        None,
+        "file holds 2 eyes",
+    );
     // Within 3 spacings of the patch (the same eye) but 2.5 from its nearest lens.
     let sparse = format!("{}\n-2.5 0 -0.6 0 0 1 0.04 0.2", patch.join("\n"));
-    assert_refused(d, "sparse2.eye", &sparse, Some(101), "too sparse to triangulate");
-    assert_refused(d, "header.csv", "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,0,0,0,0\n", Some(3), "header names 6 columns");
-    assert_refused(d, "noaxis.csv", "0,0,0\n1,0,0\n0,1,0\n", Some(1), "needs every lens's axis");
+    assert_refused(
+        d,
+        "sparse2.eye",
+        &sparse,
+        Some(101),
+        "too sparse to triangulate",
+    );
+    assert_refused(
+        d,
+        "header.csv",
+        "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,0,0,0,0\n",
+        Some(3),
+        "header names 6 columns",
+    );
+    assert_refused(
+        d,
+        "noaxis.csv",
+        "0,0,0\n1,0,0\n0,1,0\n",
+        Some(1),
+        "needs every lens's axis",
+    );
 }

@@ -50,7 +50,9 @@ fn every_bee_file_splits_into_two_eyes_that_each_bake_onto_a_disc_without_folds(
             let limit = if name == "BT_77967" { 35.0 } else { 30.0 };
             assert!(t.max_fold_degrees < limit, "{name} {eye:?}: {t:?}");
             // Left is the eye at smaller x (CompoundRay's frame: +x is the animal's right).
-            let mean_x = (0..layout.lenses.len()).map(|i| layout.world_center(i).x).sum::<f64>()
+            let mean_x = (0..layout.lenses.len())
+                .map(|i| layout.world_center(i).x)
+                .sum::<f64>()
                 / per_eye as f64;
             assert_eq!(mean_x < 0.0, eye == EyeChoice::Left, "{name} {eye:?}");
             // The centres and axes are the file's, as given (f32 in the layout).

@@ -1,6 +1,8 @@
 //! One `render` run: read a layout, draw it, write the PNG and whatever else was asked for.
 
+use crate::axis_pupil::{predicted_pupil, pupil_shape};
 use crate::camera::Camera;
+use crate::compare::jaccard;
 use crate::cpu::CpuRenderer;
 use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
@@ -178,6 +180,8 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let tests = mean_tests_per_pixel(&frame);
     let pupil = pupil(&stats, &layout, &camera);
     let side = side_pupil(&stats, &layout, &camera, optics);
+    let predicted = predicted_pupil(&stats, &layout, &camera, optics);
+    let elongation = |ids: &[u32]| pupil_shape(&layout, ids).map(|s| s.elongation());
     let report = serde_json::json!({
         "layout": name,
         "lenses": layout.lenses.len(),
@@ -205,6 +209,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "mean_axis": pupil.mean_axis.map(|a| a.to_array()),
             "angle_to_camera_deg": pupil.angle_to_camera,
             "angular_radius_deg": pupil.angular_radius,
+            // Its extent along the eye's long axis over the short one.
+            "elongation": elongation(&pupil.dark_lenses),
+            // The lenses whose axes face the camera within their pupil radius, from the axes alone
+            // (the lenses' imaging without Fresnel reflection: compare with --fresnel off).
+            "predicted_by_axes": {
+                "dark_lenses": predicted.len(),
+                "jaccard": jaccard(&pupil.dark_lenses, &predicted),
+                "elongation": elongation(&predicted),
+            },
         },
         "side_pupil": {
             "predicted_angle_deg": side.predicted_angle,

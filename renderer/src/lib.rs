@@ -85,6 +85,7 @@
 //!   more than [`Quality::facet_pixels`] pixels, one sample is taken.
 
 pub mod args;
+mod axis_pupil;
 mod camera;
 mod color;
 mod compare;
@@ -105,6 +106,7 @@ mod stats;
 pub mod theory;
 mod uv_grid;
 
+pub use axis_pupil::{eye_axes, predicted_pupil, pupil_shape, PupilShape};
 pub use camera::Camera;
 pub use color::{decode_srgb, encode_srgb, luminance};
 pub use compare::{jaccard, luminance_error, LuminanceError};

@@ -258,7 +258,7 @@ pub fn side_pupil(
 
 /// The lenses a frame says something reliable about: those covering at least
 /// [`MIN_PIXEL_FRACTION`] of the median lens's pixels.
-fn judged(stats: &[LensStat]) -> Vec<&LensStat> {
+pub(crate) fn judged(stats: &[LensStat]) -> Vec<&LensStat> {
     let mut pixels: Vec<u32> = stats.iter().map(|s| s.pixels).filter(|&p| p > 0).collect();
     if pixels.is_empty() {
         return Vec::new();

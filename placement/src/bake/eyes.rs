@@ -156,11 +156,19 @@ impl Chosen {
     /// Each eye's name and its lenses' indices into [`Chosen::lenses`].
     pub fn indices(&self) -> Vec<(String, Vec<usize>)> {
         let lenses = self.lenses();
-        let index_of_line: std::collections::HashMap<usize, usize> =
-            lenses.iter().enumerate().map(|(i, l)| (l.line, i)).collect();
+        let index_of_line: std::collections::HashMap<usize, usize> = lenses
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.line, i))
+            .collect();
         self.eyes
             .iter()
-            .map(|(name, eye)| (name.clone(), eye.iter().map(|l| index_of_line[&l.line]).collect()))
+            .map(|(name, eye)| {
+                (
+                    name.clone(),
+                    eye.iter().map(|l| index_of_line[&l.line]).collect(),
+                )
+            })
             .collect()
     }
 

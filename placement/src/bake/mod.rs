@@ -323,10 +323,10 @@ pub fn bake_points(
         topologies: Some(topologies),
     };
     let mut baked = bake_with(&mesh, Some(imported), &options, progress)?;
-    baked.report.seconds.splice(
-        0..0,
-        [("read", read_seconds), ("rebuild", rebuild_seconds)],
-    );
+    baked
+        .report
+        .seconds
+        .splice(0..0, [("read", read_seconds), ("rebuild", rebuild_seconds)]);
     Ok(baked)
 }
 

@@ -4,8 +4,8 @@
 use anyhow::Context;
 use clap::{Parser, ValueEnum};
 use placement::{
-    BakeError, BakeOptions, EyeChoice, HexOptions, Placement, PoissonOptions, Progress, RadiusMode, Target,
-    Units,
+    BakeError, BakeOptions, EyeChoice, HexOptions, Placement, PoissonOptions, Progress, RadiusMode,
+    Target, Units,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -291,7 +291,11 @@ fn run(args: &Args) -> anyhow::Result<()> {
         (None, None) => unreachable!("clap requires a mesh or --lenses"),
     };
     bar.finish_and_clear();
-    let input = args.mesh.as_ref().or(args.lenses.as_ref()).expect("an input");
+    let input = args
+        .mesh
+        .as_ref()
+        .or(args.lenses.as_ref())
+        .expect("an input");
     for repair in &baked.report.repairs {
         eprintln!("warning: {}: {repair}", input.display());
     }

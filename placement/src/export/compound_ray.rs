@@ -64,14 +64,14 @@ pub fn compound_ray_eye(
     options: &EyeExportOptions,
 ) -> String {
     let scale = to_mm(layout.units);
-    let depth = options.depth.unwrap_or_else(|| ball_focal_depth(options.ior));
-    let (lo, hi) = (0..layout.lenses.len()).fold(
-        (DVec3::INFINITY, DVec3::NEG_INFINITY),
-        |(lo, hi), i| {
+    let depth = options
+        .depth
+        .unwrap_or_else(|| ball_focal_depth(options.ior));
+    let (lo, hi) =
+        (0..layout.lenses.len()).fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), i| {
             let c = layout.world_center(i);
             (lo.min(c), hi.max(c))
-        },
-    );
+        });
     // What f32 storage can have moved a point by: a few ulps of the eye's extent.
     let tolerance = 1e-6 * (hi - lo).length().max(layout.origin.length());
     let mut out = String::with_capacity(layout.lenses.len() * 100);

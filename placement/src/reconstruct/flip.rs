@@ -103,10 +103,17 @@ impl Mesh<'_> {
         }
         // Smoothness bought with slivers is no gain: a sliver's normal is noise.
         let worst = shape(self.positions, new_f).min(shape(self.positions, new_g));
-        if worst < self.sliver.min(shape(self.positions, tf).min(shape(self.positions, self.triangles[g]))) {
+        if worst
+            < self
+                .sliver
+                .min(shape(self.positions, tf).min(shape(self.positions, self.triangles[g])))
+        {
             return false;
         }
-        let (nf, ng) = (self.normal(self.triangles[f]), self.normal(self.triangles[g]));
+        let (nf, ng) = (
+            self.normal(self.triangles[f]),
+            self.normal(self.triangles[g]),
+        );
         let outer = [
             (key(b, c), f),
             (key(c, a), f),
@@ -199,7 +206,11 @@ pub(super) fn shape(positions: &[DVec3], t: [u32; 3]) -> f64 {
 /// Peels slivers (shape below `sliver`) off the rim: a rim triangle with one boundary edge whose
 /// third corner is interior can go without taking a lens off the surface or cutting the disc
 /// (its corner joins the rim). Such slivers are the hull's reach across a gap between rim lenses.
-pub(super) fn peel_rim(positions: &[DVec3], mut triangles: Vec<[u32; 3]>, sliver: f64) -> Vec<[u32; 3]> {
+pub(super) fn peel_rim(
+    positions: &[DVec3],
+    mut triangles: Vec<[u32; 3]>,
+    sliver: f64,
+) -> Vec<[u32; 3]> {
     loop {
         let mut uses: HashMap<Edge, usize> = HashMap::new();
         for t in &triangles {

@@ -12,7 +12,9 @@ pub fn median_spacing(positions: &[DVec3]) -> f64 {
     let (lo, hi) = bounds(positions);
     let extent = (hi - lo).length();
     // A cell about the spacing of a uniform set over the bounding box's largest face.
-    let cell = (extent * extent / positions.len() as f64).sqrt().max(extent * 1e-6);
+    let cell = (extent * extent / positions.len() as f64)
+        .sqrt()
+        .max(extent * 1e-6);
     let grid = PointGrid::new(positions, cell);
     let mut nearest: Vec<f64> = (0..positions.len())
         .map(|i| {

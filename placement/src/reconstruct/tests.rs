@@ -12,7 +12,11 @@ fn cap(count: usize, cap: f64, centre: DVec3) -> (Vec<DVec3>, Vec<DVec3>) {
             break;
         }
         let r = (1.0 - z * z).sqrt();
-        let d = DVec3::new(r * (golden * i as f64).cos(), r * (golden * i as f64).sin(), z);
+        let d = DVec3::new(
+            r * (golden * i as f64).cos(),
+            r * (golden * i as f64).sin(),
+            z,
+        );
         p.push(centre + d);
         a.push(d);
     }
@@ -116,5 +120,7 @@ fn eye_stats_read_the_spacing_and_the_angle_between_neighbouring_axes() {
         "{s:?}"
     );
     assert!(s.spacing <= ring && s.spacing > 0.8 * ring, "{s:?}");
-    assert!(s.facet_diameter[0] <= s.facet_diameter[1] && s.facet_diameter[1] <= s.facet_diameter[2]);
+    assert!(
+        s.facet_diameter[0] <= s.facet_diameter[1] && s.facet_diameter[1] <= s.facet_diameter[2]
+    );
 }

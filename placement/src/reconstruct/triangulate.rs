@@ -135,7 +135,10 @@ fn chart(positions: &[DVec3], mean_axis: DVec3) -> Vec<DVec2> {
         }
         None => {
             let (e1, e2) = mean_axis.normalize_or(DVec3::Z).any_orthonormal_pair();
-            local.iter().map(|p| DVec2::new(p.dot(e1), p.dot(e2))).collect()
+            local
+                .iter()
+                .map(|p| DVec2::new(p.dot(e1), p.dot(e2)))
+                .collect()
         }
     }
 }

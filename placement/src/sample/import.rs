@@ -56,7 +56,10 @@ pub fn read_lenses(path: &Path) -> Result<Vec<ImportedLens>, ImportError> {
 /// errors.
 pub fn parse_lenses(path: &Path, bytes: &[u8]) -> Result<Vec<ImportedLens>, ImportError> {
     let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
+        let line = 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
         parse_error(path, line, "not UTF-8 text")
     })?;
     let lenses = if is_eye_file(path) {
