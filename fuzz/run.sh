@@ -14,7 +14,7 @@ export RUSTFLAGS="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4
 triple="$(rustc -vV | sed -n 's/^host: //p')"
 cargo build --release --bins --quiet --target "$triple"
 work="$(mktemp -d)"
-for target in layout mesh_obj mesh_gltf mesh_stl; do
+for target in layout mesh_obj mesh_gltf mesh_stl lenses; do
   mkdir -p "$work/$target"
   log="$work/$target.log"
   if ! ./target/"$triple"/release/"$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
