@@ -196,7 +196,7 @@ fn bad_lens_files_are_refused_naming_the_file_and_line() {
         "zero length",
     );
     let dup = with(50, &patch[10]);
-    assert_refused(d, "duplicate.eye", &dup, Some(51), "same position as lens");
+    assert_refused(d, "duplicate.eye", &dup, Some(51), "the same position as the one on line 11");
     assert_refused(
         d,
         "two.eye",

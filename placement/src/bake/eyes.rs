@@ -53,6 +53,13 @@ pub(super) struct Chosen {
 }
 
 fn error_at(path: &Path, lenses: &[ImportedLens], source: ReconstructError) -> BakeError {
+    if let ReconstructError::Duplicate { first, second } = source {
+        return BakeError::DuplicateLens {
+            path: path.into(),
+            line: lenses[second].line,
+            first_line: lenses[first].line,
+        };
+    }
     BakeError::Eye {
         path: path.into(),
         line: source.lens().map(|i| lenses[i].line),

@@ -133,6 +133,13 @@ pub enum BakeError {
     /// The options cannot be honoured for this mesh.
     #[error("{path}: {detail}")]
     Options { path: PathBuf, detail: String },
+    /// Two imported lenses at one position.
+    #[error("{}: line {line}: this lens has the same position as the one on line {first_line}", path.display())]
+    DuplicateLens {
+        path: PathBuf,
+        line: usize,
+        first_line: usize,
+    },
     /// Imported lenses that make no eye surface.
     #[error("{}: {}{source}", path.display(), line.map(|l| format!("line {l}: ")).unwrap_or_default())]
     Eye {
@@ -262,7 +269,7 @@ impl BakeReport {
                 d[2],
                 e.topology
                     .map(|t| format!(
-                        "; surface {} ({} triangles, χ = {}, {} boundary loop(s), folds ≤ {:.1}°, {} rim slivers)",
+                        "; surface {} ({} triangles, χ = {}, {} boundary loop(s), folds ≤ {:.1}°, {} slivers)",
                         if t.is_disc() { "a disc" } else { "not a disc" },
                         t.faces,
                         t.euler,
