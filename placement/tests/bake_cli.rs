@@ -1,18 +1,10 @@
 //! The `bake` command line: what a user sees for good and bad input.
 
+mod common;
+
+use common::{assets, bake, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn assets() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
-}
-
-fn bake(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bake"))
-        .args(args)
-        .output()
-        .expect("the bake binary runs")
-}
 
 /// Bakes `count` lenses on `mesh` into `out`.
 fn bake_count(mesh: &Path, out: &Path, count: &str) -> Output {
@@ -23,10 +15,6 @@ fn bake_count(mesh: &Path, out: &Path, count: &str) -> Output {
         "--count",
         count,
     ])
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 /// Asserts a one-line `error:` naming `file` and containing `what`, exit code 2, no panic.

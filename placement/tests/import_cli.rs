@@ -1,23 +1,10 @@
 //! `bake --lenses` with and without a mesh: real eyes in, CompoundRay and CSV out, and what a user
 //! sees for bad lens files.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn assets() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
-}
-
-fn bake(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bake"))
-        .args(args)
-        .output()
-        .expect("the bake binary runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+use common::{assets, bake, stderr};
+use std::path::Path;
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -196,7 +183,13 @@ fn bad_lens_files_are_refused_naming_the_file_and_line() {
         "zero length",
     );
     let dup = with(50, &patch[10]);
-    assert_refused(d, "duplicate.eye", &dup, Some(51), "the same position as the one on line 11");
+    assert_refused(
+        d,
+        "duplicate.eye",
+        &dup,
+        Some(51),
+        "the same position as the one on line 11",
+    );
     assert_refused(
         d,
         "two.eye",

@@ -19,7 +19,10 @@ fn frame_of(layout: &LensLayout) -> (DVec3, DVec3, DVec3) {
         .map(|l| Vec3::from(l.axis).as_dvec3())
         .sum::<DVec3>()
         .normalize();
-    let centre = (0..layout.lenses.len()).map(|i| layout.world_center(i)).sum::<DVec3>() / n;
+    let centre = (0..layout.lenses.len())
+        .map(|i| layout.world_center(i))
+        .sum::<DVec3>()
+        / n;
     let (long, _) = eye_axes(layout);
     (axis, centre, long * long.y.signum())
 }

@@ -50,7 +50,7 @@ fn a_hemisphere_with_tilted_axes_shows_its_pupil_where_the_axes_face_the_camera(
             .unwrap();
     let tilt = DQuat::from_rotation_y(10f64.to_radians());
     let mut csv = String::from("x,y,z,nx,ny,nz\n");
-    for (i, l) in eye.lenses.iter().enumerate() {
+    for i in 0..eye.lenses.len() {
         let c = eye.world_center(i);
         let a = tilt * c.normalize();
         csv += &format!("{},{},{},{},{},{}\n", c.x, c.y, c.z, a.x, a.y, a.z);
