@@ -66,8 +66,8 @@ pub use reconstruct::{
     ReconstructOptions, Topology,
 };
 pub use sample::{
-    eliminate, grow_lattice, is_eye_file, parse_lenses, read_lenses, relax_hex, spread, HexOptions,
-    HexStats, ImportError, ImportedLens, PoissonOptions,
+    eliminate, grow_lattice, is_eye_file, parse_lenses, place_by_directions, read_lenses,
+    relax_hex, spread, HexOptions, HexStats, ImportError, ImportedLens, PoissonOptions,
 };
 pub use seams::{
     seam_score, uv_distorted_vertices, uv_seam_edges, SeamScore, UvFeatures, DISTORTION,

@@ -92,3 +92,62 @@ fn a_file_of_two_eyes_asks_which_and_all_keeps_both_in_file_order() {
         assert!(e.topology.unwrap().is_disc(), "{e:?}");
     }
 }
+
+/// Unit directions within `cap` radians of +z (a Fibonacci spiral: near-uniform).
+fn directions(count: usize, cap: f64) -> Vec<glam::DVec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..count)
+        .map(|i| {
+            let z = 1.0 - (1.0 - cap.cos()) * (i as f64 + 0.5) / count as f64;
+            let r = (1.0 - z * z).sqrt();
+            glam::DVec3::new(
+                r * (golden * i as f64).cos(),
+                r * (golden * i as f64).sin(),
+                z,
+            )
+        })
+        .collect()
+}
+
+fn directions_file(dir: &tempfile::TempDir, dirs: &[glam::DVec3]) -> PathBuf {
+    let path = dir.path().join("axes.csv");
+    let text: String = dirs
+        .iter()
+        .map(|d| format!("{},{},{}\n", d.x, d.y, d.z))
+        .collect();
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn directions_land_where_the_normal_equals_them_and_uncovered_ones_are_refused() {
+    let mesh = placement::procedural::hemisphere(1.0, 48, 96);
+    let dir = tempfile::tempdir().unwrap();
+    let dirs = directions(400, 1.2);
+    let options = BakeOptions::DEFAULT.with_placement(placement::Placement::Directions(
+        directions_file(&dir, &dirs),
+    ));
+    let baked = placement::bake_mesh(&mesh, &options, &mut |_| {}).unwrap();
+    assert_eq!(baked.report.direction_max_degrees, Some(0.0));
+    assert_eq!(baked.report.method, "directions");
+    for (i, d) in dirs.iter().enumerate() {
+        // On the unit sphere the point whose normal is d is d (to the mesh's faceting).
+        let c = baked.layout.world_center(i);
+        assert!(c.distance(*d) < 2e-3, "lens {i}: {c} for {d}");
+        let a = glam::Vec3::from(baked.layout.lenses[i].axis).as_dvec3();
+        assert!(a.distance(*d) < 1e-6, "the axis is the direction");
+    }
+    let mut down = dirs.clone();
+    down.push(-glam::DVec3::Z);
+    down.push(glam::DVec3::new(0.0, 0.6, -0.8));
+    let options = BakeOptions::DEFAULT.with_placement(placement::Placement::Directions(
+        directions_file(&dir, &down),
+    ));
+    let err = placement::bake_mesh(&mesh, &options, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("2 of 402 directions are not covered") && err.contains("line 401"),
+        "{err}"
+    );
+}

@@ -36,6 +36,9 @@ pub enum Placement {
     Hex,
     /// Measured ommatidia from a CSV or CompoundRay `.eye` file, projected onto the mesh.
     Import(PathBuf),
+    /// Measured optical axes only (a CSV of x,y,z directions): one lens per direction, where the
+    /// mesh's normal equals it ([`crate::place_by_directions`]), the direction its axis.
+    Directions(PathBuf),
 }
 
 /// Everything a bake needs besides the mesh.
@@ -60,6 +63,9 @@ pub struct BakeOptions {
     pub max_lenses: usize,
     /// Which eye of an imported file with several. Default value: [`EyeChoice::Only`].
     pub eye: EyeChoice,
+    /// `Directions` refuses a direction whose nearest surface normal is farther than this, in
+    /// degrees (a direction the surface reaches has 0). Default value: `1.0`.
+    pub direction_tolerance: f64,
     pub poisson: PoissonOptions,
     pub hex: HexOptions,
     pub surface: SurfaceOptions,
@@ -79,6 +85,7 @@ impl BakeOptions {
         units: None,
         max_lenses: 10_000_000,
         eye: EyeChoice::Only,
+        direction_tolerance: 1.0,
         poisson: PoissonOptions::DEFAULT,
         hex: HexOptions::DEFAULT,
         surface: SurfaceOptions::DEFAULT,
@@ -183,6 +190,8 @@ pub struct BakeReport {
     pub repairs: Vec<String>,
     /// For imports: the largest distance a lens moved onto the mesh, over the spacing `a`.
     pub import_max_projection: Option<f64>,
+    /// For directions: the largest angle between a direction and the surface normal at its lens.
+    pub direction_max_degrees: Option<f64>,
     pub hash_mode: &'static str,
     pub hash_slots: usize,
     pub hash_max_cell: u32,
@@ -216,6 +225,7 @@ impl BakeReport {
             "hex_last_rms": self.hex.map(|h| h.last_rms),
             "hex_converged": self.hex.map(|h| h.converged),
             "import_max_projection": self.import_max_projection,
+            "direction_max_degrees": self.direction_max_degrees,
             "hash": { "mode": self.hash_mode, "slots": self.hash_slots, "max_cell_lenses": self.hash_max_cell },
             "repairs": self.repairs,
             "eyes": self.eyes.iter().map(|e| serde_json::json!({
@@ -337,6 +347,23 @@ pub fn bake_points(
     Ok(baked)
 }
 
+/// A directions file's unit directions with their lines.
+fn read_directions(path: &Path) -> Result<Vec<(usize, DVec3)>, BakeError> {
+    read_lenses(path)?
+        .into_iter()
+        .map(|l| {
+            let d = l.position.normalize_or_zero();
+            if d == DVec3::ZERO {
+                return Err(BakeError::Options {
+                    path: path.into(),
+                    detail: format!("line {}: the direction has zero length", l.line),
+                });
+            }
+            Ok((l.line, d))
+        })
+        .collect()
+}
+
 /// Imported lenses as a bake takes them: in layout order, grouped into eyes.
 struct Imported {
     lenses: Vec<ImportedLens>,
@@ -401,8 +428,13 @@ fn bake_with(
     let surface = Surface::new(mesh, &options.surface)?;
     lap("weld", &mut seconds);
 
+    let directions = match &options.placement {
+        Placement::Directions(path) => Some(read_directions(path)?),
+        _ => None,
+    };
     let count = match (&imported, options.target) {
         (Some(imported), _) => imported.lenses.len(),
+        (None, _) if directions.is_some() => directions.as_ref().map_or(0, |d| d.len()),
         (None, Target::Count(n)) => n,
         (None, Target::Spacing(s)) if s.is_finite() && s > 0.0 => {
             (2.0 * surface.total_area / (3f64.sqrt() * s * s)).round() as usize
@@ -438,6 +470,7 @@ fn bake_with(
     let mut axes = None;
     let mut radii = None;
     let mut import_max_projection = None;
+    let mut direction_max_degrees = None;
     let points: Vec<SurfacePoint> = match &options.placement {
         Placement::Poisson | Placement::Hex => {
             progress(Progress::Stage("sampling"));
@@ -498,6 +531,33 @@ fn bake_with(
                 lap("relax", &mut seconds);
                 relaxed
             }
+        }
+        Placement::Directions(path) => {
+            progress(Progress::Stage("inverting the Gauss map"));
+            let dirs = directions.as_deref().unwrap_or_default();
+            let axes_of: Vec<DVec3> = dirs.iter().map(|(_, d)| *d).collect();
+            let placed = crate::sample::place_by_directions(&surface, &axes_of);
+            let misses: Vec<(usize, f64)> = placed
+                .iter()
+                .zip(dirs)
+                .filter(|((_, angle), _)| *angle > options.direction_tolerance)
+                .map(|((_, angle), (line, _))| (*line, *angle))
+                .collect();
+            if let Some(&(line, worst)) = misses.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+                return Err(BakeError::Options {
+                    path: path.clone(),
+                    detail: format!(
+                        "{} of {} directions are not covered by the normals of {} (the worst, line {line}, is {worst:.1}° from the nearest normal)",
+                        misses.len(),
+                        dirs.len(),
+                        mesh.path.display()
+                    ),
+                });
+            }
+            direction_max_degrees = Some(placed.iter().map(|p| p.1).fold(0.0, f64::max));
+            axes = Some(axes_of.into_iter().map(Some).collect::<Vec<_>>());
+            lap("directions", &mut seconds);
+            placed.into_iter().map(|p| p.0).collect()
         }
         Placement::Import(_) => {
             progress(Progress::Stage("projecting"));
@@ -571,7 +631,7 @@ fn bake_with(
     let method = match options.placement {
         Placement::Poisson => Method::Poisson,
         Placement::Hex => Method::Hex,
-        Placement::Import(_) => Method::Import,
+        Placement::Import(_) | Placement::Directions(_) => Method::Import,
     };
     let render = &surface.render;
     let to_local = |p: &DVec3| (*p - origin).as_vec3().to_array();
@@ -609,7 +669,12 @@ fn bake_with(
         hash,
     };
     let report = BakeReport {
-        method: method.name(),
+        method: if directions.is_some() {
+            "directions"
+        } else {
+            method.name()
+        },
+        direction_max_degrees,
         seed: options.seed,
         packing,
         seconds,

@@ -20,6 +20,7 @@ use std::process::ExitCode;
 ///   bake LEye.stl -o fly.lens --count 750 --units m
 ///   bake eye.obj -o measured.lens --method import --lenses ommatidia.csv
 ///   bake --lenses AM_60185-real.eye --eye left -o bee.lens     (no mesh: the surface is rebuilt)
+///   bake LEye.stl --directions left_axes.csv -o fly.lens --units m (measured axes on a mesh)
 #[derive(Parser, Debug)]
 #[command(name = "bake", version, verbatim_doc_comment)]
 struct Args {
@@ -65,6 +66,20 @@ struct Args {
     /// animal's right. `all` bakes every eye into one layout. [default: the file's only eye]
     #[arg(long, value_enum)]
     eye: Option<EyeArg>,
+    /// Measured optical axes only (CSV x,y,z directions, one per ommatidium, e.g. Buchner's
+    /// Drosophila map): one lens per direction, placed where the mesh's normal equals it (the
+    /// inverse of its Gauss map; on a closed shell, the outermost such point), with that direction
+    /// as its axis. Directions the mesh's normals do not reach are refused.
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with = "lenses",
+        requires = "mesh"
+    )]
+    directions: Option<PathBuf>,
+    /// Largest angle (degrees) --directions accepts between a direction and the nearest surface normal.
+    #[arg(long, default_value_t = BakeOptions::DEFAULT.direction_tolerance, requires = "directions")]
+    direction_tolerance: f64,
     /// One radius for every lens [default: half the distance to the nearest neighbour, so that
     /// neighbouring spheres touch].
     #[arg(long, conflicts_with = "cover")]
@@ -158,10 +173,13 @@ fn options(args: &Args) -> BakeOptions {
     } else {
         MethodArg::Hex
     });
-    let placement = match method {
-        MethodArg::Poisson => Placement::Poisson,
-        MethodArg::Hex => Placement::Hex,
-        MethodArg::Import => Placement::Import(args.lenses.clone().unwrap_or_default()),
+    let placement = match (method, &args.directions) {
+        (_, Some(path)) => Placement::Directions(path.clone()),
+        (method, None) => match method {
+            MethodArg::Poisson => Placement::Poisson,
+            MethodArg::Hex => Placement::Hex,
+            MethodArg::Import => Placement::Import(args.lenses.clone().unwrap_or_default()),
+        },
     };
     let target = match (args.count, args.spacing) {
         (_, Some(s)) => Target::Spacing(s),
@@ -188,6 +206,7 @@ fn options(args: &Args) -> BakeOptions {
     options.facing = args.facing;
     options.hash = placement::HashOptions::DEFAULT.with_cell_scale(args.hash_cell_scale);
     options.units = args.units.as_deref().and_then(Units::from_name);
+    options.direction_tolerance = args.direction_tolerance;
     options.eye = match args.eye {
         None => EyeChoice::Only,
         Some(EyeArg::Left) => EyeChoice::Left,

@@ -1,5 +1,6 @@
 //! Lens-centre samplers. All are UV-independent and deterministic for a seed.
 
+mod directions;
 mod grow;
 mod hex;
 mod import;
@@ -8,6 +9,7 @@ mod poisson;
 #[cfg(test)]
 mod tests;
 
+pub use directions::place_by_directions;
 pub use grow::grow_lattice;
 pub use hex::{relax_hex, HexOptions, HexStats};
 pub use import::{is_eye_file, parse_lenses, read_lenses, ImportError, ImportedLens};
