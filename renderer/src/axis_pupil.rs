@@ -17,12 +17,24 @@
 //! axes of all the eye's lens centres.
 
 use crate::camera::Camera;
+use crate::color::linear_luminance;
 use crate::optics::Optics;
 use crate::stats::{judged, LensStat, DARK_FRACTION};
 use crate::theory::pupil_radius;
 use glam::{DMat3, DVec3, Vec3};
 use placement::LensLayout;
 use std::collections::HashMap;
+
+/// Steps of rhabdom radius over lens radius at which θp is traced (and interpolated between).
+const RHABDOM_STEP: f64 = 0.01;
+
+/// The fraction of a lens's aperture imaged onto its rhabdom above which the lens statistics call
+/// it dark: `DARK_FRACTION P / (P − Rh)` (see the module docs).
+pub fn dark_threshold(optics: &Optics) -> f64 {
+    let pigment = linear_luminance(optics.pigment);
+    let rhabdom = linear_luminance(optics.rhabdom_color);
+    (DARK_FRACTION * pigment / (pigment - rhabdom)).min(1.0)
+}
 
 /// The judged lenses of `stats` whose axes face the camera within their pupil radius `θp`.
 pub fn predicted_pupil(
@@ -32,20 +44,26 @@ pub fn predicted_pupil(
     optics: &Optics,
 ) -> Vec<u32> {
     let depth = optics.depth_in_radii();
-    let lum = |c: [f32; 3]| 0.2126 * c[0] as f64 + 0.7152 * c[1] as f64 + 0.0722 * c[2] as f64;
-    let (pigment, rhabdom_lum) = (lum(optics.pigment), lum(optics.rhabdom_color));
-    let threshold = (DARK_FRACTION * pigment / (pigment - rhabdom_lum)).min(1.0);
-    // θp depends on the lens only through ρ / r; lenses of one eye share a few values of it.
-    let mut theta_p: HashMap<i64, f64> = HashMap::new();
+    let threshold = dark_threshold(optics);
+    // θp depends on the lens only through ρ / r: traced at steps of 0.01 in it, as lenses need
+    // them, and interpolated between (θp changes by about 0.5° a step).
+    let mut traced: HashMap<i64, f64> = HashMap::new();
+    let mut theta_p = |rhabdom: f64| {
+        let x = rhabdom / RHABDOM_STEP;
+        let k = x.floor();
+        let mut at = |k: i64| {
+            *traced.entry(k).or_insert_with(|| {
+                pupil_radius(optics.ior, depth, k as f64 * RHABDOM_STEP, threshold)
+            })
+        };
+        let (lo, hi) = (at(k as i64), at(k as i64 + 1));
+        lo + (hi - lo) * (x - k)
+    };
     judged(stats)
         .into_iter()
         .filter(|s| {
             let lens = &layout.lenses[s.id as usize];
-            let rhabdom = optics.rhabdom * lens.spacing as f64 / lens.radius as f64;
-            let key = (rhabdom * 1000.0).round() as i64;
-            let limit = *theta_p
-                .entry(key)
-                .or_insert_with(|| pupil_radius(optics.ior, depth, key as f64 / 1000.0, threshold));
+            let limit = theta_p(optics.rhabdom * lens.spacing as f64 / lens.radius as f64);
             let axis = Vec3::from(lens.axis).as_dvec3();
             let view = camera.direction_from(layout.world_center(s.id as usize));
             axis.dot(view).clamp(-1.0, 1.0).acos() < limit

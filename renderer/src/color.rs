@@ -21,7 +21,13 @@ pub fn decode_srgb(encoded: u8) -> f64 {
     }
 }
 
+/// Luminance (Rec. 709 weights) of a linear RGB colour.
+pub fn linear_luminance(rgb: [f32; 3]) -> f64 {
+    0.2126 * rgb[0] as f64 + 0.7152 * rgb[1] as f64 + 0.0722 * rgb[2] as f64
+}
+
 /// Linear luminance (Rec. 709 weights) of an sRGB-encoded pixel.
 pub fn luminance(rgba: &[u8]) -> f64 {
-    0.2126 * decode_srgb(rgba[0]) + 0.7152 * decode_srgb(rgba[1]) + 0.0722 * decode_srgb(rgba[2])
+    let [r, g, b] = [0, 1, 2].map(|k| decode_srgb(rgba[k]));
+    0.2126 * r + 0.7152 * g + 0.0722 * b
 }

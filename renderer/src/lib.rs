@@ -106,9 +106,9 @@ mod stats;
 pub mod theory;
 mod uv_grid;
 
-pub use axis_pupil::{eye_axes, predicted_pupil, pupil_shape, PupilShape};
+pub use axis_pupil::{dark_threshold, eye_axes, predicted_pupil, pupil_shape, PupilShape};
 pub use camera::Camera;
-pub use color::{decode_srgb, encode_srgb, luminance};
+pub use color::{decode_srgb, encode_srgb, linear_luminance, luminance};
 pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
 pub use facets::FACETS_WGSL;

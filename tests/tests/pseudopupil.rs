@@ -330,14 +330,6 @@ fn goniometer_turning_the_eye_by_k_interommatidial_angles_moves_the_pupil_k_face
     }
 }
 
-/// The dark-lens threshold as a dark fraction of a lens's aperture: a lens is dark below half the
-/// median lens, so (without reflections) when `f L_rhabdom + (1 - f) L_pigment < L_pigment / 2`.
-fn dark_fraction_threshold(optics: &Optics) -> f64 {
-    let lum = |c: [f32; 3]| 0.2126 * c[0] as f64 + 0.7152 * c[1] as f64 + 0.0722 * c[2] as f64;
-    let (pigment, rhabdom) = (lum(optics.pigment), lum(optics.rhabdom_color));
-    0.5 * pigment / (pigment - rhabdom)
-}
-
 /// (measured, predicted) pupil angular radius in degrees, head-on-ish, without Fresnel glints.
 fn pupil_radius_against_optics(optics: &Optics) -> (f64, f64) {
     let layout = layout();
@@ -355,7 +347,7 @@ fn pupil_radius_against_optics(optics: &Optics) -> (f64, f64) {
         optics.ior,
         optics.depth_in_radii(),
         optics.rhabdom * s / r,
-        dark_fraction_threshold(optics),
+        renderer::dark_threshold(optics),
     );
     // The unit hemisphere seen from the camera's distance: the axes spread a little less.
     let predicted = renderer::theory::axis_radius(theta_p, 1.0, camera.from.length());

@@ -47,9 +47,11 @@ pub struct EyeReport {
     pub topology: Option<Topology>,
 }
 
-/// The chosen eyes' lenses, each eye in file order.
+/// The chosen eyes: their lenses in file order (the layout's order), and each eye's name and its
+/// lenses' indices into them.
 pub(super) struct Chosen {
-    pub eyes: Vec<(String, Vec<ImportedLens>)>,
+    pub lenses: Vec<ImportedLens>,
+    pub eyes: Vec<(String, Vec<usize>)>,
 }
 
 fn error_at(path: &Path, lenses: &[ImportedLens], source: ReconstructError) -> BakeError {
@@ -94,7 +96,6 @@ pub(super) fn choose(
             .collect::<Vec<_>>()
             .join("; ")
     };
-    let pick = |g: &[usize]| g.iter().map(|&i| lenses[i]).collect::<Vec<_>>();
     let options_error = |detail: String| BakeError::Options {
         path: path.into(),
         detail,
@@ -111,8 +112,8 @@ pub(super) fn choose(
         Some(s) => s[k].to_string(),
         None => format!("eye {}", k + 1),
     };
-    let eyes = match choice {
-        EyeChoice::Only if groups.len() == 1 => vec![(named(0), pick(&groups[0]))],
+    let picked: Vec<usize> = match choice {
+        EyeChoice::Only if groups.len() == 1 => vec![0],
         EyeChoice::Only => {
             return Err(options_error(format!(
                 "the file holds {} eyes ({}): choose with --eye left|right|all",
@@ -120,21 +121,7 @@ pub(super) fn choose(
                 describe()
             )))
         }
-        EyeChoice::All => {
-            let all: Vec<ImportedLens> = lenses.to_vec();
-            if groups.len() == 1 {
-                vec![(named(0), all)]
-            } else {
-                // One layout in file order; the eyes are reported apart.
-                return Ok(Chosen {
-                    eyes: groups
-                        .iter()
-                        .enumerate()
-                        .map(|(k, g)| (named(k), pick(g)))
-                        .collect(),
-                });
-            }
-        }
+        EyeChoice::All => (0..groups.len()).collect(),
         EyeChoice::Left | EyeChoice::Right => {
             let Some(s) = sides else {
                 return Err(options_error(format!(
@@ -144,57 +131,34 @@ pub(super) fn choose(
                     describe()
                 )));
             };
-            let k = s.iter().position(|n| *n == choice.name()).unwrap_or(0);
-            vec![(named(k), pick(&groups[k]))]
+            vec![s.iter().position(|n| *n == choice.name()).unwrap_or(0)]
         }
     };
-    Ok(Chosen { eyes })
+    // The layout keeps the file's order, whether a file's eyes are whole blocks or interleaved.
+    let mut kept: Vec<usize> = picked.iter().flat_map(|&k| groups[k].clone()).collect();
+    kept.sort_unstable();
+    let mut index = vec![usize::MAX; lenses.len()];
+    kept.iter().enumerate().for_each(|(i, &l)| index[l] = i);
+    Ok(Chosen {
+        lenses: kept.iter().map(|&l| lenses[l]).collect(),
+        eyes: picked
+            .iter()
+            .map(|&k| (named(k), groups[k].iter().map(|&l| index[l]).collect()))
+            .collect(),
+    })
 }
 
 impl Chosen {
-    /// Every chosen lens, eye after eye (file order for `all`: eyes in a file are whole groups
-    /// or interleaved, and either way the layout keeps the file's order).
-    pub fn lenses(&self) -> Vec<ImportedLens> {
-        let mut all: Vec<ImportedLens> = self.eyes.iter().flat_map(|(_, l)| l.clone()).collect();
-        all.sort_by_key(|l| l.line);
-        all
-    }
-
-    /// Each eye's name and its lenses' indices into [`Chosen::lenses`].
-    pub fn indices(&self) -> Vec<(String, Vec<usize>)> {
-        let lenses = self.lenses();
-        let index_of_line: std::collections::HashMap<usize, usize> = lenses
-            .iter()
-            .enumerate()
-            .map(|(i, l)| (l.line, i))
-            .collect();
-        self.eyes
-            .iter()
-            .map(|(name, eye)| {
-                (
-                    name.clone(),
-                    eye.iter().map(|l| index_of_line[&l.line]).collect(),
-                )
-            })
-            .collect()
-    }
-
     /// The corneal surface of every chosen eye, rebuilt from its centres: one mesh (vertices in
-    /// [`Chosen::lenses`] order), a part per eye, and each eye's topology.
+    /// [`Chosen::lenses`] order, a part per eye) and each eye's triangles over its own lenses.
     pub fn rebuild(
         &self,
         path: &Path,
         options: &ReconstructOptions,
-    ) -> Result<(Mesh, Vec<Topology>), BakeError> {
-        let lenses = self.lenses();
-        let vertex_of_line: std::collections::HashMap<usize, u32> = lenses
-            .iter()
-            .enumerate()
-            .map(|(i, l)| (l.line, i as u32))
-            .collect();
+    ) -> Result<(Mesh, Vec<Vec<[u32; 3]>>), BakeError> {
         let mut mesh = Mesh {
             path: path.into(),
-            positions: lenses.iter().map(|l| l.position).collect(),
+            positions: self.lenses.iter().map(|l| l.position).collect(),
             units: if crate::sample::is_eye_file(path) {
                 Units::Millimetre
             } else {
@@ -202,8 +166,9 @@ impl Chosen {
             },
             ..Mesh::default()
         };
-        let mut reports = Vec::new();
-        for (name, eye) in &self.eyes {
+        let mut eye_triangles = Vec::new();
+        for (name, indices) in &self.eyes {
+            let eye: Vec<ImportedLens> = indices.iter().map(|&i| self.lenses[i]).collect();
             let positions: Vec<DVec3> = eye.iter().map(|l| l.position).collect();
             let Some(axes) = eye.iter().map(|l| l.axis).collect::<Option<Vec<DVec3>>>() else {
                 let line = eye.iter().find(|l| l.axis.is_none()).map(|l| l.line);
@@ -215,32 +180,36 @@ impl Chosen {
                     ),
                 });
             };
-            let spacing = median_spacing(&positions);
-            let triangles = triangulate_eye(&positions, &axes, spacing, options)
-                .map_err(|e| error_at(path, eye, e))?;
+            let triangles = triangulate_eye(&positions, &axes, median_spacing(&positions), options)
+                .map_err(|e| error_at(path, &eye, e))?;
             let first = mesh.indices.len();
             mesh.indices.extend(
                 triangles
                     .iter()
-                    .map(|t| t.map(|v| vertex_of_line[&eye[v as usize].line])),
+                    .map(|t| t.map(|v| indices[v as usize] as u32)),
             );
             mesh.parts.push(Part {
-                name: format!("{name} eye").replace("eye eye", "eye"),
+                name: if name.starts_with("eye") {
+                    name.clone()
+                } else {
+                    format!("{name} eye")
+                },
                 faces: first..mesh.indices.len(),
             });
-            reports.push(topology(&positions, &triangles, options.sliver));
+            eye_triangles.push(triangles);
         }
-        Ok((mesh, reports))
+        Ok((mesh, eye_triangles))
     }
 }
 
-/// Each eye's report over its lenses as built (`centres`, `axes`: the whole layout's), neighbours
-/// joined by the chart triangulation of its centres.
+/// Each eye's report over its lenses as built (`centres`, `axes`: the whole layout's). Neighbours
+/// are joined by the rebuilt surface's triangles where the bake rebuilt one (which also gives the
+/// topology), else by the chart triangulation of the centres.
 pub(super) fn eye_reports(
     eyes: &[(String, Vec<usize>)],
     centres: &[DVec3],
     axes: &[DVec3],
-    topologies: Option<&[Topology]>,
+    rebuilt: Option<&[Vec<[u32; 3]>]>,
     options: &ReconstructOptions,
 ) -> Vec<EyeReport> {
     eyes.iter()
@@ -248,12 +217,15 @@ pub(super) fn eye_reports(
         .map(|(k, (name, indices))| {
             let positions: Vec<DVec3> = indices.iter().map(|&i| centres[i]).collect();
             let axes: Vec<DVec3> = indices.iter().map(|&i| axes[i]).collect();
-            let triangles = triangulate_eye(&positions, &axes, median_spacing(&positions), options)
-                .unwrap_or_default();
+            let triangles = match rebuilt {
+                Some(t) => t[k].clone(),
+                None => triangulate_eye(&positions, &axes, median_spacing(&positions), options)
+                    .unwrap_or_default(),
+            };
             EyeReport {
                 name: name.clone(),
                 stats: eye_stats(&positions, &axes, &triangles),
-                topology: topologies.map(|t| t[k]),
+                topology: rebuilt.map(|_| topology(&positions, &triangles, options.sliver)),
             }
         })
         .collect()

@@ -327,7 +327,7 @@ pub fn bake_points(
     progress(Progress::Stage("rebuilding the surface"));
     let start = Instant::now();
     let chosen = eyes::choose(lenses_path, &lenses, options.eye, &options.reconstruct)?;
-    let (mesh, topologies) = chosen.rebuild(lenses_path, &options.reconstruct)?;
+    let (mesh, triangles) = chosen.rebuild(lenses_path, &options.reconstruct)?;
     let rebuild_seconds = start.elapsed().as_secs_f64();
     let mut options = options.clone();
     options.placement = Placement::Import(lenses_path.into());
@@ -335,9 +335,8 @@ pub fn bake_points(
     options.facing = None;
     options.surface.orient_outward = false;
     let imported = Imported {
-        lenses: chosen.lenses(),
-        eyes: chosen.indices(),
-        topologies: Some(topologies),
+        chosen,
+        rebuilt: Some(triangles),
     };
     let mut baked = bake_with(&mesh, Some(imported), &options, progress)?;
     baked
@@ -364,11 +363,10 @@ fn read_directions(path: &Path) -> Result<Vec<(usize, DVec3)>, BakeError> {
         .collect()
 }
 
-/// Imported lenses as a bake takes them: in layout order, grouped into eyes.
+/// Imported lenses as a bake takes them, with each eye's rebuilt triangles for a mesh-free bake.
 struct Imported {
-    lenses: Vec<ImportedLens>,
-    eyes: Vec<(String, Vec<usize>)>,
-    topologies: Option<Vec<crate::reconstruct::Topology>>,
+    chosen: eyes::Chosen,
+    rebuilt: Option<Vec<Vec<[u32; 3]>>>,
 }
 
 /// Bakes a mesh already in memory.
@@ -380,11 +378,9 @@ pub fn bake_mesh(
     let imported = match &options.placement {
         Placement::Import(path) => {
             let lenses = read_lenses(path)?;
-            let chosen = eyes::choose(path, &lenses, options.eye, &options.reconstruct)?;
             Some(Imported {
-                lenses: chosen.lenses(),
-                eyes: chosen.indices(),
-                topologies: None,
+                chosen: eyes::choose(path, &lenses, options.eye, &options.reconstruct)?,
+                rebuilt: None,
             })
         }
         _ => None,
@@ -433,7 +429,7 @@ fn bake_with(
         _ => None,
     };
     let count = match (&imported, options.target) {
-        (Some(imported), _) => imported.lenses.len(),
+        (Some(imported), _) => imported.chosen.lenses.len(),
         (None, _) if directions.is_some() => directions.as_ref().map_or(0, |d| d.len()),
         (None, Target::Count(n)) => n,
         (None, Target::Spacing(s)) if s.is_finite() && s > 0.0 => {
@@ -561,7 +557,7 @@ fn bake_with(
         }
         Placement::Import(_) => {
             progress(Progress::Stage("projecting"));
-            let lenses = imported.as_ref().map_or(&[][..], |i| &i.lenses[..]);
+            let lenses = imported.as_ref().map_or(&[][..], |i| &i.chosen.lenses[..]);
             let closest = ClosestPoint::new(&surface);
             let points: Vec<SurfacePoint> = lenses
                 .iter()
@@ -597,10 +593,10 @@ fn bake_with(
         let centres: Vec<DVec3> = lenses.iter().map(|l| l.center).collect();
         let axes: Vec<DVec3> = lenses.iter().map(|l| l.axis).collect();
         eyes::eye_reports(
-            &i.eyes,
+            &i.chosen.eyes,
             &centres,
             &axes,
-            i.topologies.as_deref(),
+            i.rebuilt.as_deref(),
             &options.reconstruct,
         )
     });
@@ -689,6 +685,6 @@ fn bake_with(
     Ok(Baked {
         layout,
         report,
-        imported: imported.map(|i| i.lenses).unwrap_or_default(),
+        imported: imported.map(|i| i.chosen.lenses).unwrap_or_default(),
     })
 }

@@ -42,13 +42,24 @@ pub fn triangulate_eye(
     // A lens with no neighbour within reach can be in no kept triangle; said first, since in the
     // chart it may also hide the lenses it stands over.
     let (lo, hi) = bounds(positions);
-    let grid = PointGrid::new(positions, spacing.max((hi - lo).length() * 1e-9));
-    let reach = options.max_edge * spacing;
+    let extent = (hi - lo).length();
+    let grid = PointGrid::new(positions, spacing.max(extent * 1e-9));
+    let longest = options.max_edge * spacing;
+    let sparse = |lens: usize| {
+        let distance = grid
+            .nearest(positions, positions[lens], None, Some(lens as u32), extent)
+            .map_or(f64::INFINITY, |(_, d)| d);
+        ReconstructError::Sparse {
+            lens,
+            distance: distance / spacing,
+            max_edge: options.max_edge,
+        }
+    };
     if let Some(lens) = (0..positions.len()).find(|&i| {
-        grid.nearest(positions, positions[i], None, Some(i as u32), reach)
-            .is_none_or(|(_, d)| d > reach)
+        grid.nearest(positions, positions[i], None, Some(i as u32), longest)
+            .is_none_or(|(_, d)| d > longest)
     }) {
-        return Err(sparse(positions, lens, spacing, options));
+        return Err(sparse(lens));
     }
     let mean_axis = axes.iter().sum::<DVec3>().normalize_or_zero();
     let chart = chart(positions, mean_axis);
@@ -66,7 +77,6 @@ pub fn triangulate_eye(
     if delaunay.num_inner_faces() == 0 {
         return Err(ReconstructError::Collinear);
     }
-    let longest = options.max_edge * spacing;
     let triangles: Vec<[u32; 3]> = delaunay
         .inner_faces()
         .map(|f| f.vertices().map(|v| v.data().lens as u32))
@@ -82,7 +92,7 @@ pub fn triangulate_eye(
         .flatten()
         .for_each(|&v| used[v as usize] = true);
     if let Some(lens) = used.iter().position(|u| !u) {
-        return Err(sparse(positions, lens, spacing, options));
+        return Err(sparse(lens));
     }
     let triangles = super::flip::smoothest(positions, &chart, triangles, options.sliver);
     let mut triangles = super::flip::peel_rim(positions, triangles, options.sliver);
@@ -90,26 +100,6 @@ pub fn triangulate_eye(
     // Spade orders its faces by insertion history; sorting makes the mesh depend on the centres alone.
     triangles.sort_unstable();
     Ok(triangles)
-}
-
-/// The error for a lens left off every triangle, with its distance to its nearest neighbour.
-fn sparse(
-    positions: &[DVec3],
-    lens: usize,
-    spacing: f64,
-    options: &ReconstructOptions,
-) -> ReconstructError {
-    let (lo, hi) = bounds(positions);
-    let extent = (hi - lo).length();
-    let grid = PointGrid::new(positions, spacing.max(extent * 1e-9));
-    let distance = grid
-        .nearest(positions, positions[lens], None, Some(lens as u32), extent)
-        .map_or(f64::INFINITY, |(_, d)| d);
-    ReconstructError::Sparse {
-        lens,
-        distance: distance / spacing,
-        max_edge: options.max_edge,
-    }
 }
 
 /// The centres in a plane chart: stereographic from the best-fit sphere, or the plane across
