@@ -49,7 +49,9 @@ pub use bake::{
     bake, bake_mesh, bake_points, BakeError, BakeOptions, BakeReport, Baked, EyeChoice, EyeReport,
     Placement, Progress, Target,
 };
-pub use export::{compound_ray_eye, EyeExportOptions};
+pub use export::{
+    compound_ray_eye, gltf_eye, EyeExportOptions, GltfError, GltfOptions, Instancing,
+};
 pub use grid::PointGrid;
 pub use hash::{
     cell_hash, CellSlot, GridRaw, HashError, HashMode, HashOptions, LensHash, EMPTY_KEY,

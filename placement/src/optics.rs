@@ -16,3 +16,47 @@ pub const RHABDOM_FRACTION: f64 = 0.25;
 pub fn ball_focal_depth(ior: f64) -> f64 {
     ior / (2.0 * (ior - 1.0))
 }
+
+/// Linear RGB of the screening pigment around the rhabdoms: a reddish eye, as in the published
+/// renders. The renderer's default and the glTF export's pigment material.
+pub const PIGMENT_COLOR: [f32; 3] = [0.55, 0.20, 0.08];
+
+/// Linear RGB of the rhabdom: near black, it absorbs what the lens focuses on it (that is what
+/// makes the pseudopupil dark).
+pub const RHABDOM_COLOR: [f32; 3] = [0.01, 0.01, 0.012];
+
+/// Linear RGB of the constant environment the eye sits in: a pale sky.
+pub const ENVIRONMENT_COLOR: [f32; 3] = [0.60, 0.65, 0.72];
+
+
+/// The ommatidium that exports describe to other tools: one ball lens, its pigment layer and its
+/// rhabdom.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ommatidium {
+    /// Refractive index of the lens. Default value: [`BALL_IOR`].
+    pub ior: f64,
+    /// Pigment depth behind the lens centre, in radii; `None` is the ball's focus
+    /// ([`ball_focal_depth`]). Default value: `None`.
+    pub depth: Option<f64>,
+    /// Rhabdom radius over the lens spacing. Default value: [`RHABDOM_FRACTION`].
+    pub rhabdom: f64,
+}
+
+impl Ommatidium {
+    pub const DEFAULT: Ommatidium = Ommatidium {
+        ior: BALL_IOR,
+        depth: None,
+        rhabdom: RHABDOM_FRACTION,
+    };
+
+    /// The pigment depth behind the centre, in radii.
+    pub fn depth_in_radii(&self) -> f64 {
+        self.depth.unwrap_or_else(|| ball_focal_depth(self.ior))
+    }
+}
+
+impl Default for Ommatidium {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}

@@ -19,15 +19,16 @@ pub struct Optics {
     pub rhabdom: f64,
     /// Pigment colour around the rhabdoms.
     ///
-    /// Default value: `[0.55, 0.20, 0.08]` (a reddish screening pigment).
+    /// Default value: `[0.55, 0.20, 0.08]` ([`placement::optics::PIGMENT_COLOR`], a reddish screening
+    /// pigment).
     pub pigment: [f32; 3],
     /// Colour of the rhabdom disk.
     ///
-    /// Default value: `[0.01, 0.01, 0.012]`.
+    /// Default value: `[0.01, 0.01, 0.012]` ([`placement::optics::RHABDOM_COLOR`]).
     pub rhabdom_color: [f32; 3],
     /// Constant environment colour, seen in reflections and by rays that leave the eye.
     ///
-    /// Default value: `[0.60, 0.65, 0.72]`.
+    /// Default value: `[0.60, 0.65, 0.72]` ([`placement::optics::ENVIRONMENT_COLOR`]).
     pub environment: [f32; 3],
     /// An equirectangular environment image (z up), tinted by `environment`; `None` is a constant
     /// environment.
@@ -45,9 +46,9 @@ impl Optics {
         ior: placement::optics::BALL_IOR,
         depth: None,
         rhabdom: placement::optics::RHABDOM_FRACTION,
-        pigment: [0.55, 0.20, 0.08],
-        rhabdom_color: [0.01, 0.01, 0.012],
-        environment: [0.60, 0.65, 0.72],
+        pigment: placement::optics::PIGMENT_COLOR,
+        rhabdom_color: placement::optics::RHABDOM_COLOR,
+        environment: placement::optics::ENVIRONMENT_COLOR,
         environment_map: None,
         background: [0.02, 0.02, 0.025],
     };

@@ -21,6 +21,7 @@ use std::process::ExitCode;
 ///   bake eye.obj -o measured.lens --method import --lenses ommatidia.csv
 ///   bake --lenses AM_60185-real.eye --eye left -o bee.lens     (no mesh: the surface is rebuilt)
 ///   bake LEye.stl --directions left_axes.csv -o fly.lens --units m (measured axes on a mesh)
+///   bake --lenses AM_60185-real.eye --eye left -o bee.lens --export-gltf bee.glb  (for Blender)
 #[derive(Parser, Debug)]
 #[command(name = "bake", version, verbatim_doc_comment)]
 struct Args {
@@ -118,6 +119,22 @@ struct Args {
     /// One acceptance angle (radians) for every lens of --export-eye.
     #[arg(long, value_name = "RADIANS", requires = "export_eye")]
     acceptance: Option<f64>,
+    /// Write the eye as binary glTF here, for Blender, three.js and path tracers: the lenses as
+    /// glass spheres (KHR_materials_transmission, _ior 1.491, _volume), the pigment shell with a
+    /// dark rhabdom disk a lens, and the cornea envelope (clear, index 1: for reference only), in
+    /// metres (the layout's unit converted; an unspecified unit is taken as metres).
+    #[arg(long, value_name = "FILE.glb")]
+    export_gltf: Option<PathBuf>,
+    /// How --export-gltf writes the per-lens spheres and disks: `gpu` as EXT_mesh_gpu_instancing
+    /// (marked required), `nodes` as one plain node each, for tools without the extension.
+    #[arg(long, value_enum, default_value = "gpu", requires = "export_gltf")]
+    gltf_instances: InstancesArg,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum InstancesArg {
+    Gpu,
+    Nodes,
 }
 
 fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
@@ -267,6 +284,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
         (&args.report, "report"),
         (&args.export_csv, "CSV"),
         (&args.export_eye, ".eye file"),
+        (&args.export_gltf, "glTF file"),
     ] {
         if let Some(path) = path {
             check_writable(path, what)?;
@@ -326,6 +344,28 @@ fn run(args: &Args) -> anyhow::Result<()> {
             input.display()
         );
     }
+    // Built before anything is written, so a refused export leaves no layout behind.
+    let gltf = match &args.export_gltf {
+        Some(path) => {
+            if baked.layout.units == Units::Unspecified {
+                eprintln!(
+                    "warning: {}: the layout's unit is unspecified; written as metres, glTF's unit (--units says otherwise)",
+                    path.display()
+                );
+            }
+            let options = placement::GltfOptions {
+                instancing: match args.gltf_instances {
+                    InstancesArg::Gpu => placement::Instancing::Gpu,
+                    InstancesArg::Nodes => placement::Instancing::Nodes,
+                },
+                ..placement::GltfOptions::DEFAULT
+            };
+            let bytes = placement::gltf_eye(&baked.layout, &options)
+                .map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
+            Some((path, bytes))
+        }
+        None => None,
+    };
     baked
         .layout
         .write(&args.output)
@@ -362,6 +402,10 @@ fn run(args: &Args) -> anyhow::Result<()> {
         };
         let text = placement::compound_ray_eye(&baked.layout, &baked.imported, &options);
         placement::write_atomically(path, text.as_bytes())
+            .map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
+    }
+    if let Some((path, bytes)) = &gltf {
+        placement::write_atomically(path, bytes)
             .map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
     }
     eprintln!("{}", baked.report.summary());

@@ -13,20 +13,15 @@
 
 use crate::layout::LensLayout;
 use crate::mesh::Units;
-use crate::optics::{ball_focal_depth, BALL_IOR, RHABDOM_FRACTION};
+use crate::optics::Ommatidium;
 use crate::sample::ImportedLens;
 use glam::{DVec3, Vec3};
 
 /// The optics an export computes acceptance angles and focal offsets from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EyeExportOptions {
-    /// Default value: [`BALL_IOR`].
-    pub ior: f64,
-    /// Pigment depth behind the lens centre, in radii; `None` is the ball's focus.
-    /// Default value: `None`.
-    pub depth: Option<f64>,
-    /// Rhabdom radius over the lens spacing. Default value: [`RHABDOM_FRACTION`].
-    pub rhabdom: f64,
+    /// Default value: [`Ommatidium::DEFAULT`].
+    pub optics: Ommatidium,
     /// One acceptance angle (radians) for every lens, instead of `d / f` or an imported file's own.
     /// Default value: `None`.
     pub acceptance: Option<f64>,
@@ -34,9 +29,7 @@ pub struct EyeExportOptions {
 
 impl EyeExportOptions {
     pub const DEFAULT: EyeExportOptions = EyeExportOptions {
-        ior: BALL_IOR,
-        depth: None,
-        rhabdom: RHABDOM_FRACTION,
+        optics: Ommatidium::DEFAULT,
         acceptance: None,
     };
 }
@@ -49,11 +42,7 @@ impl Default for EyeExportOptions {
 
 /// Millimetres per layout unit; an unspecified unit is taken as millimetres (CompoundRay's own).
 fn to_mm(units: Units) -> f64 {
-    match units {
-        Units::Metre => 1e3,
-        Units::Millimetre | Units::Unspecified => 1.0,
-        Units::Micrometre => 1e-3,
-    }
+    units.metres().map_or(1.0, |m| m * 1e3)
 }
 
 /// The layout's lenses as a CompoundRay `.eye` file. `imported` is the bake's imported lenses in
@@ -64,9 +53,7 @@ pub fn compound_ray_eye(
     options: &EyeExportOptions,
 ) -> String {
     let scale = to_mm(layout.units);
-    let depth = options
-        .depth
-        .unwrap_or_else(|| ball_focal_depth(options.ior));
+    let depth = options.optics.depth_in_radii();
     let (lo, hi) =
         (0..layout.lenses.len()).fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), i| {
             let c = layout.world_center(i);
@@ -92,7 +79,7 @@ pub fn compound_ray_eye(
         let acceptance = options
             .acceptance
             .or(kept.map(|k| k[0]))
-            .unwrap_or(2.0 * options.rhabdom * lens.spacing as f64 / focal);
+            .unwrap_or(2.0 * options.optics.rhabdom * lens.spacing as f64 / focal);
         let focal_offset = kept.map_or(focal * scale, |k| k[1]);
         let p = position * scale;
         out += &format!(

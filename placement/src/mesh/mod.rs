@@ -105,6 +105,16 @@ impl Units {
         }
     }
 
+    /// Metres in one unit; `None` when unspecified.
+    pub fn metres(self) -> Option<f64> {
+        match self {
+            Units::Unspecified => None,
+            Units::Metre => Some(1.0),
+            Units::Millimetre => Some(1e-3),
+            Units::Micrometre => Some(1e-6),
+        }
+    }
+
     pub fn from_name(name: &str) -> Option<Units> {
         [
             Units::Unspecified,

@@ -8,11 +8,13 @@
 
 mod boundary;
 mod closest;
+mod rays;
 mod sample;
 mod weld;
 
 pub use boundary::BoundaryIndex;
 pub use closest::ClosestPoint;
+pub use rays::TriangleRays;
 pub use sample::SurfacePoint;
 
 use crate::mesh::{Mesh, MeshError, Units};

@@ -1,0 +1,335 @@
+//! A baked eye as binary glTF 2.0 (`.glb`), for Blender, three.js and path tracers: the scene this
+//! project's renderers draw, in materials a path tracer turns into the same optics.
+//!
+//! - **Lenses**: one unit icosphere, instanced per lens at its centre, scaled to its radius.
+//!   Glass: `KHR_materials_transmission` 1, `KHR_materials_ior` (the model's index, 1.491 by
+//!   default), `KHR_materials_volume` with the ball's diameter as thickness, roughness 0.
+//! - **Rhabdoms**: one unit disk, instanced per lens at the foot of its axis on the pigment layer
+//!   (`depth` radii behind the centre), facing along the axis, scaled to the rhabdom's radius
+//!   (rhabdom fraction × the lens's spacing); near-black, diffuse. Where the shell rises above the
+//!   disk (an axis skewed from the shell, a lens smaller than its neighbours), the disk is lifted
+//!   along its axis by the least amount that keeps its centre and rim 1% of a radius in front of the
+//!   shell, found by rays against the shell, so the shell never cuts it.
+//! - **Pigment shell**: the eye mesh moved inward to the pigment layer (see
+//!   [`shapes::pigment_shell`]); the pigment colour, diffuse.
+//! - **Cornea envelope**: the eye mesh itself, the surface the lenses sit on, for reference
+//!   (modelling a corneal coat, snapping, measuring); its material is clear with index 1
+//!   (transmission 1, `ior` 1), so it neither refracts nor reflects and does not change the optics.
+//!
+//! Instances use `EXT_mesh_gpu_instancing` (marked required: a viewer without it would show one lens)
+//! or, with [`Instancing::Nodes`], one plain node per lens for tools that lack the extension.
+//! glTF's unit is the metre: a root node scales the layout's unit to metres (an unspecified unit is
+//! written as metres) and carries the layout's origin, so every array keeps the layout's f32
+//! precision. The scene's `extras.compound_eye` records the model (lens count, index, depth,
+//! rhabdom fraction, unit) for scripts that check an import.
+
+mod glb;
+mod shapes;
+
+use crate::layout::LensLayout;
+use crate::optics::{Ommatidium, PIGMENT_COLOR, RHABDOM_COLOR};
+use crate::surface::TriangleRays;
+use glam::{DQuat, DVec3, Vec3};
+use glb::{Glb, Use};
+use serde_json::{json, Value};
+
+/// How the per-lens instances are written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Instancing {
+    /// `EXT_mesh_gpu_instancing`: one node for all lenses, one for all rhabdoms.
+    #[default]
+    Gpu,
+    /// One node per lens and per rhabdom, no extension.
+    Nodes,
+}
+
+/// What [`gltf_eye`] writes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GltfOptions {
+    /// Default value: [`Ommatidium::DEFAULT`].
+    pub optics: Ommatidium,
+    /// Linear RGB. Default value: [`PIGMENT_COLOR`].
+    pub pigment: [f32; 3],
+    /// Linear RGB. Default value: [`RHABDOM_COLOR`].
+    pub rhabdom_color: [f32; 3],
+    /// Default value: [`Instancing::Gpu`].
+    pub instancing: Instancing,
+    /// Subdivisions of the icosahedron that makes the lens sphere: 3 gives 1,280 faces, whose
+    /// flat facets lie within 0.3% of a radius of the true sphere (smooth normals do the rest).
+    /// Default value: `3`.
+    pub sphere_subdivisions: u32,
+    /// Sides of the rhabdom disk. Default value: `32`.
+    pub disk_segments: u32,
+}
+
+impl GltfOptions {
+    pub const DEFAULT: GltfOptions = GltfOptions {
+        optics: Ommatidium::DEFAULT,
+        pigment: PIGMENT_COLOR,
+        rhabdom_color: RHABDOM_COLOR,
+        instancing: Instancing::Gpu,
+        sphere_subdivisions: 3,
+        disk_segments: 32,
+    };
+}
+
+impl Default for GltfOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why an eye cannot be written as glTF.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum GltfError {
+    #[error("the layout has no eye mesh, so there is no pigment shell to export")]
+    NoMesh,
+    #[error("the layout has no lenses")]
+    NoLenses,
+    #[error("the export would take {bytes} bytes; a .glb holds at most 4 GiB (try fewer lenses)")]
+    TooLarge { bytes: u64 },
+}
+
+/// Where each lens's instances go.
+struct Placements {
+    lens_translation: Vec<[f32; 3]>,
+    lens_scale: Vec<[f32; 3]>,
+    rhabdom_translation: Vec<[f32; 3]>,
+    rhabdom_rotation: Vec<[f32; 4]>,
+    rhabdom_scale: Vec<[f32; 3]>,
+}
+
+/// Rim points of a rhabdom disk sampled when lifting it clear of the shell.
+const LIFT_SAMPLES: usize = 16;
+
+/// How far a rhabdom disk of radius `rho` at `foot`, facing `axis`, must move along its axis for
+/// its centre and rim to lie 1% of a lens radius in front of the shell (`rays` over the shell): the
+/// shell is found under each sample point along the axis, from as high as the lens centre.
+fn rhabdom_lift(rays: &TriangleRays, foot: DVec3, axis: DVec3, rho: f64, radius: f64, depth: f64) -> f64 {
+    let (u, v) = axis.any_orthonormal_pair();
+    let above = depth * radius;
+    let clearance = 0.01 * radius;
+    (0..=LIFT_SAMPLES)
+        .filter_map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / LIFT_SAMPLES as f64;
+            let point = if k == LIFT_SAMPLES { foot } else { foot + (u * a.cos() + v * a.sin()) * rho };
+            let (t, _) = rays.first_hit(point + axis * above, -axis, 0.0, 2.0 * above)?;
+            // The shell lies `above - t` in front of the sample point.
+            Some(above - t + clearance)
+        })
+        .fold(0.0, f64::max)
+}
+
+fn placements(layout: &LensLayout, depth: f64, rhabdom: f64, shell: &shapes::Shape) -> Placements {
+    let shell_points: Vec<DVec3> = shell.positions.iter().map(|p| Vec3::from(*p).as_dvec3()).collect();
+    let rays = TriangleRays::new(&shell_points, &shell.triangles);
+    let mut out = Placements {
+        lens_translation: Vec::with_capacity(layout.lenses.len()),
+        lens_scale: Vec::with_capacity(layout.lenses.len()),
+        rhabdom_translation: Vec::with_capacity(layout.lenses.len()),
+        rhabdom_rotation: Vec::with_capacity(layout.lenses.len()),
+        rhabdom_scale: Vec::with_capacity(layout.lenses.len()),
+    };
+    for lens in &layout.lenses {
+        let centre = Vec3::from(lens.center).as_dvec3();
+        let axis = Vec3::from(lens.axis).as_dvec3().normalize_or(DVec3::Z);
+        let radius = lens.radius as f64;
+        let foot = centre - axis * depth * radius;
+        let rhabdom_radius = rhabdom * lens.spacing as f64;
+        let lift = rhabdom_lift(&rays, foot, axis, rhabdom_radius, radius, depth);
+        out.lens_translation.push(lens.center);
+        out.lens_scale.push([lens.radius; 3]);
+        out.rhabdom_translation.push((foot + axis * lift).as_vec3().to_array());
+        out.rhabdom_rotation.push(
+            DQuat::from_rotation_arc(DVec3::Z, axis)
+                .as_quat()
+                .normalize()
+                .to_array(),
+        );
+        out.rhabdom_scale.push([rhabdom_radius as f32; 3]);
+    }
+    out
+}
+
+fn push_mesh(glb: &mut Glb, shape: &shapes::Shape, material: usize, name: &str) -> Value {
+    let position = glb.floats(&shape.positions, Use::Vertex, true);
+    let normal = glb.floats(&shape.normals, Use::Vertex, false);
+    let indices = glb.indices(&shape.triangles);
+    json!({
+        "name": name,
+        "primitives": [{
+            "attributes": {"POSITION": position, "NORMAL": normal},
+            "indices": indices,
+            "material": material,
+        }],
+    })
+}
+
+fn materials(options: &GltfOptions) -> Value {
+    let opaque = |name: &str, rgb: [f32; 3]| {
+        json!({
+            "name": name,
+            "doubleSided": true,
+            "pbrMetallicRoughness": {
+                "baseColorFactor": [rgb[0], rgb[1], rgb[2], 1.0],
+                "metallicFactor": 0.0,
+                "roughnessFactor": 1.0,
+            },
+        })
+    };
+    let clear = |name: &str, ior: f64, volume: Option<f64>| {
+        let mut extensions = json!({
+            "KHR_materials_transmission": {"transmissionFactor": 1.0},
+            "KHR_materials_ior": {"ior": ior},
+        });
+        if let Some(thickness) = volume {
+            extensions["KHR_materials_volume"] = json!({"thicknessFactor": thickness});
+        }
+        json!({
+            "name": name,
+            "pbrMetallicRoughness": {
+                "baseColorFactor": [1.0, 1.0, 1.0, 1.0],
+                "metallicFactor": 0.0,
+                "roughnessFactor": 0.0,
+            },
+            "extensions": extensions,
+        })
+    };
+    json!([
+        // The unit sphere's thickness is its diameter, in its own (instance-scaled) space.
+        clear("lens glass", options.optics.ior, Some(2.0)),
+        opaque("pigment", options.pigment),
+        opaque("rhabdom", options.rhabdom_color),
+        clear("cornea envelope (reference)", 1.0, None),
+    ])
+}
+
+/// The eye as `.glb` bytes; see the module docs for what it holds.
+pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, GltfError> {
+    if layout.lenses.is_empty() {
+        return Err(GltfError::NoLenses);
+    }
+    if layout.mesh.indices.is_empty() {
+        return Err(GltfError::NoMesh);
+    }
+    let depth = options.optics.depth_in_radii();
+    let shell = shapes::pigment_shell(layout, depth);
+    let at = placements(layout, depth, options.optics.rhabdom, &shell);
+    let envelope = shapes::Shape {
+        positions: layout.mesh.positions.clone(),
+        normals: shell.normals.clone(),
+        triangles: layout.mesh.indices.clone(),
+    };
+    let sphere = shapes::icosphere(options.sphere_subdivisions);
+    let disk = shapes::disk(options.disk_segments.max(3));
+
+    let mut glb = Glb::default();
+    let meshes = vec![
+        push_mesh(&mut glb, &sphere, 0, "lens sphere"),
+        push_mesh(&mut glb, &shell, 1, "pigment shell"),
+        push_mesh(&mut glb, &disk, 2, "rhabdom disk"),
+        push_mesh(&mut glb, &envelope, 3, "cornea envelope"),
+    ];
+    let (lens_mesh, shell_mesh, disk_mesh, envelope_mesh) = (0, 1, 2, 3);
+
+    // Node 0 is the root; its children follow.
+    let mut nodes = vec![Value::Null];
+    let mut children = Vec::new();
+    let push = |nodes: &mut Vec<Value>, node: Value| {
+        nodes.push(node);
+        nodes.len() - 1
+    };
+    match options.instancing {
+        Instancing::Gpu => {
+            let translation = glb.floats(&at.lens_translation, Use::Instance, false);
+            let scale = glb.floats(&at.lens_scale, Use::Instance, false);
+            children.push(push(&mut nodes, json!({
+                "name": "lenses",
+                "mesh": lens_mesh,
+                "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
+                    "TRANSLATION": translation, "SCALE": scale,
+                }}},
+            })));
+            let translation = glb.floats(&at.rhabdom_translation, Use::Instance, false);
+            let rotation = glb.floats(&at.rhabdom_rotation, Use::Instance, false);
+            let scale = glb.floats(&at.rhabdom_scale, Use::Instance, false);
+            children.push(push(&mut nodes, json!({
+                "name": "rhabdoms",
+                "mesh": disk_mesh,
+                "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
+                    "TRANSLATION": translation, "ROTATION": rotation, "SCALE": scale,
+                }}},
+            })));
+        }
+        Instancing::Nodes => {
+            let first = nodes.len() + 2;
+            let n = layout.lenses.len();
+            children.push(push(&mut nodes, json!({
+                "name": "lenses", "children": (first..first + n).collect::<Vec<_>>(),
+            })));
+            children.push(push(&mut nodes, json!({
+                "name": "rhabdoms", "children": (first + n..first + 2 * n).collect::<Vec<_>>(),
+            })));
+            for i in 0..n {
+                push(&mut nodes, json!({
+                    "name": format!("lens {i}"), "mesh": lens_mesh,
+                    "translation": at.lens_translation[i], "scale": at.lens_scale[i],
+                }));
+            }
+            for i in 0..n {
+                push(&mut nodes, json!({
+                    "name": format!("rhabdom {i}"), "mesh": disk_mesh,
+                    "translation": at.rhabdom_translation[i],
+                    "rotation": at.rhabdom_rotation[i], "scale": at.rhabdom_scale[i],
+                }));
+            }
+        }
+    }
+    children.push(push(&mut nodes, json!({"name": "pigment shell", "mesh": shell_mesh})));
+    children.push(push(&mut nodes, json!({"name": "cornea envelope", "mesh": envelope_mesh})));
+    let metres = layout.units.metres().unwrap_or(1.0);
+    nodes[0] = json!({
+        "name": "compound eye",
+        "translation": (layout.origin * metres).to_array(),
+        "scale": [metres, metres, metres],
+        "children": children,
+    });
+
+    let mut used = vec![
+        "KHR_materials_transmission",
+        "KHR_materials_ior",
+        "KHR_materials_volume",
+    ];
+    let mut required = Vec::new();
+    if options.instancing == Instancing::Gpu {
+        used.push("EXT_mesh_gpu_instancing");
+        required.push("EXT_mesh_gpu_instancing");
+    }
+    let mut document = json!({
+        "asset": {"version": "2.0", "generator": concat!("compound-eye ", env!("CARGO_PKG_VERSION"))},
+        "extensionsUsed": used,
+        "scene": 0,
+        "scenes": [{
+            "name": "compound eye",
+            "nodes": [0],
+            "extras": {"compound_eye": {
+                "lenses": layout.lenses.len(),
+                "ior": options.optics.ior,
+                "pigment_depth_radii": depth,
+                "rhabdom_fraction": options.optics.rhabdom,
+                "units": layout.units.name(),
+                "metres_per_unit": metres,
+            }},
+        }],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": materials(options),
+    });
+    if !required.is_empty() {
+        document["extensionsRequired"] = json!(required);
+    }
+    glb.finish(document)
+}
+
+#[cfg(test)]
+mod tests;
