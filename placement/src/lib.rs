@@ -50,7 +50,7 @@ pub use bake::{
     Placement, Progress, Target,
 };
 pub use export::{
-    compound_ray_eye, gltf_eye, EyeExportOptions, GltfError, GltfOptions, Instancing,
+    compound_ray_eye, gltf_eye, EyeExportOptions, GltfError, GltfOptions, Instancing, Layers,
 };
 pub use grid::PointGrid;
 pub use hash::{

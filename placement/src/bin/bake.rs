@@ -129,6 +129,17 @@ struct Args {
     /// (marked required), `nodes` as one plain node each, for tools without the extension.
     #[arg(long, value_enum, default_value = "gpu", requires = "export_gltf")]
     gltf_instances: InstancesArg,
+    /// How --export-gltf shades the pigment shell and rhabdoms: `emissive` in their colours, as the
+    /// renderers see them whatever lights them (a path tracer then draws the same model), or
+    /// `diffuse`, lit by the scene through the lenses.
+    #[arg(long, value_enum, default_value = "emissive", requires = "export_gltf")]
+    gltf_layers: LayersArg,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum LayersArg {
+    Emissive,
+    Diffuse,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -357,6 +368,10 @@ fn run(args: &Args) -> anyhow::Result<()> {
                 instancing: match args.gltf_instances {
                     InstancesArg::Gpu => placement::Instancing::Gpu,
                     InstancesArg::Nodes => placement::Instancing::Nodes,
+                },
+                layers: match args.gltf_layers {
+                    LayersArg::Emissive => placement::Layers::Emissive,
+                    LayersArg::Diffuse => placement::Layers::Diffuse,
                 },
                 ..placement::GltfOptions::DEFAULT
             };

@@ -5,4 +5,4 @@ mod compound_ray;
 mod gltf;
 
 pub use compound_ray::{compound_ray_eye, EyeExportOptions};
-pub use gltf::{gltf_eye, GltfError, GltfOptions, Instancing};
+pub use gltf::{gltf_eye, GltfError, GltfOptions, Instancing, Layers};

@@ -6,12 +6,15 @@
 //!   default), `KHR_materials_volume` with the ball's diameter as thickness, roughness 0.
 //! - **Rhabdoms**: one unit disk, instanced per lens at the foot of its axis on the pigment layer
 //!   (`depth` radii behind the centre), facing along the axis, scaled to the rhabdom's radius
-//!   (rhabdom fraction × the lens's spacing); near-black, diffuse. Where the shell rises above the
+//!   (rhabdom fraction × the lens's spacing); near-black. Where the shell rises above the
 //!   disk (an axis skewed from the shell, a lens smaller than its neighbours), the disk is lifted
 //!   along its axis by the least amount that keeps its centre and rim 1% of a radius in front of the
 //!   shell, found by rays against the shell, so the shell never cuts it.
 //! - **Pigment shell**: the eye mesh moved inward to the pigment layer (see
-//!   [`shapes::pigment_shell`]); the pigment colour, diffuse.
+//!   [`shapes::pigment_shell`]); the pigment colour. The renderers see the pigment and rhabdoms in
+//!   their own colours whatever lights them, so by default both are emissive in those colours
+//!   (black base colour) and a path tracer draws the same model; [`Layers::Diffuse`] makes them
+//!   diffuse instead, lit by the scene.
 //! - **Cornea envelope**: the eye mesh itself, the surface the lenses sit on, for reference
 //!   (modelling a corneal coat, snapping, measuring); its material is clear with index 1
 //!   (transmission 1, `ior` 1), so it neither refracts nor reflects and does not change the optics.
@@ -43,6 +46,18 @@ pub enum Instancing {
     Nodes,
 }
 
+/// How the pigment shell and the rhabdoms are shaded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Layers {
+    /// Emissive in their colours, black otherwise: seen in their own colour whatever lights them,
+    /// as the renderers shade them, so a path tracer draws this project's model.
+    #[default]
+    Emissive,
+    /// Diffuse in their colours: lit by the scene, through the lenses (darker, and the pupil's
+    /// contrast depends on the lighting).
+    Diffuse,
+}
+
 /// What [`gltf_eye`] writes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GltfOptions {
@@ -54,6 +69,8 @@ pub struct GltfOptions {
     pub rhabdom_color: [f32; 3],
     /// Default value: [`Instancing::Gpu`].
     pub instancing: Instancing,
+    /// Default value: [`Layers::Emissive`].
+    pub layers: Layers,
     /// Subdivisions of the icosahedron that makes the lens sphere: 3 gives 1,280 faces, whose
     /// flat facets lie within 0.3% of a radius of the true sphere (smooth normals do the rest).
     /// Default value: `3`.
@@ -68,6 +85,7 @@ impl GltfOptions {
         pigment: PIGMENT_COLOR,
         rhabdom_color: RHABDOM_COLOR,
         instancing: Instancing::Gpu,
+        layers: Layers::Emissive,
         sphere_subdivisions: 3,
         disk_segments: 32,
     };
@@ -167,14 +185,19 @@ fn push_mesh(glb: &mut Glb, shape: &shapes::Shape, material: usize, name: &str) 
 
 fn materials(options: &GltfOptions) -> Value {
     let opaque = |name: &str, rgb: [f32; 3]| {
+        let (base, emissive) = match options.layers {
+            Layers::Emissive => ([0.0; 3], rgb),
+            Layers::Diffuse => (rgb, [0.0; 3]),
+        };
         json!({
             "name": name,
             "doubleSided": true,
             "pbrMetallicRoughness": {
-                "baseColorFactor": [rgb[0], rgb[1], rgb[2], 1.0],
+                "baseColorFactor": [base[0], base[1], base[2], 1.0],
                 "metallicFactor": 0.0,
                 "roughnessFactor": 1.0,
             },
+            "emissiveFactor": emissive,
         })
     };
     let clear = |name: &str, ior: f64, volume: Option<f64>| {
