@@ -31,6 +31,7 @@
 
 mod bake;
 mod export;
+mod fit;
 mod grid;
 mod hash;
 mod layout;
@@ -47,7 +48,7 @@ mod voronoi;
 
 pub use bake::{
     bake, bake_mesh, bake_points, BakeError, BakeOptions, BakeReport, Baked, EyeChoice, EyeReport,
-    Placement, Progress, Target,
+    OuterSideReport, Placement, Progress, Target,
 };
 pub use export::{
     compound_ray_eye, gltf_eye, EyeExportOptions, GltfError, GltfOptions, Instancing, Layers,
@@ -74,4 +75,7 @@ pub use sample::{
 pub use seams::{
     seam_score, uv_distorted_vertices, uv_seam_edges, SeamScore, UvFeatures, DISTORTION,
 };
-pub use surface::{BoundaryIndex, ClosestPoint, RenderMesh, Surface, SurfaceOptions, SurfacePoint};
+pub use surface::{
+    BoundaryIndex, ClosestPoint, OuterOptions, RenderMesh, Surface, SurfaceOptions, SurfacePoint,
+    TriangleRays,
+};

@@ -89,6 +89,65 @@ pub fn uv_sphere(radius: f64, rings: usize, segments: usize) -> Mesh {
     m
 }
 
+/// A closed solid like a micro-CT eye: the spherical cap of `radius` within `cap_degrees` of +z,
+/// closed by the flat disc under it. `rings` rings on the cap and as many on the disc.
+pub fn capped_dome(radius: f64, cap_degrees: f64, rings: usize, segments: usize) -> Mesh {
+    let cap = cap_degrees.to_radians();
+    let mut m = parametric(
+        segments,
+        2 * rings,
+        |u, v| {
+            if v <= 0.5 {
+                sphere_point(DVec3::splat(radius), 2.0 * v * cap, u * TAU)
+            } else {
+                let rim = sphere_point(DVec3::splat(radius), cap, u * TAU);
+                DVec3::new(rim.x * 2.0 * (1.0 - v), rim.y * 2.0 * (1.0 - v), rim.z)
+            }
+        },
+        |u, v| [u as f32, v as f32],
+    );
+    m.parts.push(Part {
+        name: "capped_dome".into(),
+        faces: 0..m.indices.len(),
+    });
+    m
+}
+
+/// A closed thin shell: the spherical caps of `radius` and `radius - thickness` within
+/// `cap_degrees` of +z, joined at their rims. `rings` rings on each cap, two across the rim.
+pub fn bowl_shell(
+    radius: f64,
+    thickness: f64,
+    cap_degrees: f64,
+    rings: usize,
+    segments: usize,
+) -> Mesh {
+    let cap = cap_degrees.to_radians();
+    let n = (2 * rings + 2) as f64;
+    let (outer_end, inner_start) = (rings as f64 / n, (rings + 2) as f64 / n);
+    let mut m = parametric(
+        segments,
+        2 * rings + 2,
+        |u, v| {
+            let (polar, r) = if v <= outer_end {
+                (v / outer_end * cap, radius)
+            } else if v < inner_start {
+                let across = (v - outer_end) / (inner_start - outer_end);
+                (cap, radius - across * thickness)
+            } else {
+                ((1.0 - v) / (1.0 - inner_start) * cap, radius - thickness)
+            };
+            sphere_point(DVec3::splat(r), polar, u * TAU)
+        },
+        |u, v| [u as f32, v as f32],
+    );
+    m.parts.push(Part {
+        name: "bowl_shell".into(),
+        faces: 0..m.indices.len(),
+    });
+    m
+}
+
 /// The z ≥ 0 half of an ellipsoid with semi-axes `radii`, its UVs cut into four islands (one per
 /// quadrant of azimuth, packed side by side in a 2 × 2 atlas), so seams run along x = 0 and y = 0.
 pub fn ellipsoid_cap(radii: DVec3, rings: usize, segments: usize) -> Mesh {

@@ -151,3 +151,36 @@ fn directions_land_where_the_normal_equals_them_and_uncovered_ones_are_refused()
         "{err}"
     );
 }
+
+/// The Drosophila micro-CT eye (`LEye.stl`, a closed dome on its base) baked as it comes: the
+/// outer side is kept by itself, so no lens looks into the head (the base faces −y, toward the
+/// head's centre), while a bake of the whole mesh puts a share of its lenses there.
+#[test]
+fn a_micro_ct_eye_keeps_its_outer_side_by_itself() {
+    let mesh = placement::Mesh::load(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/real/drosophila/LEye.stl"),
+    )
+    .unwrap();
+    let options = BakeOptions {
+        units: Some(Units::Metre),
+        ..BakeOptions::DEFAULT.with_count(500)
+    };
+    let baked = placement::bake_mesh(&mesh, &options, &mut |_| {}).unwrap();
+    let outer = baked.report.outer_side.expect("a closed mesh's outer side kept");
+    assert!(outer.kept < outer.faces);
+    assert!((0.5..0.65).contains(&outer.area_kept), "{outer:?}");
+    assert!(baked.report.repairs.iter().any(|r| r.contains("kept its outer side")));
+    assert_eq!(baked.report.packing.open_cells, 0, "no lens at the rim's fold");
+    let backward = |layout: &placement::LensLayout| {
+        layout.lenses.iter().filter(|l| l.axis[1] < -0.8).count()
+    };
+    assert_eq!(backward(&baked.layout), 0);
+
+    let whole = BakeOptions {
+        outer_side: None,
+        ..options
+    };
+    let baked = placement::bake_mesh(&mesh, &whole, &mut |_| {}).unwrap();
+    assert!(baked.report.outer_side.is_none());
+    assert!(backward(&baked.layout) > 50, "{}", backward(&baked.layout));
+}

@@ -1,10 +1,11 @@
 //! The window: winit events, the eye drawn by `renderer` and read back each frame, egui on top.
 
+use crate::bake_dialog::{BakeDialog, BakeRequest, Outcome};
 use crate::options::{ViewerError, ViewerOptions};
 use crate::orbit::Orbit;
 use crate::overlay::{self, DebugView};
 use crate::panel::{side_panel, Action, Readout, Settings};
-use placement::{BakeOptions, LensLayout, Progress};
+use placement::{LensLayout, Progress};
 use renderer::{
     lens_stats, pupil, side_pupil, Camera, Frame, Gpu, HashedRenderer, UploadedLayout,
     UvGridRenderer, View,
@@ -42,8 +43,9 @@ pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
     let event_loop = EventLoop::new().map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
     let display = event_loop.owned_display_handle();
     let mut app = App::new(options, layout, path, display);
+    // A mesh named at start is baked with `bake`'s defaults; one opened later asks first.
     if let Some(mesh) = mesh {
-        app.open(mesh);
+        app.start_bake(BakeRequest::new(mesh));
     }
     event_loop
         .run_app(&mut app)
@@ -71,10 +73,10 @@ fn fonts() -> egui::FontDefinitions {
     fonts
 }
 
-/// A background bake's messages.
+/// A background bake's messages: progress, then the layout and its warnings (or why not).
 enum BakeMessage {
     Progress(String, f32),
-    Done(Box<Result<LensLayout, String>>, PathBuf),
+    Done(Box<Result<(LensLayout, Vec<String>), String>>, BakeRequest),
 }
 
 /// Everything the drawn eye depends on.
@@ -120,6 +122,10 @@ struct App {
     frames: u64,
     last: Instant,
     bake: Option<mpsc::Receiver<BakeMessage>>,
+    /// The dialog asking how to bake an opened mesh.
+    dialog: Option<BakeDialog>,
+    /// The bake that made the shown layout, when the viewer baked it.
+    baked_from: Option<BakeRequest>,
     shots: u32,
     /// What the current eye image was drawn for, and the shown layout's generation.
     drawn: Option<EyeKey>,
@@ -159,6 +165,8 @@ impl App {
             frames: 0,
             last: Instant::now(),
             bake: None,
+            dialog: None,
+            baked_from: None,
             shots: 0,
             drawn: None,
             generation: 0,
@@ -199,11 +207,19 @@ impl App {
             &self.settings.quality,
         );
         let rgb = |c: [f32; 3]| format!("{},{},{}", c[0], c[1], c[2]);
+        // A layout the viewer baked is baked again first, by the same request, so the pair runs.
+        let (bake, layout) = match &self.baked_from {
+            Some(request) => (
+                format!("{} && ", request.command()),
+                request.layout_path().display().to_string(),
+            ),
+            None => (String::new(), self.path.clone()),
+        };
         let mut cmd = format!(
-            "render {} -o view.png --size {}x{} --look-from {} --look-at {} --up {} --fov {} \
+            "{bake}render {} -o view.png --size {}x{} --look-from {} --look-at {} --up {} --fov {} \
              --preset {} --max-events {} --spp {} --fresnel {} --ior {} --rhabdom {} \
              --pigment {} --env-color {}",
-            self.path,
+            layout,
             self.view_size.0,
             self.view_size.1,
             vec3_text(c.from),
@@ -272,12 +288,21 @@ impl App {
             .is_some_and(|e| e.eq_ignore_ascii_case("lens"));
         if is_layout {
             match LensLayout::read(&path) {
-                Ok(layout) => self.set_layout(layout, path.display().to_string()),
+                Ok(layout) => {
+                    self.set_layout(layout, path.display().to_string());
+                    self.baked_from = None;
+                    self.readout.warnings.clear();
+                }
                 Err(e) => self.readout.status = e.to_string(),
             }
             return;
         }
-        // A mesh: bake it in the background and show it when done.
+        // A mesh: ask how to bake it.
+        self.dialog = Some(BakeDialog::new(path));
+    }
+
+    /// Bakes in the background; [`Self::poll_bake`] shows the layout when done.
+    fn start_bake(&mut self, request: BakeRequest) {
         let (tx, rx) = mpsc::channel();
         self.bake = Some(rx);
         std::thread::spawn(move || {
@@ -292,10 +317,13 @@ impl App {
                 };
                 let _ = progress_tx.send(BakeMessage::Progress(text, fraction));
             };
-            let result = placement::bake(&path, &BakeOptions::DEFAULT, &mut progress)
-                .map(|b| b.layout)
+            let result = placement::bake(&request.mesh, &request.options(), &mut progress)
+                .map(|b| {
+                    let warnings = b.report.warnings();
+                    (b.layout, warnings)
+                })
                 .map_err(|e| e.to_string());
-            let _ = tx.send(BakeMessage::Done(Box::new(result), path));
+            let _ = tx.send(BakeMessage::Done(Box::new(result), request));
         });
     }
 
@@ -305,16 +333,19 @@ impl App {
         while let Ok(message) = rx.try_recv() {
             match message {
                 BakeMessage::Progress(text, f) => self.readout.baking = Some((text, f)),
-                BakeMessage::Done(result, path) => done = Some((*result, path)),
+                BakeMessage::Done(result, request) => done = Some((*result, request)),
             }
         }
-        if let Some((result, path)) = done {
+        if let Some((result, request)) = done {
             self.bake = None;
             self.readout.baking = None;
+            let path = request.mesh.display().to_string();
             match result {
-                Ok(layout) => {
-                    self.set_layout(layout, format!("{} (baked)", path.display()));
-                    self.readout.status = format!("baked {}", path.display());
+                Ok((layout, warnings)) => {
+                    self.set_layout(layout, format!("{path} (baked)"));
+                    self.readout.status = format!("baked {path}");
+                    self.readout.warnings = warnings;
+                    self.baked_from = Some(request);
                 }
                 Err(e) => self.readout.status = format!("error: {e}"),
             }
@@ -570,7 +601,12 @@ impl App {
         let (orbit, texture) = (&mut self.orbit, &self.texture);
         let (shown, frame_ref) = (&self.shown, &self.frame);
         let fixed_size = self.options.view_size;
+        let dialog = &mut self.dialog;
+        let mut decided = None;
         let output = self.egui_ctx.run_ui(input, |ui| {
+            if let Some(d) = dialog.as_mut() {
+                decided = d.show(ui.ctx());
+            }
             egui::Panel::left("settings")
                 .resizable(true)
                 .show(ui, |ui| {
@@ -622,6 +658,14 @@ impl App {
         });
         let dragged = self.egui_ctx.egui_is_using_pointer();
         self.view_size = wanted_size;
+        match decided {
+            Some(Outcome::Bake(request)) => {
+                self.dialog = None;
+                self.start_bake(request);
+            }
+            Some(Outcome::Cancel) => self.dialog = None,
+            None => {}
+        }
         for action in actions {
             self.act(action);
         }
@@ -737,6 +781,9 @@ impl App {
                 }
                 if let Some(status) = self.readout.status.strip_prefix("error: ") {
                     self.result = Err(ViewerError::Output(status.to_string()));
+                }
+                if self.options.print_command {
+                    println!("{}", self.render_command());
                 }
                 event_loop.exit();
                 return;

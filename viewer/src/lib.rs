@@ -8,9 +8,13 @@
 //!
 //! Controls: drag to orbit, right- or middle-drag (or shift-drag) to pan, scroll to zoom; arrow keys
 //! orbit, `+`/`-` zoom, `R` resets the view, `F` frames the eye, `P` writes a screenshot, `T` a
-//! turntable. A layout or a mesh can be dropped on the window (a mesh is baked in the background).
+//! turntable. A layout or a mesh can be opened or dropped on the window; a mesh asks for its lens count,
+//! placement method and side (a closed mesh keeps its outer side by default), then bakes in the
+//! background and shows the bake's warnings. The printed `render` command of a baked mesh starts
+//! with the `bake` command that makes the same layout.
 
 mod app;
+mod bake_dialog;
 mod guard;
 mod options;
 mod orbit;

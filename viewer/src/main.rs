@@ -57,6 +57,10 @@ struct Args {
     /// Do not wait for the display's refresh between frames.
     #[arg(long)]
     no_vsync: bool,
+    /// With --frames: print the `render` command for the final view on exit (for a mesh the
+    /// viewer baked, after the `bake` command that makes its layout).
+    #[arg(long, requires = "frames")]
+    print_command: bool,
     /// Fault injection for tests: destroy the GPU device before frame N.
     #[arg(long, hide = true, value_name = "N")]
     lose_device_at_frame: Option<u64>,
@@ -83,6 +87,7 @@ fn main() -> ExitCode {
         view_size: args.size,
         vsync: !args.no_vsync,
         lose_device_at_frame: args.lose_device_at_frame,
+        print_command: args.print_command,
         ..ViewerOptions::DEFAULT
     };
     match viewer::run(options) {

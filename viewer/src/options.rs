@@ -66,6 +66,11 @@ pub struct ViewerOptions {
     ///
     /// Default value: `None`.
     pub lose_device_at_frame: Option<u64>,
+    /// When exiting after `frames`, print the panel's `render` command for the final view to
+    /// stdout (preceded by the `bake` command of a mesh the viewer baked).
+    ///
+    /// Default value: `false`.
+    pub print_command: bool,
 }
 
 impl ViewerOptions {
@@ -86,6 +91,7 @@ impl ViewerOptions {
         view_size: None,
         vsync: true,
         lose_device_at_frame: None,
+        print_command: false,
     };
 }
 

@@ -76,6 +76,8 @@ pub struct Readout {
     pub status: String,
     /// A bake in progress: what it is doing and how far (0-1).
     pub baking: Option<(String, f32)>,
+    /// The last bake's warnings, one line each.
+    pub warnings: Vec<String>,
     pub scale_top: Option<f64>,
 }
 
@@ -121,6 +123,9 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
     }
     if !r.status.is_empty() {
         ui.label(&r.status);
+    }
+    for warning in &r.warnings {
+        ui.colored_label(ui.visuals().warn_fg_color, format!("warning: {warning}"));
     }
     ui.separator();
     ui.horizontal(|ui| {
@@ -232,7 +237,7 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
             actions.push(Action::Open(s.open_path.clone().into()));
         }
     });
-    ui.label("or drop a .lens layout or a mesh (OBJ, glTF, GLB, STL) on the window");
+    ui.label("or drop a .lens layout or a mesh (OBJ, glTF, GLB, STL) on the window; a mesh asks how to bake it");
     if s.browsing {
         if let Some(path) = browser(ui.ctx(), s) {
             actions.push(Action::Open(path));

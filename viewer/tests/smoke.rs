@@ -72,12 +72,13 @@ fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
 }
 
 /// Runs the viewer under Xvfb with `args`, asserting it succeeds.
-fn viewer_under_xvfb(args: &[&str]) {
-    viewer_under_xvfb_at_scale(args, 1.0);
+/// Runs the viewer on a virtual display; returns what it printed.
+fn viewer_under_xvfb(args: &[&str]) -> String {
+    viewer_under_xvfb_at_scale(args, 1.0)
 }
 
 /// The same on a display of `scale` physical pixels per logical pixel (winit's X11 override).
-fn viewer_under_xvfb_at_scale(args: &[&str], scale: f64) {
+fn viewer_under_xvfb_at_scale(args: &[&str], scale: f64) -> String {
     let run = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 3000x2000x24"])
         .env("WINIT_X11_SCALE_FACTOR", scale.to_string())
@@ -91,6 +92,58 @@ fn viewer_under_xvfb_at_scale(args: &[&str], scale: f64) {
         "the viewer under Xvfb failed: {}",
         String::from_utf8_lossy(&run.stderr)
     );
+    String::from_utf8_lossy(&run.stdout).into_owned()
+}
+
+/// The micro-CT fly eye, a closed shell, opened as a new user would (`viewer LEye.stl`): it is
+/// baked on its outer side, and the command the panel prints (bake, then render) runs as printed
+/// and draws what the viewer shows.
+#[test]
+fn a_baked_micro_ct_eye_prints_a_bake_and_render_command_that_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("viewer.png");
+    let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/real/drosophila/LEye.stl");
+    let printed = viewer_under_xvfb(&[
+        mesh.to_str().unwrap(),
+        "--frames",
+        "2",
+        "--size",
+        "96",
+        "--screenshot",
+        shot.to_str().unwrap(),
+        "--print-command",
+    ]);
+    let command = printed.lines().last().expect("a printed command").to_string();
+    assert!(command.starts_with("bake ") && command.contains(" && render LEye.lens "), "{command}");
+    // The binaries sit beside the viewer's; the command runs in a shell from a fresh folder.
+    let bin = Path::new(env!("CARGO_BIN_EXE_viewer")).parent().unwrap();
+    for tool in ["bake", "render"] {
+        assert!(bin.join(tool).exists(), "{tool} is not built beside the viewer (cargo build --workspace)");
+    }
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let run = Command::new("sh")
+        .args(["-c", &command])
+        .current_dir(dir.path())
+        .env("PATH", path)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{command}: {stderr}");
+    assert!(stderr.contains("kept its outer side"), "{stderr}");
+    let (drawn, shown) = (
+        image::open(dir.path().join("view.png")).unwrap().to_rgba8(),
+        image::open(&shot).unwrap().to_rgba8(),
+    );
+    assert_eq!(drawn.dimensions(), shown.dimensions());
+    let diff = drawn
+        .as_raw()
+        .iter()
+        .zip(shown.as_raw())
+        .map(|(a, b)| (*a as f64 - *b as f64).abs())
+        .sum::<f64>()
+        / drawn.as_raw().len() as f64;
+    assert!(diff < 1.0, "render of the printed command differs from the viewer by {diff:.3} levels");
 }
 
 #[test]

@@ -15,7 +15,9 @@ use crate::sample::{
     eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError,
     ImportedLens, PoissonOptions,
 };
-use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfaceOptions, SurfacePoint};
+use crate::surface::{
+    BoundaryIndex, ClosestPoint, OuterOptions, Surface, SurfaceOptions, SurfacePoint,
+};
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -52,9 +54,12 @@ pub struct BakeOptions {
     pub seed: u64,
     /// Place on the faces of this object, group or material only. Default value: `None` (all faces).
     pub select: Option<String>,
-    /// Keep only faces whose normal is within `acos(cos)` of this direction, as `(direction, cos)`.
-    /// Default value: `None` (all faces).
+    /// Keep only faces whose normal is within `acos(cos)` of this direction, as `(direction, cos)`;
+    /// overrides `outer_side`. Default value: `None` (all faces).
     pub facing: Option<(DVec3, f64)>,
+    /// On a closed mesh, keep only its outer side ([`Surface::outer_faces`]); `None` bakes every
+    /// face. Default value: `Some(OuterOptions::DEFAULT)`.
+    pub outer_side: Option<OuterOptions>,
     /// Default value: [`RadiusMode::HalfNearest`].
     pub radius: RadiusMode,
     /// Override the mesh's units. Default value: `None` (glTF: metres; OBJ, STL: unspecified).
@@ -81,6 +86,7 @@ impl BakeOptions {
         seed: 1,
         select: None,
         facing: None,
+        outer_side: Some(OuterOptions::DEFAULT),
         radius: RadiusMode::HalfNearest,
         units: None,
         max_lenses: 10_000_000,
@@ -177,6 +183,52 @@ pub struct Baked {
     pub imported: Vec<ImportedLens>,
 }
 
+/// Drops the points within `tolerance` of an earlier one (with their axes and radii, where given):
+/// relaxation can bring two lenses onto one point of a sharp fold, and a lens of radius zero is
+/// no lens. Returns what is left and how many went.
+fn drop_coincident<A, R>(
+    points: Vec<SurfacePoint>,
+    axes: Option<Vec<A>>,
+    radii: Option<Vec<R>>,
+    tolerance: f64,
+) -> (Vec<SurfacePoint>, Option<Vec<A>>, Option<Vec<R>>, usize) {
+    let positions: Vec<DVec3> = points.iter().map(|p| p.position).collect();
+    let grid = crate::grid::PointGrid::new(&positions, tolerance.max(f64::MIN_POSITIVE) * 1e3);
+    let keep: Vec<bool> = (0..positions.len())
+        .map(|i| {
+            let mut first = true;
+            grid.for_each_within(&positions, positions[i], tolerance, |j, _| {
+                first &= j as usize >= i;
+            });
+            first
+        })
+        .collect();
+    let dropped = keep.iter().filter(|k| !**k).count();
+    if dropped == 0 {
+        return (points, axes, radii, 0);
+    }
+    fn kept<T>(values: Vec<T>, keep: &[bool]) -> Vec<T> {
+        values.into_iter().zip(keep).filter(|(_, k)| **k).map(|(v, _)| v).collect()
+    }
+    (
+        kept(points, &keep),
+        axes.map(|a| kept(a, &keep)),
+        radii.map(|r| kept(r, &keep)),
+        dropped,
+    )
+}
+
+/// The faces a bake kept of a closed mesh: its outer side.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OuterSideReport {
+    /// Faces of the welded surface.
+    pub faces: usize,
+    /// Of those, the outer side's.
+    pub kept: usize,
+    /// The outer side's share of the area.
+    pub area_kept: f64,
+}
+
 /// Measurements of a bake (written with `--report`).
 #[derive(Clone, Debug, Default)]
 pub struct BakeReport {
@@ -188,6 +240,8 @@ pub struct BakeReport {
     pub hex: Option<HexStats>,
     /// Repairs made to the mesh.
     pub repairs: Vec<String>,
+    /// What keeping a closed mesh's outer side dropped, when it did.
+    pub outer_side: Option<OuterSideReport>,
     /// For imports: the largest distance a lens moved onto the mesh, over the spacing `a`.
     pub import_max_projection: Option<f64>,
     /// For directions: the largest angle between a direction and the surface normal at its lens.
@@ -200,6 +254,20 @@ pub struct BakeReport {
 }
 
 impl BakeReport {
+    /// What a user should hear about this bake, one line each: the repairs made to the mesh and
+    /// lenses sitting at a fold sharper than their spacing.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = self.repairs.clone();
+        let open = self.packing.open_cells;
+        if open > 0 {
+            out.push(format!(
+                "{open} lens(es) sit at a fold sharper than the lens spacing (the rim of a thin closed shell?); \
+                 --facing X,Y,Z keeps only the side that faces that way"
+            ));
+        }
+        out
+    }
+
     pub fn to_json(&self) -> serde_json::Value {
         let p = &self.packing;
         let mut seconds = serde_json::Map::new();
@@ -228,6 +296,9 @@ impl BakeReport {
             "direction_max_degrees": self.direction_max_degrees,
             "hash": { "mode": self.hash_mode, "slots": self.hash_slots, "max_cell_lenses": self.hash_max_cell },
             "repairs": self.repairs,
+            "outer_side": self.outer_side.map(|o| serde_json::json!({
+                "faces": o.faces, "kept": o.kept, "area_kept": o.area_kept,
+            })),
             "eyes": self.eyes.iter().map(|e| serde_json::json!({
                 "eye": e.name,
                 "lenses": e.stats.lenses,
@@ -421,8 +492,41 @@ fn bake_with(
         None => mesh,
     };
     progress(Progress::Stage("welding"));
-    let surface = Surface::new(mesh, &options.surface)?;
+    let mut surface = Surface::new(mesh, &options.surface)?;
     lap("weld", &mut seconds);
+    let mut outer_side = None;
+    if let (None, Some(outer)) = (options.facing, &options.outer_side) {
+        progress(Progress::Stage("finding the outer side"));
+        if let Some(kept) = surface.outer_faces(outer).filter(|k| k.contains(&false)) {
+            let mut faces = vec![false; mesh.indices.len()];
+            for (t, &keep) in kept.iter().enumerate() {
+                faces[surface.faces[t] as usize] = keep;
+            }
+            let report = OuterSideReport {
+                faces: surface.triangles.len(),
+                kept: kept.iter().filter(|&&k| k).count(),
+                area_kept: kept
+                    .iter()
+                    .zip(&surface.areas)
+                    .filter(|(k, _)| **k)
+                    .map(|(_, a)| a)
+                    .sum::<f64>()
+                    / surface.total_area,
+            };
+            let repairs = std::mem::take(&mut surface.repairs);
+            surface = Surface::new(&mesh.filtered(&faces, "outer side"), &options.surface)?;
+            surface.repairs = repairs;
+            surface.repairs.push(format!(
+                "a closed mesh: kept its outer side, the {} of {} faces ({:.0}% of the area) seen from outside \
+                 on the eye's side (--facing X,Y,Z chooses the side, --whole-mesh keeps every face)",
+                report.kept,
+                report.faces,
+                100.0 * report.area_kept
+            ));
+            outer_side = Some(report);
+        }
+        lap("outer side", &mut seconds);
+    }
 
     let directions = match &options.placement {
         Placement::Directions(path) => Some(read_directions(path)?),
@@ -578,6 +682,13 @@ fn bake_with(
         }
     };
 
+    let (points, axes, radii, coincident) =
+        drop_coincident(points, axes, radii, 1e-9 * spacing);
+    if coincident > 0 {
+        surface.repairs.push(format!(
+            "{coincident} lens(es) came to the same point as another (at a fold of the mesh); dropped them"
+        ));
+    }
     progress(Progress::Stage("lenses"));
     let lenses = build_lenses(
         &surface,
@@ -664,6 +775,8 @@ fn bake_with(
         },
         hash,
     };
+    // The writer's reader refuses what the shader cannot use: prove the bake never writes one.
+    layout.validate().map_err(|e| e.at(&mesh.path))?;
     let report = BakeReport {
         method: if directions.is_some() {
             "directions"
@@ -676,6 +789,7 @@ fn bake_with(
         seconds,
         hex: hex_stats,
         repairs: surface.repairs.clone(),
+        outer_side,
         import_max_projection,
         hash_mode: ["dense", "sparse"][layout.hash.grid.mode as usize],
         hash_slots: layout.hash.slots.len(),
@@ -687,4 +801,27 @@ fn bake_with(
         report,
         imported: imported.map(|i| i.chosen.lenses).unwrap_or_default(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coincident_lenses_are_dropped_with_their_axes_and_radii() {
+        let at = |x: f64| SurfacePoint {
+            position: DVec3::new(x, 0.0, 0.0),
+            face: 0,
+            bary: [1.0, 0.0, 0.0],
+        };
+        let points = vec![at(0.0), at(1.0), at(1.0 + 1e-12), at(2.0), at(0.0)];
+        let axes = Some(vec![0, 1, 2, 3, 4]);
+        let radii = Some(vec![0.0, 0.1, 0.2, 0.3, 0.4]);
+        let (points, axes, radii, dropped) = drop_coincident(points, axes, radii, 1e-9);
+        assert_eq!(dropped, 2);
+        let xs: Vec<f64> = points.iter().map(|p| p.position.x).collect();
+        assert_eq!(xs, [0.0, 1.0, 2.0]);
+        assert_eq!(axes.unwrap(), [0, 1, 3]);
+        assert_eq!(radii.unwrap(), [0.0, 0.1, 0.3]);
+    }
 }

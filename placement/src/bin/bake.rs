@@ -50,10 +50,16 @@ struct Args {
     /// Place lenses only on the faces of this object, group, node or material.
     #[arg(long, value_name = "NAME")]
     select: Option<String>,
-    /// Keep only the faces that face this way (within 90 degrees, or acos(COS) with a fourth value):
-    /// the outer side of a closed eye mesh, where the facets are. Example: --facing 0,1,0
+    /// Keep only the faces that face this way (within 90 degrees, or acos(COS) with a fourth value).
+    /// A closed mesh (a micro-CT eye) keeps its outer side without it: the faces seen from outside
+    /// on the eye's side (rays from each face toward the cap of directions the eye looks into, the
+    /// way from its fitted sphere's centre to its centroid); this chooses the side instead.
+    /// Example: --facing 0,1,0
     #[arg(long, value_name = "X,Y,Z[,COS]", value_parser = parse_facing)]
     facing: Option<(glam::DVec3, f64)>,
+    /// Bake every face of a closed mesh, both sides, instead of its outer side.
+    #[arg(long, conflicts_with = "facing")]
+    whole_mesh: bool,
     /// Measured lenses: CSV x,y,z[,nx,ny,nz[,r]] (header optional or named columns) or a
     /// CompoundRay .eye file (x y z dx dy dz acceptance focal_offset, mm). Their axes are used as
     /// the optical axes, as given. Without a mesh the corneal surface is rebuilt from the centres:
@@ -232,6 +238,9 @@ fn options(args: &Args) -> BakeOptions {
         );
     options.poisson = PoissonOptions::DEFAULT.with_oversampling(args.oversampling);
     options.facing = args.facing;
+    if args.whole_mesh {
+        options.outer_side = None;
+    }
     options.hash = placement::HashOptions::DEFAULT.with_cell_scale(args.hash_cell_scale);
     options.units = args.units.as_deref().and_then(Units::from_name);
     options.direction_tolerance = args.direction_tolerance;
@@ -344,16 +353,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
         .as_ref()
         .or(args.lenses.as_ref())
         .expect("an input");
-    for repair in &baked.report.repairs {
-        eprintln!("warning: {}: {repair}", input.display());
-    }
-    let open = baked.report.packing.open_cells;
-    if open > 0 {
-        eprintln!(
-            "warning: {}: {open} lens(es) sit at a fold sharper than the lens spacing (the rim of a thin closed shell?); \
-             for a closed eye mesh, --facing X,Y,Z keeps only its outer side",
-            input.display()
-        );
+    for warning in baked.report.warnings() {
+        eprintln!("warning: {}: {warning}", input.display());
     }
     // Built before anything is written, so a refused export leaves no layout behind.
     let gltf = match &args.export_gltf {

@@ -318,7 +318,7 @@ impl LensLayout {
 
 impl LayoutError {
     /// The same error, naming `path`.
-    fn at(self, path: &Path) -> LayoutError {
+    pub(crate) fn at(self, path: &Path) -> LayoutError {
         let path = path.to_path_buf();
         match self {
             LayoutError::Invalid { what, detail, .. } => {

@@ -239,7 +239,7 @@ impl Mesh {
     }
 
     /// The faces flagged in `keep`, vertices compacted, as one part called `name`.
-    fn filtered(&self, keep: &[bool], name: &str) -> Mesh {
+    pub(crate) fn filtered(&self, keep: &[bool], name: &str) -> Mesh {
         let mut remap = vec![u32::MAX; self.positions.len()];
         let mut out = Mesh {
             path: self.path.clone(),

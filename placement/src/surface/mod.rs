@@ -8,12 +8,14 @@
 
 mod boundary;
 mod closest;
+mod outer;
 mod rays;
 mod sample;
 mod weld;
 
 pub use boundary::BoundaryIndex;
 pub use closest::ClosestPoint;
+pub use outer::OuterOptions;
 pub use rays::TriangleRays;
 pub use sample::SurfacePoint;
 
@@ -82,6 +84,8 @@ pub struct Surface {
     pub boundary_edges: Vec<[u32; 2]>,
     /// The file's mesh with the same faces, for display.
     pub render: RenderMesh,
+    /// The mesh face each triangle came from.
+    pub faces: Vec<u32>,
     /// Repairs made while building, one line each (shown to the user as warnings).
     pub repairs: Vec<String>,
 }

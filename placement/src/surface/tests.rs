@@ -145,3 +145,42 @@ fn uniform_samples_follow_area() {
         .iter()
         .all(|p| p.bary.iter().all(|&b| (0.0..=1.0).contains(&b))));
 }
+
+/// Face centroids of a surface with their outer-side flags.
+fn outer_split(mesh: &crate::Mesh) -> Option<(Surface, Vec<(DVec3, bool)>)> {
+    let s = Surface::new(mesh, &SurfaceOptions::DEFAULT).unwrap();
+    let kept = s.outer_faces(&OuterOptions::DEFAULT)?;
+    let faces = (0..s.triangles.len())
+        .map(|f| (s.corners(f).iter().sum::<DVec3>() / 3.0, kept[f]))
+        .collect();
+    Some((s, faces))
+}
+
+#[test]
+fn a_dome_on_its_base_keeps_the_dome() {
+    // A micro-CT eye's shape: a cap of 70° closed by a flat base at z = cos 70°.
+    let (_, faces) = outer_split(&procedural::capped_dome(1.0, 70.0, 24, 48)).unwrap();
+    let base = 70f64.to_radians().cos() + 1e-9;
+    let dome: Vec<bool> = faces.iter().filter(|(c, _)| c.z > base + 1e-3).map(|f| f.1).collect();
+    let floor: Vec<bool> = faces.iter().filter(|(c, _)| c.z <= base).map(|f| f.1).collect();
+    assert!(!floor.is_empty() && !dome.is_empty());
+    assert_eq!(floor.iter().filter(|k| **k).count(), 0, "base faces kept");
+    assert_eq!(dome.iter().filter(|k| !**k).count(), 0, "dome faces dropped");
+}
+
+#[test]
+fn a_thin_bowl_keeps_its_convex_wall() {
+    let (r, t) = (1.0, 0.04);
+    let (_, faces) = outer_split(&procedural::bowl_shell(r, t, 60.0, 20, 48)).unwrap();
+    let outer = faces.iter().filter(|(c, _)| c.length() > r - 0.1 * t);
+    let inner = faces.iter().filter(|(c, _)| c.length() < r - 0.9 * t);
+    assert_eq!(outer.filter(|f| !f.1).count(), 0, "outer wall faces dropped");
+    assert_eq!(inner.filter(|f| f.1).count(), 0, "inner wall faces kept");
+}
+
+#[test]
+fn open_surfaces_and_solids_have_no_side_to_drop() {
+    assert!(outer_split(&procedural::hemisphere(1.0, 12, 24)).is_none());
+    // A ball is as thick as it is wide: not a shell.
+    assert!(outer_split(&procedural::uv_sphere(1.0, 12, 24)).is_none());
+}

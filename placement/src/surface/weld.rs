@@ -137,6 +137,7 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
         total_area,
         boundary_edges,
         render,
+        faces: kept.iter().map(|&f| f as u32).collect(),
         repairs,
     })
 }
