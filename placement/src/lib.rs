@@ -48,7 +48,7 @@ mod voronoi;
 
 pub use bake::{
     bake, bake_mesh, bake_points, BakeError, BakeOptions, BakeReport, Baked, EyeChoice, EyeReport,
-    OuterSideReport, Placement, Progress, Target,
+    DirectionMap, OuterSideReport, Placement, Progress, Target,
 };
 pub use export::{
     compound_ray_eye, gltf_eye, EyeExportOptions, GltfError, GltfOptions, Instancing, Layers,
@@ -69,7 +69,8 @@ pub use reconstruct::{
     ReconstructOptions, Topology,
 };
 pub use sample::{
-    eliminate, grow_lattice, is_eye_file, parse_lenses, place_by_directions, read_lenses,
+    eliminate, grow_lattice, is_eye_file, parse_lenses, place_by_directions, place_stretched,
+    read_lenses,
     relax_hex, spread, HexOptions, HexStats, ImportError, ImportedLens, PoissonOptions,
 };
 pub use seams::{

@@ -184,3 +184,83 @@ fn a_micro_ct_eye_keeps_its_outer_side_by_itself() {
     assert!(baked.report.outer_side.is_none());
     assert!(backward(&baked.layout) > 50, "{}", backward(&baked.layout));
 }
+
+/// A map whose field of view is wider than the eye's normals reach: exact placement refuses it;
+/// stretched placement lays it over the eye rim to rim, keeping the directions' order outward and
+/// their axes as given, where the eye reaches a direction just where the normal equals it.
+#[test]
+fn a_map_wider_than_the_eye_is_stretched_over_it_rim_to_rim() {
+    // A 50° dome on its base (closed: its outer side is kept), and directions out to 80°.
+    let mesh = placement::procedural::capped_dome(1.0, 50.0, 40, 96);
+    let dir = tempfile::tempdir().unwrap();
+    let dirs = directions(300, 80f64.to_radians());
+    let exact = BakeOptions::DEFAULT.with_placement(placement::Placement::Directions(
+        directions_file(&dir, &dirs),
+    ));
+    let err = placement::bake_mesh(&mesh, &exact, &mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("directions are not covered"), "{err}");
+    let stretched = BakeOptions {
+        direction_map: placement::DirectionMap::Stretched,
+        ..exact
+    };
+    let baked = placement::bake_mesh(&mesh, &stretched, &mut |_| {}).unwrap();
+    let polar = |p: glam::DVec3| p.normalize().z.clamp(-1.0, 1.0).acos().to_degrees();
+    let mut order: Vec<(f64, f64)> = Vec::new();
+    for (i, d) in dirs.iter().enumerate() {
+        let c = baked.layout.world_center(i);
+        assert!((c.length() - 1.0).abs() < 2e-3, "lens {i} off the dome: {c}");
+        assert!(polar(c) < 50.0, "lens {i} beyond the rim: {}°", polar(c));
+        let a = glam::Vec3::from(baked.layout.lenses[i].axis).as_dvec3();
+        assert!(a.distance(*d) < 1e-6, "the axis is the direction");
+        order.push((polar(*d), polar(c)));
+    }
+    // Outward order kept: the lens's angle grows with its direction's, 80° going to the rim; the
+    // rim is read in 10° bins of azimuth, so neighbours in different bins may trade places by less
+    // than half the lens spacing (here 4.5°).
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let worst = order.windows(2).map(|w| w[0].1 - w[1].1).fold(f64::MIN, f64::max);
+    assert!(worst < 2.0, "order broken by {worst}°: {:?}", &order[order.len() - 10..]);
+    let outermost = order.last().unwrap().1;
+    assert!((44.0..50.0).contains(&outermost), "outermost lens at {outermost}°");
+    assert!(baked.report.packing.nn_cv < 0.2, "{}", baked.report.packing.nn_cv);
+
+    // Within the eye's reach nothing is stretched: on the hemisphere, each lens sits where the
+    // normal is its direction.
+    let hemisphere = placement::procedural::hemisphere(1.0, 48, 96);
+    let inside = directions(200, 1.0);
+    let options = BakeOptions {
+        direction_map: placement::DirectionMap::Stretched,
+        ..BakeOptions::DEFAULT.with_placement(placement::Placement::Directions(
+            directions_file(&dir, &inside),
+        ))
+    };
+    let baked = placement::bake_mesh(&hemisphere, &options, &mut |_| {}).unwrap();
+    for (i, d) in inside.iter().enumerate() {
+        let c = baked.layout.world_center(i);
+        assert!(c.distance(*d) < 2e-3, "lens {i}: {c} for {d}");
+    }
+}
+
+/// Buchner's Drosophila axes (left eye) on the Drosophila micro-CT eye: stretched, every axis
+/// gets a lens on the eye's outer side, spread as the map is (no pile-ups).
+#[test]
+fn buchners_axes_land_on_the_micro_ct_eye() {
+    let assets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/real/drosophila");
+    let text = std::fs::read_to_string(assets.join("receptor_directions_buchner71.csv")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let left = dir.path().join("left.csv");
+    std::fs::write(&left, text.lines().take(699).collect::<Vec<_>>().join("\n")).unwrap();
+    let mesh = placement::Mesh::load(assets.join("LEye.stl")).unwrap();
+    let options = BakeOptions {
+        units: Some(Units::Metre),
+        direction_map: placement::DirectionMap::Stretched,
+        ..BakeOptions::DEFAULT.with_placement(placement::Placement::Directions(left))
+    };
+    let baked = placement::bake_mesh(&mesh, &options, &mut |_| {}).unwrap();
+    let p = &baked.report.packing;
+    assert_eq!(p.lenses, 699);
+    assert!(p.nn_cv < 0.3 && p.coverage > 0.9, "{p:?}");
+    assert!(baked.layout.lenses.iter().all(|l| l.axis[1] > -0.8));
+    let median = baked.report.direction_median_degrees.unwrap();
+    assert!(median < 20.0, "axes {median}° from the scan's normals at the median");
+}

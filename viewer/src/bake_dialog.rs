@@ -200,6 +200,20 @@ mod tests {
     }
 
     #[test]
+    fn the_dialog_draws_and_waits_for_a_decision() {
+        let ctx = egui::Context::default();
+        let mut dialog = BakeDialog::new("eye.stl".into());
+        for _ in 0..2 {
+            let mut decided = None;
+            let output = ctx.run_ui(egui::RawInput::default(), |ui| {
+                decided = dialog.show(ui.ctx());
+            });
+            assert!(decided.is_none());
+            assert!(!output.shapes.is_empty(), "the dialog draws");
+        }
+    }
+
+    #[test]
     fn paths_are_quoted_for_the_shell() {
         let r = BakeRequest::new("my eyes/it's.obj".into());
         assert_eq!(

@@ -43,6 +43,18 @@ pub enum Placement {
     Directions(PathBuf),
 }
 
+/// How a directions-only map finds its lenses' places.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DirectionMap {
+    /// Where the mesh's own smooth normal equals each direction ([`crate::place_by_directions`]):
+    /// for meshes smooth at the lens scale whose normals reach every direction.
+    #[default]
+    Exact,
+    /// The map's field of view stretched over the eye's, rim to rim, through a fitted ellipsoid
+    /// ([`crate::place_stretched`]): for scans.
+    Stretched,
+}
+
 /// Everything a bake needs besides the mesh.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BakeOptions {
@@ -71,6 +83,8 @@ pub struct BakeOptions {
     /// `Directions` refuses a direction whose nearest surface normal is farther than this, in
     /// degrees (a direction the surface reaches has 0). Default value: `1.0`.
     pub direction_tolerance: f64,
+    /// Default value: [`DirectionMap::Exact`].
+    pub direction_map: DirectionMap,
     pub poisson: PoissonOptions,
     pub hex: HexOptions,
     pub surface: SurfaceOptions,
@@ -92,6 +106,7 @@ impl BakeOptions {
         max_lenses: 10_000_000,
         eye: EyeChoice::Only,
         direction_tolerance: 1.0,
+        direction_map: DirectionMap::Exact,
         poisson: PoissonOptions::DEFAULT,
         hex: HexOptions::DEFAULT,
         surface: SurfaceOptions::DEFAULT,
@@ -246,6 +261,8 @@ pub struct BakeReport {
     pub import_max_projection: Option<f64>,
     /// For directions: the largest angle between a direction and the surface normal at its lens.
     pub direction_max_degrees: Option<f64>,
+    /// For directions: the median of those angles.
+    pub direction_median_degrees: Option<f64>,
     pub hash_mode: &'static str,
     pub hash_slots: usize,
     pub hash_max_cell: u32,
@@ -294,6 +311,7 @@ impl BakeReport {
             "hex_converged": self.hex.map(|h| h.converged),
             "import_max_projection": self.import_max_projection,
             "direction_max_degrees": self.direction_max_degrees,
+            "direction_median_degrees": self.direction_median_degrees,
             "hash": { "mode": self.hash_mode, "slots": self.hash_slots, "max_cell_lenses": self.hash_max_cell },
             "repairs": self.repairs,
             "outer_side": self.outer_side.map(|o| serde_json::json!({
@@ -336,6 +354,11 @@ impl BakeReport {
                 } else {
                     " (stopped at the iteration limit)"
                 }
+            );
+        }
+        if let (Some(max), Some(median)) = (self.direction_max_degrees, self.direction_median_degrees) {
+            s += &format!(
+                "  axes from the surface normal at their lenses: median {median:.1}°, largest {max:.1}°\n"
             );
         }
         for e in &self.eyes {
@@ -571,6 +594,7 @@ fn bake_with(
     let mut radii = None;
     let mut import_max_projection = None;
     let mut direction_max_degrees = None;
+    let mut direction_median_degrees = None;
     let points: Vec<SurfacePoint> = match &options.placement {
         Placement::Poisson | Placement::Hex => {
             progress(Progress::Stage("sampling"));
@@ -636,25 +660,41 @@ fn bake_with(
             progress(Progress::Stage("inverting the Gauss map"));
             let dirs = directions.as_deref().unwrap_or_default();
             let axes_of: Vec<DVec3> = dirs.iter().map(|(_, d)| *d).collect();
-            let placed = crate::sample::place_by_directions(&surface, &axes_of);
-            let misses: Vec<(usize, f64)> = placed
-                .iter()
-                .zip(dirs)
-                .filter(|((_, angle), _)| *angle > options.direction_tolerance)
-                .map(|((_, angle), (line, _))| (*line, *angle))
-                .collect();
-            if let Some(&(line, worst)) = misses.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
-                return Err(BakeError::Options {
-                    path: path.clone(),
-                    detail: format!(
-                        "{} of {} directions are not covered by the normals of {} (the worst, line {line}, is {worst:.1}° from the nearest normal)",
-                        misses.len(),
-                        dirs.len(),
-                        mesh.path.display()
-                    ),
-                });
-            }
+            let placed: Vec<(SurfacePoint, f64)> = match options.direction_map {
+                DirectionMap::Exact => {
+                    let placed = crate::sample::place_by_directions(&surface, &axes_of);
+                    let misses: Vec<(usize, f64)> = placed
+                        .iter()
+                        .zip(dirs)
+                        .filter(|((_, angle), _)| *angle > options.direction_tolerance)
+                        .map(|((_, angle), (line, _))| (*line, *angle))
+                        .collect();
+                    if let Some(&(line, worst)) =
+                        misses.iter().max_by(|a, b| a.1.total_cmp(&b.1))
+                    {
+                        return Err(BakeError::Options {
+                            path: path.clone(),
+                            detail: format!(
+                                "{} of {} directions are not covered by the normals of {} (the worst, line {line}, is {worst:.1}° from the nearest normal)",
+                                misses.len(),
+                                dirs.len(),
+                                mesh.path.display()
+                            ),
+                        });
+                    }
+                    placed
+                }
+                DirectionMap::Stretched => crate::sample::place_stretched(&surface, &axes_of)
+                    .ok_or_else(|| {
+                        options_error(
+                            "no ellipsoid around which the eye is star-shaped fits this surface, so the map cannot be stretched over it; place the directions exactly".into(),
+                        )
+                    })?,
+            };
             direction_max_degrees = Some(placed.iter().map(|p| p.1).fold(0.0, f64::max));
+            let mut angles: Vec<f64> = placed.iter().map(|p| p.1).collect();
+            angles.sort_by(f64::total_cmp);
+            direction_median_degrees = angles.get(angles.len() / 2).copied();
             axes = Some(axes_of.into_iter().map(Some).collect::<Vec<_>>());
             lap("directions", &mut seconds);
             placed.into_iter().map(|p| p.0).collect()
@@ -784,6 +824,7 @@ fn bake_with(
             method.name()
         },
         direction_max_degrees,
+        direction_median_degrees,
         seed: options.seed,
         packing,
         seconds,

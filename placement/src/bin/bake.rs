@@ -84,9 +84,18 @@ struct Args {
         requires = "mesh"
     )]
     directions: Option<PathBuf>,
-    /// Largest angle (degrees) --directions accepts between a direction and the nearest surface normal.
+    /// Largest angle (degrees) --directions accepts between a direction and the nearest surface normal
+    /// (with --direction-map exact).
     #[arg(long, default_value_t = BakeOptions::DEFAULT.direction_tolerance, requires = "directions")]
     direction_tolerance: f64,
+    /// How --directions places its lenses: `exact`, where the mesh's own normal equals each
+    /// direction (for smooth meshes whose normals reach every direction), or `stretched`, for
+    /// scans: the map's field of view laid over the eye's rim to rim through an ellipsoid fitted to
+    /// the mesh (where the eye reaches a direction, where the ellipsoid's normal equals it; beyond,
+    /// drawn in toward the centre so the outermost lenses sit half a spacing inside the rim). The
+    /// axes are the directions as given either way.
+    #[arg(long, value_enum, default_value = "exact", requires = "directions")]
+    direction_map: DirectionMapArg,
     /// One radius for every lens [default: half the distance to the nearest neighbour, so that
     /// neighbouring spheres touch].
     #[arg(long, conflicts_with = "cover")]
@@ -146,6 +155,12 @@ struct Args {
 enum LayersArg {
     Emissive,
     Diffuse,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum DirectionMapArg {
+    Exact,
+    Stretched,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -244,6 +259,10 @@ fn options(args: &Args) -> BakeOptions {
     options.hash = placement::HashOptions::DEFAULT.with_cell_scale(args.hash_cell_scale);
     options.units = args.units.as_deref().and_then(Units::from_name);
     options.direction_tolerance = args.direction_tolerance;
+    options.direction_map = match args.direction_map {
+        DirectionMapArg::Exact => placement::DirectionMap::Exact,
+        DirectionMapArg::Stretched => placement::DirectionMap::Stretched,
+    };
     options.eye = match args.eye {
         None => EyeChoice::Only,
         Some(EyeArg::Left) => EyeChoice::Left,

@@ -9,7 +9,7 @@ mod poisson;
 #[cfg(test)]
 mod tests;
 
-pub use directions::place_by_directions;
+pub use directions::{place_by_directions, place_stretched};
 pub use grow::grow_lattice;
 pub use hex::{relax_hex, HexOptions, HexStats};
 pub use import::{is_eye_file, parse_lenses, read_lenses, ImportError, ImportedLens};
