@@ -14,11 +14,14 @@ export RUSTFLAGS="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4
 triple="$(rustc -vV | sed -n 's/^host: //p')"
 cargo build --release --bins --quiet --target "$triple"
 work="$(mktemp -d)"
-for target in layout mesh_obj mesh_gltf mesh_stl lenses; do
+# layout_resealed reseals each input's header and checksum before reading, so it starts from the
+# layout seeds and reaches what lies behind the CRC-32 check.
+for target in layout layout_resealed mesh_obj mesh_gltf mesh_stl lenses; do
   mkdir -p "$work/$target"
   log="$work/$target.log"
+  seeds="corpus/${target%_resealed}"
   if ! ./target/"$triple"/release/"$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-      -artifact_prefix="$work/$target-" "$work/$target" "corpus/$target" >"$log" 2>&1; then
+      -artifact_prefix="$work/$target-" "$work/$target" "$seeds" >"$log" 2>&1; then
     tail -40 "$log"
     echo "fuzz: $target FAILED; the input is in $work/$target-*" >&2
     exit 1

@@ -1,7 +1,6 @@
 //! A uniform grid over points for radius queries on the CPU (sampling, relaxation, metrics).
 //! The GPU's lens hash is a different structure: see [`crate::LensHash`].
 
-use crate::surface::{Surface, SurfacePoint};
 use glam::DVec3;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -121,11 +120,24 @@ impl PointGrid {
     /// Calls `f(index)` for every point whose cell lies within `radius` of `p` (a superset of the
     /// points within `radius`; the caller tests distance).
     pub fn for_each_candidate(&self, p: DVec3, radius: f64, mut f: impl FnMut(u32)) {
-        let lo = self.coords(p - DVec3::splat(radius));
-        let hi = self.coords(p + DVec3::splat(radius));
-        for x in lo[0].max(0)..=hi[0].min(KEY_MAX) {
-            for y in lo[1].max(0)..=hi[1].min(KEY_MAX) {
-                for z in lo[2].max(0)..=hi[2].min(KEY_MAX) {
+        let lo = self.coords(p - DVec3::splat(radius)).map(|c| c.max(0));
+        let hi = self.coords(p + DVec3::splat(radius)).map(|c| c.min(KEY_MAX));
+        // A box of more cells than are occupied (points scattered over a huge extent, as hostile
+        // input has them) is searched through the occupied cells instead: never more work than
+        // the points themselves.
+        let span: f64 = (0..3).map(|k| (hi[k] - lo[k] + 1).max(0) as f64).product();
+        if span > self.cells.len() as f64 {
+            for (&key, &(s, e)) in &self.cells {
+                let c = unpack(key);
+                if (0..3).all(|k| lo[k] <= c[k] && c[k] <= hi[k]) {
+                    self.order[s as usize..e as usize].iter().for_each(|&i| f(i));
+                }
+            }
+            return;
+        }
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
                     if let Some(&(s, e)) = self.cells.get(&pack([x, y, z])) {
                         self.order[s as usize..e as usize]
                             .iter()
@@ -195,54 +207,35 @@ fn pack(c: [i64; 3]) -> u64 {
     f(c[0]) | f(c[1]) << KEY_BITS | f(c[2]) << (2 * KEY_BITS)
 }
 
-/// Points on a surface with their normals and a grid over them for facing queries: what every
-/// stage that looks at a point's neighbours starts from.
-pub(crate) struct Sites {
-    pub positions: Vec<DVec3>,
-    pub normals: Vec<DVec3>,
-    pub grid: PointGrid,
+fn unpack(key: u64) -> [i64; 3] {
+    let f = |shift: u32| ((key >> shift) & KEY_MAX as u64) as i64;
+    [f(0), f(KEY_BITS), f(2 * KEY_BITS)]
 }
 
-impl Sites {
-    /// Distance from site `i` to its nearest facing neighbour, searching out to `reach`.
-    pub fn nearest(&self, i: usize, reach: f64) -> Option<f64> {
-        self.grid
-            .nearest(
-                &self.positions,
-                self.positions[i],
-                Some(self.normals[i]),
-                Some(i as u32),
-                reach,
-            )
-            .map(|(_, d)| d)
-    }
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-    /// The tangent-plane Voronoi cell of site `i`, searching from `search` out to four times it.
-    pub fn cell(
-        &self,
-        i: usize,
-        boundary: Option<&crate::surface::BoundaryIndex>,
-        search: f64,
-    ) -> crate::voronoi::TangentCell {
-        crate::voronoi::tangent_cell(
-            i as u32,
-            &self.positions,
-            self.normals[i],
-            &self.grid,
-            boundary,
-            search,
-            4.0 * search,
-        )
-    }
-
-    pub fn new(surface: &Surface, points: &[SurfacePoint], cell: f64) -> Sites {
-        let positions: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals = surface.normals_at(points);
-        let grid = PointGrid::new(&positions, cell).with_normals(normals.clone());
-        Sites {
-            positions,
-            normals,
-            grid,
+    #[test]
+    fn points_over_a_huge_extent_are_searched_through_their_cells_only() {
+        // Found by fuzzing: collinear points from 1e4 to 1e82 made each query walk millions of
+        // empty cells. The answers must stay the brute-force ones.
+        let points: Vec<DVec3> = [7.8e24, 7.77e22, 77777.0, 7.78e22, 7.8e82, 1.0]
+            .iter()
+            .map(|&x| DVec3::new(x, 0.0, 0.0))
+            .collect();
+        let grid = PointGrid::new(&points, 1.0);
+        for (i, p) in points.iter().enumerate() {
+            let brute = (0..points.len())
+                .filter(|&j| j != i)
+                .min_by(|&a, &b| points[a].distance(*p).total_cmp(&points[b].distance(*p)))
+                .unwrap();
+            let found = grid.nearest(&points, *p, None, Some(i as u32), f64::INFINITY);
+            assert_eq!(found.map(|f| f.0), Some(brute as u32), "point {i}");
         }
+        let mut within = Vec::new();
+        grid.for_each_within(&points, DVec3::ZERO, 1e23, |i, _| within.push(i));
+        within.sort();
+        assert_eq!(within, [1, 2, 3, 5]);
     }
 }

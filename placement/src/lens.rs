@@ -1,6 +1,6 @@
 //! Lenses: a centre on the surface, an outward optical axis, a radius and the local spacing.
 
-use crate::grid::Sites;
+use crate::sites::Sites;
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
 use glam::DVec3;
 use rayon::prelude::*;

@@ -43,6 +43,7 @@ pub mod procedural;
 mod reconstruct;
 mod sample;
 mod seams;
+mod sites;
 mod surface;
 mod voronoi;
 

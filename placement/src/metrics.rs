@@ -2,7 +2,8 @@
 //!
 #![doc = include_str!("../METRICS.md")]
 
-use crate::grid::{PointGrid, Sites};
+use crate::grid::PointGrid;
+use crate::sites::Sites;
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
 use crate::voronoi::{tangent_basis, to_tangent};
 use glam::DVec3;

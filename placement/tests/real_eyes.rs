@@ -169,7 +169,7 @@ fn a_micro_ct_eye_keeps_its_outer_side_by_itself() {
     let outer = baked.report.outer_side.expect("a closed mesh's outer side kept");
     assert!(outer.kept < outer.faces);
     assert!((0.5..0.65).contains(&outer.area_kept), "{outer:?}");
-    assert!(baked.report.repairs.iter().any(|r| r.contains("kept its outer side")));
+    assert!(baked.report.warnings().iter().any(|r| r.contains("kept its outer side")));
     assert_eq!(baked.report.packing.open_cells, 0, "no lens at the rim's fold");
     let backward = |layout: &placement::LensLayout| {
         layout.lenses.iter().filter(|l| l.axis[1] < -0.8).count()

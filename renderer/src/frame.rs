@@ -42,7 +42,8 @@ pub struct Frame {
     /// Whether `gpu_seconds` comes from GPU timestamp queries around the render pass (else it is
     /// submit-to-idle wall time, readback included).
     pub timestamps: bool,
-    /// Wall time from submitting the frame to the GPU going idle.
+    /// Seconds the frame took: GPU timestamps around the render pass where the adapter has them
+    /// (`timestamps`), else wall time from submitting the frame to the GPU going idle.
     pub gpu_seconds: f64,
 }
 

@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex};
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
     /// No adapter: no GPU and no software driver.
-    #[error("no GPU adapter found ({0}); install a Vulkan driver (on Linux without a GPU: apt-get install mesa-vulkan-drivers libvulkan1) or set WGPU_BACKEND")]
+    #[error("no GPU adapter found ({0})")]
     NoAdapter(String),
     #[error("the GPU refused a device: {0}")]
     Device(String),

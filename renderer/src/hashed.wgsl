@@ -407,7 +407,8 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
             t_max = landing(origin, dir, shaded_lens).t;
         }
         // The camera ray starts a little before the proxy (which lies a largest radius outside the
-        // lens centres, so a margin of two radii keeps every sphere entry ahead of it).
+        // lens centres): fs_main's margin of three radii keeps every sphere entry ahead of it, for
+        // the samples away from the pixel centre too, which start from the centre's depth.
         let t_from = select(eps, max(eps, t_start), event == 0u);
         let first = camera && event == 0u;
         var hit = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);

@@ -84,7 +84,7 @@
 //! - **no supersampling where a facet covers many pixels**: when the first lens of a pixel spans
 //!   more than [`Quality::facet_pixels`] pixels, one sample is taken.
 
-pub mod args;
+pub mod parse;
 mod axis_pupil;
 mod camera;
 mod color;

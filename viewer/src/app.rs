@@ -1,6 +1,7 @@
 //! The window: winit events, the eye drawn by `renderer` and read back each frame, egui on top.
 
 use crate::bake_dialog::{BakeDialog, BakeRequest, Outcome};
+use crate::command::vec3_text;
 use crate::options::{ViewerError, ViewerOptions};
 use crate::orbit::Orbit;
 use crate::overlay::{self, DebugView};
@@ -133,10 +134,6 @@ struct App {
     result: Result<(), ViewerError>,
 }
 
-fn vec3_text(v: glam::DVec3) -> String {
-    format!("{},{},{}", v.x, v.y, v.z)
-}
-
 impl App {
     fn new(
         options: ViewerOptions,
@@ -200,57 +197,13 @@ impl App {
 
     /// The `render` command that writes exactly the current view.
     fn render_command(&self) -> String {
-        let c = self.orbit.camera();
-        let (s, o, q) = (
+        crate::command::render_command(
+            &self.orbit.camera(),
+            self.view_size,
             &self.settings,
-            &self.settings.optics,
-            &self.settings.quality,
-        );
-        let rgb = |c: [f32; 3]| format!("{},{},{}", c[0], c[1], c[2]);
-        // A layout the viewer baked is baked again first, by the same request, so the pair runs.
-        let (bake, layout) = match &self.baked_from {
-            Some(request) => (
-                format!("{} && ", request.command()),
-                request.layout_path().display().to_string(),
-            ),
-            None => (String::new(), self.path.clone()),
-        };
-        let mut cmd = format!(
-            "{bake}render {} -o view.png --size {}x{} --look-from {} --look-at {} --up {} --fov {} \
-             --preset {} --max-events {} --spp {} --fresnel {} --ior {} --rhabdom {} \
-             --pigment {} --env-color {}",
-            layout,
-            self.view_size.0,
-            self.view_size.1,
-            vec3_text(c.from),
-            vec3_text(c.at),
-            vec3_text(c.up),
-            c.fov,
-            s.preset.name(),
-            q.max_events,
-            q.spp,
-            if q.fresnel { "on" } else { "off" },
-            o.ior,
-            o.rhabdom,
-            rgb(o.pigment),
-            rgb(o.environment),
-        );
-        if let Some(d) = o.depth {
-            cmd += &format!(" --depth {d}");
-        }
-        if o.environment_map.is_some() {
-            cmd += &format!(" --env {}", s.environment_path.trim());
-        }
-        if !q.shortcuts {
-            cmd += " --no-shortcuts";
-        }
-        if s.uv_grid {
-            cmd += " --method uv-grid";
-        }
-        if s.radius_scale != 1.0 {
-            cmd += "   (lens radius scale is viewer-only)";
-        }
-        cmd
+            &self.path,
+            self.baked_from.as_ref(),
+        )
     }
 
     fn set_layout(&mut self, layout: LensLayout, path: String) {
@@ -264,15 +217,13 @@ impl App {
 
     /// Applies the radius scale to the shown layout and uploads it.
     fn rescale(&mut self) {
-        let mut shown = self.base.clone();
-        if self.settings.radius_scale != 1.0 {
-            for l in &mut shown.lenses {
-                l.radius *= self.settings.radius_scale;
+        self.shown = match self.base.with_radius_scale(self.settings.radius_scale) {
+            Ok(shown) => shown,
+            Err(e) => {
+                self.readout.status = e.to_string();
+                self.base.clone()
             }
-            shown.hash =
-                placement::LensHash::build(&shown.lenses, &placement::HashOptions::DEFAULT);
-        }
-        self.shown = shown;
+        };
         self.generation += 1;
         if let Some(g) = &mut self.gfx {
             match UploadedLayout::new(&g.gpu, &self.shown, &self.path) {
@@ -445,9 +396,9 @@ impl App {
             Action::ApplyCamera => {
                 let t = &self.settings.camera_text;
                 let parsed = (
-                    renderer::args::parse_vec3(&t[0]).ok(),
-                    renderer::args::parse_vec3(&t[1]).ok(),
-                    renderer::args::parse_vec3(&t[2]).ok(),
+                    renderer::parse::parse_vec3(&t[0]).ok(),
+                    renderer::parse::parse_vec3(&t[1]).ok(),
+                    renderer::parse::parse_vec3(&t[2]).ok(),
                     t[3].trim()
                         .parse::<f64>()
                         .ok()

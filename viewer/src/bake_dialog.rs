@@ -2,6 +2,7 @@
 //! asked in a dialog when a mesh is opened, and the `bake` command that makes the same layout,
 //! which the panel prints before its `render` command so that the pair runs as printed.
 
+use crate::command::shell_word;
 use placement::{BakeOptions, Placement, Target};
 use std::path::{Path, PathBuf};
 
@@ -33,16 +34,6 @@ pub struct BakeRequest {
     pub method: Method,
     /// Default value: [`Side::Outer`].
     pub side: Side,
-}
-
-/// Quotes `text` for a POSIX shell where it needs it.
-fn shell_word(text: &str) -> String {
-    let plain = |c: char| c.is_ascii_alphanumeric() || "/._-+,=:@%".contains(c);
-    if !text.is_empty() && text.chars().all(plain) {
-        text.to_string()
-    } else {
-        format!("'{}'", text.replace('\'', "'\\''"))
-    }
 }
 
 impl BakeRequest {

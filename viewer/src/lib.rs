@@ -15,6 +15,7 @@
 
 mod app;
 mod bake_dialog;
+mod command;
 mod guard;
 mod options;
 mod orbit;

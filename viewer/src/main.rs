@@ -2,7 +2,7 @@
 //! [`viewer::run`].
 
 use clap::Parser;
-use renderer::args;
+use renderer::parse;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use viewer::{ViewerError, ViewerOptions};
@@ -21,11 +21,11 @@ struct Args {
     /// [default: the embedded default eye].
     layout: Option<PathBuf>,
     /// Camera position, as `render` takes it.
-    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse::parse_vec3, allow_hyphen_values = true)]
     look_from: Option<glam::DVec3>,
-    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse::parse_vec3, allow_hyphen_values = true)]
     look_at: Option<glam::DVec3>,
-    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse::parse_vec3, allow_hyphen_values = true)]
     up: Option<glam::DVec3>,
     /// Vertical field of view in degrees.
     #[arg(long, default_value_t = renderer::Camera::DEFAULT_FOV)]
@@ -34,7 +34,7 @@ struct Args {
     #[arg(long, default_value = "balanced", value_parser = ["fast", "balanced", "high"])]
     preset: String,
     /// Eye view size, WxH or N [default: the window's central panel].
-    #[arg(long, value_parser = args::parse_size)]
+    #[arg(long, value_parser = parse::parse_size)]
     size: Option<(u32, u32)>,
     /// Exit after this many frames.
     #[arg(long)]
@@ -52,7 +52,7 @@ struct Args {
     #[arg(long, default_value_t = 36, value_parser = clap::value_parser!(u32).range(2..=720))]
     turntable_frames: u32,
     /// With --frames: resize the window to WxH halfway through (checks that resizing works).
-    #[arg(long, requires = "frames", value_parser = args::parse_size, value_name = "WxH")]
+    #[arg(long, requires = "frames", value_parser = parse::parse_size, value_name = "WxH")]
     resize_to: Option<(u32, u32)>,
     /// Do not wait for the display's refresh between frames.
     #[arg(long)]
@@ -93,7 +93,14 @@ fn main() -> ExitCode {
     match viewer::run(options) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error}");
+            let hint = match error {
+                ViewerError::Render(renderer::RenderError::NoAdapter(_)) => {
+                    "; install a Vulkan driver (on Linux without a GPU: apt-get install \
+                     mesa-vulkan-drivers libvulkan1) or set WGPU_BACKEND"
+                }
+                _ => "",
+            };
+            eprintln!("error: {error}{hint}");
             let input = matches!(error, ViewerError::Layout(_));
             ExitCode::from(if input { 2 } else { 1 })
         }

@@ -217,6 +217,9 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
     if ui.button("copy render command").clicked() {
         ui.ctx().copy_text(r.command.clone());
     }
+    if s.radius_scale != 1.0 {
+        ui.label("(the lens radius scale is the viewer's own: render draws the baked radii)");
+    }
     ui.separator();
     ui.horizontal(|ui| {
         if ui.button("screenshot (P)").clicked() {

@@ -271,15 +271,22 @@ pub struct BakeReport {
 }
 
 impl BakeReport {
-    /// What a user should hear about this bake, one line each: the repairs made to the mesh and
-    /// lenses sitting at a fold sharper than their spacing.
+    /// What a user should hear about this bake, one line each: the repairs made to the mesh, the
+    /// outer side kept of a closed one, and lenses sitting at a fold sharper than their spacing.
     pub fn warnings(&self) -> Vec<String> {
         let mut out = self.repairs.clone();
+        if let Some(o) = self.outer_side {
+            out.push(format!(
+                "a closed mesh: kept its outer side, the {} of {} faces ({:.0}% of the area) seen from outside on the eye's side",
+                o.kept,
+                o.faces,
+                100.0 * o.area_kept
+            ));
+        }
         let open = self.packing.open_cells;
         if open > 0 {
             out.push(format!(
-                "{open} lens(es) sit at a fold sharper than the lens spacing (the rim of a thin closed shell?); \
-                 --facing X,Y,Z keeps only the side that faces that way"
+                "{open} lens(es) sit at a fold sharper than the lens spacing (the rim of a thin closed shell?)"
             ));
         }
         out
@@ -539,13 +546,6 @@ fn bake_with(
             let repairs = std::mem::take(&mut surface.repairs);
             surface = Surface::new(&mesh.filtered(&faces, "outer side"), &options.surface)?;
             surface.repairs = repairs;
-            surface.repairs.push(format!(
-                "a closed mesh: kept its outer side, the {} of {} faces ({:.0}% of the area) seen from outside \
-                 on the eye's side (--facing X,Y,Z chooses the side, --whole-mesh keeps every face)",
-                report.kept,
-                report.faces,
-                100.0 * report.area_kept
-            ));
             outer_side = Some(report);
         }
         lap("outer side", &mut seconds);

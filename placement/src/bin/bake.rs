@@ -375,6 +375,11 @@ fn run(args: &Args) -> anyhow::Result<()> {
     for warning in baked.report.warnings() {
         eprintln!("warning: {}: {warning}", input.display());
     }
+    if baked.report.outer_side.is_some() {
+        eprintln!("  (--facing X,Y,Z chooses the side instead, --whole-mesh keeps every face)");
+    } else if baked.report.packing.open_cells > 0 {
+        eprintln!("  (for a closed eye mesh, --facing X,Y,Z keeps only the side that faces that way)");
+    }
     // Built before anything is written, so a refused export leaves no layout behind.
     let gltf = match &args.export_gltf {
         Some(path) => {

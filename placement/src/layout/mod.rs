@@ -26,7 +26,7 @@ mod write;
 pub use read::LayoutError;
 pub use write::write_atomically;
 
-use crate::hash::{CellSlot, GridRaw, LensHash};
+use crate::hash::{CellSlot, GridRaw, HashOptions, LensHash};
 use crate::mesh::Units;
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
@@ -37,6 +37,11 @@ pub const MAGIC: [u8; 8] = *b"CEYELENS";
 pub const FORMAT_VERSION: u32 = 1;
 /// Sections start on multiples of this.
 pub const SECTION_ALIGN: u64 = 16;
+
+/// `x` rounded up to the next section boundary.
+pub(crate) fn align(x: u64) -> u64 {
+    x.div_ceil(SECTION_ALIGN) * SECTION_ALIGN
+}
 
 /// One lens as the GPU sees it (mirrored by `Lens` in WGSL).
 #[repr(C)]
@@ -232,6 +237,37 @@ impl LensLayout {
     /// World-space centre of lens `i`.
     pub fn world_center(&self, i: usize) -> DVec3 {
         self.origin + glam::Vec3::from(self.lenses[i].center).as_dvec3()
+    }
+
+    /// The options this layout's hash was built with, as far as its grid records them: the cell
+    /// side over the largest lens diameter.
+    pub fn hash_options(&self) -> HashOptions {
+        let r_max = self.lenses.iter().map(|l| l.radius).fold(0.0f32, f32::max);
+        let scale = self.hash.grid.cell_size / (2.0 * r_max);
+        if scale.is_finite() && scale > 0.0 {
+            HashOptions::DEFAULT.with_cell_scale(scale)
+        } else {
+            HashOptions::DEFAULT
+        }
+    }
+
+    /// The same layout with every lens radius times `scale`, its hash rebuilt with its own options
+    /// (larger spheres reach into more cells), so the result is as valid as this one.
+    pub fn with_radius_scale(&self, scale: f32) -> Result<LensLayout, LayoutError> {
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(LayoutError::Invalid {
+                path: Default::default(),
+                what: "radius scale",
+                detail: format!("{scale} is not a positive number"),
+            });
+        }
+        let mut out = self.clone();
+        for l in &mut out.lenses {
+            l.radius *= scale;
+        }
+        out.hash = LensHash::build(&out.lenses, &self.hash_options());
+        out.validate()?;
+        Ok(out)
     }
 }
 

@@ -160,8 +160,9 @@ impl LensLayout {
         for s in Section::ALL {
             let r = header.sections[s as usize];
             let want = expected_count(s) * s.element_size() as u64;
-            if r.offset % SECTION_ALIGN != 0
-                || r.offset < previous_end
+            // Where the writer puts it, and only there: each section right after the one before,
+            // on the next boundary, so that a file read is a file this format writes.
+            if r.offset != align(previous_end)
                 || r.offset
                     .checked_add(r.size)
                     .is_none_or(|end| end > bytes.len() as u64)
@@ -200,6 +201,17 @@ impl LensLayout {
             }
             previous_end = r.offset + r.size;
         }
+        if bytes.len() as u64 != align(previous_end) {
+            return Err(invalid(
+                path,
+                "padding",
+                format!(
+                    "{} bytes after the last section, where the format has {}",
+                    bytes.len() as u64 - previous_end,
+                    align(previous_end) - previous_end
+                ),
+            ));
+        }
         if bytes[previous_end as usize..].iter().any(|&b| b != 0) {
             return Err(invalid(
                 path,
@@ -209,14 +221,12 @@ impl LensLayout {
         }
         // Reserved bits and fields are zero in every file this format writes; anything else was not
         // written by it.
-        if header.flags & !FLAG_HAS_UVS != 0 || header.bake._pad != 0 {
+        // (Unknown flags were refused with the header.)
+        if header.bake._pad != 0 {
             return Err(invalid(
                 path,
                 "header",
-                format!(
-                    "reserved bits set (flags {:#x}, padding {:#x})",
-                    header.flags, header.bake._pad
-                ),
+                format!("reserved padding set ({:#x})", header.bake._pad),
             ));
         }
         let section = |s: Section| {
@@ -268,7 +278,7 @@ impl LensLayout {
                 return Err(invalid(
                     path,
                     "lens",
-                    format!("lens {i} has a non-finite or non-positive value"),
+                    format!("lens {i} has a non-finite value, a radius ≤ 0 or a negative spacing"),
                 ));
             }
             let len = glam::Vec3::from(l.axis).length();

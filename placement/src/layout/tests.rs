@@ -202,3 +202,47 @@ fn resealed_files_with_non_zero_padding_or_reserved_bits_are_rejected() {
         assert!(error.to_string().contains(what), "{error}");
     }
 }
+
+#[test]
+fn scaling_the_radii_rebuilds_the_hash_with_the_layouts_own_options() {
+    let mut layout = small_layout(40, false);
+    layout.hash = LensHash::build(&layout.lenses, &HashOptions::DEFAULT.with_cell_scale(0.5));
+    assert!((layout.hash_options().cell_scale - 0.5).abs() < 1e-6);
+    let bigger = layout.with_radius_scale(1.5).unwrap();
+    assert!(bigger.lenses.iter().all(|l| (l.radius - 0.075).abs() < 1e-7));
+    assert!((bigger.hash_options().cell_scale - 0.5).abs() < 1e-6);
+    bigger.validate().unwrap();
+    for bad in [0.0, -1.0, f32::NAN] {
+        assert!(layout.with_radius_scale(bad).is_err());
+    }
+}
+
+#[test]
+fn resealed_files_with_sections_out_of_place_or_zeros_after_them_are_rejected() {
+    // Found by the resealing fuzz target: eight zero bytes after the last section, the file size
+    // and checksum made to match, were read and did not write back to themselves.
+    let bytes = small_layout(5, false).to_bytes();
+    let file_size = std::mem::offset_of!(HeaderRaw, file_size);
+    let mut tail = bytes.clone();
+    tail.extend([0; 16]);
+    let n = tail.len() as u64;
+    tail[file_size..file_size + 8].copy_from_slice(&n.to_le_bytes());
+    let error = LensLayout::from_bytes(&resealed(tail), Path::new("tail.lens")).unwrap_err();
+    assert!(error.to_string().contains("after the last section"), "{error}");
+    // The last section moved one boundary on, the zeros before it.
+    let mut moved = bytes.clone();
+    let last = std::mem::offset_of!(HeaderRaw, sections) + (SECTION_COUNT - 1) * 16;
+    let header: HeaderRaw = bytemuck::pod_read_unaligned(&bytes[..size_of::<HeaderRaw>()]);
+    let r = header.sections[SECTION_COUNT - 1];
+    let data = bytes[r.offset as usize..(r.offset + r.size) as usize].to_vec();
+    moved.truncate(r.offset as usize);
+    moved.extend([0; SECTION_ALIGN as usize]);
+    moved.extend(&data);
+    moved.resize(align(moved.len() as u64) as usize, 0);
+    let offset = r.offset + SECTION_ALIGN;
+    moved[last..last + 8].copy_from_slice(&offset.to_le_bytes());
+    let n = moved.len() as u64;
+    moved[file_size..file_size + 8].copy_from_slice(&n.to_le_bytes());
+    let error = LensLayout::from_bytes(&resealed(moved), Path::new("moved.lens")).unwrap_err();
+    assert!(error.to_string().contains("misplaced"), "{error}");
+}

@@ -56,9 +56,6 @@ impl LensLayout {
     }
 }
 
-fn align(x: u64) -> u64 {
-    x.div_ceil(SECTION_ALIGN) * SECTION_ALIGN
-}
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {

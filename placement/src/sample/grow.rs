@@ -5,7 +5,8 @@
 //! boundaries a random start leaves.
 
 use super::hex::OFF_SURFACE;
-use crate::grid::{CellMap, Sites};
+use crate::grid::CellMap;
+use crate::sites::Sites;
 use crate::surface::{ClosestPoint, Surface, SurfacePoint};
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};

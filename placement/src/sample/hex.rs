@@ -5,7 +5,7 @@
 //! allows: pentagon/heptagon defects remain only where curvature forces them (and along the rare
 //! grain boundary the start leaves).
 
-use crate::grid::Sites;
+use crate::sites::Sites;
 use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfacePoint};
 use rayon::prelude::*;
 

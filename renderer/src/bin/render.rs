@@ -3,7 +3,7 @@
 
 use clap::Parser;
 use glam::DVec3;
-use renderer::{args, Backend, Camera, JobError, Method, Optics, Preset, RenderError, RenderJob};
+use renderer::{parse, Backend, Camera, JobError, Method, Optics, Preset, RenderError, RenderJob};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,16 +24,16 @@ struct Args {
     #[arg(short, long, value_name = "OUT.png")]
     output: PathBuf,
     /// Image size: WxH, or one number for a square.
-    #[arg(long, default_value = "512", value_parser = args::parse_size)]
+    #[arg(long, default_value = "512", value_parser = parse::parse_size)]
     size: (u32, u32),
     /// Camera position (world units) [default: on the eye's mean axis, framing it].
-    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse::parse_vec3, allow_hyphen_values = true)]
     look_from: Option<DVec3>,
     /// Point the camera looks at [default: the centre of the lenses].
-    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse::parse_vec3, allow_hyphen_values = true)]
     look_at: Option<DVec3>,
     /// Camera up direction [default: +z, or +y when looking along z].
-    #[arg(long, value_parser = args::parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse::parse_vec3, allow_hyphen_values = true)]
     up: Option<DVec3>,
     /// Vertical field of view in degrees.
     #[arg(long, default_value_t = Camera::DEFAULT_FOV)]
@@ -48,13 +48,13 @@ struct Args {
     #[arg(long, default_value_t = Optics::DEFAULT.rhabdom)]
     rhabdom: f64,
     /// Pigment colour, linear R,G,B in [0, 1].
-    #[arg(long, value_parser = args::parse_color)]
+    #[arg(long, value_parser = parse::parse_color)]
     pigment: Option<[f32; 3]>,
     /// Equirectangular environment image (PNG, z up) seen in reflections and by rays leaving the eye.
     #[arg(long, value_name = "FILE")]
     env: Option<PathBuf>,
     /// Environment colour, linear R,G,B in [0, 1].
-    #[arg(long, value_parser = args::parse_color)]
+    #[arg(long, value_parser = parse::parse_color)]
     env_color: Option<[f32; 3]>,
     /// Quality preset: fast | balanced | high (GPU) | exact (the CPU reference tracer). The
     /// options below override single knobs of it.
@@ -83,7 +83,7 @@ struct Args {
     #[arg(long, default_value = "hashed", value_parser = ["hashed", "uv-grid"])]
     method: String,
     /// Grid cells along u and v for --method uv-grid [default: the layout's mean lens spacing].
-    #[arg(long, value_name = "NU,NV", value_parser = args::parse_cells)]
+    #[arg(long, value_name = "NU,NV", value_parser = parse::parse_cells)]
     uv_grid: Option<(u32, u32)>,
     /// Write per-lens statistics (id,px,py,pixels,brightness) as CSV here.
     #[arg(long, value_name = "CSV")]
@@ -95,6 +95,10 @@ struct Args {
     #[arg(long, value_name = "FRAMES")]
     bench: Option<usize>,
 }
+
+/// What to do without a GPU adapter, after the error.
+const NO_ADAPTER_HINT: &str = "; install a Vulkan driver (on Linux without a GPU: \
+    apt-get install mesa-vulkan-drivers libvulkan1) or set WGPU_BACKEND";
 
 fn main() -> ExitCode {
     let args = Args::parse();
@@ -176,7 +180,12 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(error) => {
-            eprintln!("error: {error}");
+            // The library says what failed; how to install a driver is the command line's to say.
+            let hint = match error {
+                JobError::Render(RenderError::NoAdapter(_)) => NO_ADAPTER_HINT,
+                _ => "",
+            };
+            eprintln!("error: {error}{hint}");
             // Bad input is 2; a GPU or internal failure is 1.
             let input = matches!(
                 error,

@@ -1,5 +1,6 @@
-//! Parsers for the command-line forms `render` and `viewer` share: `X,Y,Z`, `R,G,B`, `NU,NV`,
-//! `WxH`. Each returns a message naming the text it could not read.
+//! The text forms of vectors, colours, cell counts and sizes — `X,Y,Z`, `R,G,B`, `NU,NV`, `WxH` —
+//! that `render`'s flags and the viewer's flags and fields share. Each returns a message naming
+//! the text it could not read.
 
 use glam::DVec3;
 
