@@ -277,11 +277,13 @@ fn viewer_window_gets(args: &str, steps: &str) -> (Option<i32>, String) {
     let script = format!(
         r#"{viewer} {args} 2> "$ERR" &
 pid=$!
-for i in $(seq 1 100); do
+# The window can take a while to appear when the other tests load the machine: up to 30 s.
+for i in $(seq 1 300); do
   w=$(xdotool search --pid $pid 2>/dev/null | head -1)
   [ -n "$w" ] && break
   sleep 0.1
 done
+[ -n "$w" ] || {{ kill -9 $pid; exit 92; }}
 sleep 1
 {steps} || exit 90
 for i in $(seq 1 300); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
@@ -304,6 +306,7 @@ wait $pid"#,
         "xdotool failed (apt-get install xdotool): {run:?}"
     );
     assert_ne!(code, Some(91), "the viewer did not end");
+    assert_ne!(code, Some(92), "the viewer's window did not appear within 30 s");
     (code, std::fs::read_to_string(&err).unwrap_or_default())
 }
 
