@@ -206,6 +206,14 @@ fn bad_lens_files_are_refused_naming_the_file_and_line() {
         None,
         "file holds 2 eyes",
     );
+    // The command line names the flag that chooses (the library does not).
+    assert_refused(
+        d,
+        "sparse.eye",
+        &with(99, "30 30 0 0 0 1 0.04 0.2"),
+        None,
+        "(--eye left|right|all)",
+    );
     // Within 3 spacings of the patch (the same eye) but 2.5 from its nearest lens.
     let sparse = format!("{}\n-2.5 0 -0.6 0 0 1 0.04 0.2", patch.join("\n"));
     assert_refused(

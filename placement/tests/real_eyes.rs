@@ -73,13 +73,12 @@ fn every_bee_file_splits_into_two_eyes_that_each_bake_onto_a_disc_without_folds(
 #[test]
 fn a_file_of_two_eyes_asks_which_and_all_keeps_both_in_file_order() {
     let path = bee("BT_77973");
-    let err = bake_points(&path, &BakeOptions::DEFAULT, &mut |_| {})
-        .unwrap_err()
-        .to_string();
+    let err = bake_points(&path, &BakeOptions::DEFAULT, &mut |_| {}).unwrap_err();
     assert!(
-        err.contains("holds 2 eyes") && err.contains("--eye left|right|all"),
+        matches!(err, placement::BakeError::WhichEye { eyes: 2, wanted: EyeChoice::Only, .. }),
         "{err}"
     );
+    assert!(err.to_string().contains("holds 2 eyes"), "{err}");
     let baked = bake_points(&path, &options(EyeChoice::All), &mut |_| {}).unwrap();
     assert_eq!(baked.layout.lenses.len(), 2 * 1889);
     assert_eq!(baked.report.eyes.len(), 2);

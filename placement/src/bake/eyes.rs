@@ -96,10 +96,6 @@ pub(super) fn choose(
             .collect::<Vec<_>>()
             .join("; ")
     };
-    let options_error = |detail: String| BakeError::Options {
-        path: path.into(),
-        detail,
-    };
     let two = groups.len() == 2;
     let sides = two.then(|| {
         if centroid(&groups[0]).x <= centroid(&groups[1]).x {
@@ -115,21 +111,22 @@ pub(super) fn choose(
     let picked: Vec<usize> = match choice {
         EyeChoice::Only if groups.len() == 1 => vec![0],
         EyeChoice::Only => {
-            return Err(options_error(format!(
-                "the file holds {} eyes ({}): choose with --eye left|right|all",
-                groups.len(),
-                describe()
-            )))
+            return Err(BakeError::WhichEye {
+                path: path.into(),
+                wanted: choice,
+                eyes: groups.len(),
+                found: describe(),
+            })
         }
         EyeChoice::All => (0..groups.len()).collect(),
         EyeChoice::Left | EyeChoice::Right => {
             let Some(s) = sides else {
-                return Err(options_error(format!(
-                    "--eye {} needs a file of two eyes; this one holds {} ({})",
-                    choice.name(),
-                    groups.len(),
-                    describe()
-                )));
+                return Err(BakeError::WhichEye {
+                    path: path.into(),
+                    wanted: choice,
+                    eyes: groups.len(),
+                    found: describe(),
+                });
             };
             vec![s.iter().position(|n| *n == choice.name()).unwrap_or(0)]
         }

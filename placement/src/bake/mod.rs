@@ -168,6 +168,16 @@ pub enum BakeError {
         line: usize,
         first_line: usize,
     },
+    /// A file of several eyes without a choice, or a choice of side that needs two eyes.
+    #[error("{}: {}", path.display(), which_eye(*wanted, *eyes, found))]
+    WhichEye {
+        path: PathBuf,
+        wanted: EyeChoice,
+        /// How many eyes the file holds.
+        eyes: usize,
+        /// Each eye: its lenses, first line and centroid.
+        found: String,
+    },
     /// Imported lenses that make no eye surface.
     #[error("{}: {}{source}", path.display(), line.map(|l| format!("line {l}: ")).unwrap_or_default())]
     Eye {
@@ -175,6 +185,16 @@ pub enum BakeError {
         line: Option<usize>,
         source: ReconstructError,
     },
+}
+
+fn which_eye(wanted: EyeChoice, eyes: usize, found: &str) -> String {
+    match wanted {
+        EyeChoice::Only => format!("the file holds {eyes} eyes ({found}): choose one, or all"),
+        side => format!(
+            "the {} eye needs a file of two eyes; this one holds {eyes} ({found})",
+            side.name()
+        ),
+    }
 }
 
 /// Progress of a long stage, for a progress bar.

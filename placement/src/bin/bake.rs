@@ -203,7 +203,12 @@ fn main() -> ExitCode {
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            // The flag that answers the library's question is the command line's to name.
+            let hint = match error.downcast_ref::<BakeError>() {
+                Some(BakeError::WhichEye { .. }) => " (--eye left|right|all)",
+                _ => "",
+            };
+            eprintln!("error: {error:#}{hint}");
             // Bad input is 2; anything else (an internal failure) is 1.
             let input = error.downcast_ref::<BakeError>().is_some()
                 || error.downcast_ref::<OutputError>().is_some();
