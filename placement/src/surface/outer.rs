@@ -33,7 +33,7 @@ pub struct OuterOptions {
     /// that a wall seen edge-on (the eye's base, from the side) is not. Default value: `10`.
     pub grazing_degrees: f64,
     /// The thickest solid, as its median wall-to-wall distance over the fitted sphere's radius,
-    /// that counts as a shell. Default value: `1.0` (the Drosophila `LEye.stl` measures 0.3; a
+    /// that counts as a shell. Default value: `1.0` (the Drosophila `LEye.stl` measures 0.37; a
     /// ball 2).
     pub max_thickness: f64,
     /// Largest patch of inner faces inside the outer side that is put back, as a fraction of the
