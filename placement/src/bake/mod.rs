@@ -742,8 +742,14 @@ fn bake_with(
         }
     };
 
-    let (points, axes, radii, coincident) =
-        drop_coincident(points, axes, radii, 1e-9 * spacing);
+    // Only placed lenses may go: an imported or directed lens is the file's, and the layout keeps
+    // the file's lenses one for one (a coincident pair is refused by the validation below).
+    let placed = matches!(options.placement, Placement::Poisson | Placement::Hex);
+    let (points, axes, radii, coincident) = if placed {
+        drop_coincident(points, axes, radii, 1e-9 * spacing)
+    } else {
+        (points, axes, radii, 0)
+    };
     if coincident > 0 {
         surface.repairs.push(format!(
             "{coincident} lens(es) came to the same point as another (at a fold of the mesh); dropped them"

@@ -155,18 +155,15 @@ pub fn place_stretched(surface: &Surface, directions: &[DVec3]) -> Option<Vec<(S
     let (u, v) = axis.any_orthonormal_pair();
     let field = rim_angles(directions.iter().map(|d| d.normalize_or_zero()), axis, u, v)?;
     let rim = rim_angles(surface.positions.iter().map(|&p| g(p)), axis, u, v)?;
+    // The median angle to the nearest other direction, through a grid over the unit vectors (the
+    // chord c between two of them spans the angle 2 asin(c / 2)).
     let spacing = {
-        let mut nearest: Vec<f64> = directions
-            .par_iter()
-            .map(|a| {
-                directions
-                    .iter()
-                    .filter(|b| *b != a)
-                    .map(|b| a.normalize_or_zero().dot(b.normalize_or_zero()))
-                    .fold(-1.0, f64::max)
-                    .clamp(-1.0, 1.0)
-                    .acos()
-            })
+        let unit: Vec<DVec3> = directions.iter().map(|d| d.normalize_or_zero()).collect();
+        let grid = crate::grid::PointGrid::new(&unit, (4.0 / unit.len().max(1) as f64).sqrt());
+        let mut nearest: Vec<f64> = (0..unit.len())
+            .into_par_iter()
+            .filter_map(|i| grid.nearest(&unit, unit[i], None, Some(i as u32), 2.0))
+            .map(|(_, chord)| 2.0 * (0.5 * chord).min(1.0).asin())
             .collect();
         nearest.sort_by(f64::total_cmp);
         nearest.get(nearest.len() / 2).copied().unwrap_or(0.0)
