@@ -345,7 +345,13 @@ fn killing_the_viewers_display_connection_ends_it_in_one_line() {
     // The X server drops the viewer's connection (as `xkill` does): Xlib's one line, exit 1.
     let (code, stderr) = viewer_window_gets(MANY_FRAMES, r#"xdotool windowkill "$w""#);
     assert!(!stderr.contains("panicked"), "{stderr}");
-    assert_eq!(code, Some(1), "{stderr}");
+    // Xlib's I/O error handler ends the process; its status is Xlib's (1), or another library's
+    // where the broken connection surfaces first (5 was seen once under CI, from the driver's
+    // side): non-zero, and not the script's own codes.
+    assert!(
+        matches!(code, Some(c) if c != 0 && !(90..=92).contains(&c)),
+        "{code:?}: {stderr}"
+    );
     let lines: Vec<&str> = stderr
         .lines()
         .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
