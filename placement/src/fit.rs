@@ -17,7 +17,10 @@ fn least_squares<const N: usize>(rows: impl Iterator<Item = ([f64; N], f64)>) ->
             b[i] += row[i] * rhs;
         }
     }
-    let scale = (0..N).map(|i| m[i][i].abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let scale = (0..N)
+        .map(|i| m[i][i].abs())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
     for col in 0..N {
         let pivot = (col..N).max_by(|&a, &c| m[a][col].abs().total_cmp(&m[c][col].abs()))?;
         if m[pivot][col].abs() < 1e-12 * scale {
@@ -140,14 +143,22 @@ mod tests {
         let e = fit_ellipsoid(&points).unwrap();
         assert!(e.centre.distance(centre) < 1e-9, "{}", e.centre);
         let expected = DMat3::from_diagonal(1.0 / (radii * radii));
-        assert!((e.m - expected).to_cols_array().iter().all(|v| v.abs() < 1e-9));
+        assert!((e.m - expected)
+            .to_cols_array()
+            .iter()
+            .all(|v| v.abs() < 1e-9));
         for d in [DVec3::Z, DVec3::new(0.3, -0.2, 0.9).normalize()] {
             let p = e.point_facing(d);
             let normal = (e.m * (p - e.centre)).normalize();
             assert!(normal.distance(d) < 1e-12);
             assert!((((p - e.centre) / radii).length() - 1.0).abs() < 1e-12);
         }
-        let sphere = fit_sphere(&points.iter().map(|p| (*p - centre) / radii).collect::<Vec<_>>());
+        let sphere = fit_sphere(
+            &points
+                .iter()
+                .map(|p| (*p - centre) / radii)
+                .collect::<Vec<_>>(),
+        );
         let (c, r) = sphere.unwrap();
         assert!(c.length() < 1e-9 && (r - 1.0).abs() < 1e-9);
     }

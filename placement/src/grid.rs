@@ -121,7 +121,9 @@ impl PointGrid {
     /// points within `radius`; the caller tests distance).
     pub fn for_each_candidate(&self, p: DVec3, radius: f64, mut f: impl FnMut(u32)) {
         let lo = self.coords(p - DVec3::splat(radius)).map(|c| c.max(0));
-        let hi = self.coords(p + DVec3::splat(radius)).map(|c| c.min(KEY_MAX));
+        let hi = self
+            .coords(p + DVec3::splat(radius))
+            .map(|c| c.min(KEY_MAX));
         // A box of more cells than are occupied (points scattered over a huge extent, as hostile
         // input has them) is searched through the occupied cells instead: never more work than
         // the points themselves.
@@ -130,7 +132,9 @@ impl PointGrid {
             for (&key, &(s, e)) in &self.cells {
                 let c = unpack(key);
                 if (0..3).all(|k| lo[k] <= c[k] && c[k] <= hi[k]) {
-                    self.order[s as usize..e as usize].iter().for_each(|&i| f(i));
+                    self.order[s as usize..e as usize]
+                        .iter()
+                        .for_each(|&i| f(i));
                 }
             }
             return;

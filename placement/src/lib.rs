@@ -48,8 +48,8 @@ mod surface;
 mod voronoi;
 
 pub use bake::{
-    bake, bake_mesh, bake_points, BakeError, BakeOptions, BakeReport, Baked, EyeChoice, EyeReport,
-    DirectionMap, OuterSideReport, Placement, Progress, Target,
+    bake, bake_mesh, bake_points, BakeError, BakeOptions, BakeReport, Baked, DirectionMap,
+    EyeChoice, EyeReport, OuterSideReport, Placement, Progress, Target,
 };
 pub use export::{
     compound_ray_eye, gltf_eye, EyeExportOptions, GltfError, GltfOptions, Instancing, Layers,
@@ -71,8 +71,8 @@ pub use reconstruct::{
 };
 pub use sample::{
     eliminate, grow_lattice, is_eye_file, parse_lenses, place_by_directions, place_stretched,
-    read_lenses,
-    relax_hex, spread, HexOptions, HexStats, ImportError, ImportedLens, PoissonOptions,
+    read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError, ImportedLens,
+    PoissonOptions,
 };
 pub use seams::{
     seam_score, uv_distorted_vertices, uv_seam_edges, SeamScore, UvFeatures, DISTORTION,

@@ -28,7 +28,6 @@ pub const RHABDOM_COLOR: [f32; 3] = [0.01, 0.01, 0.012];
 /// Linear RGB of the constant environment the eye sits in: a pale sky.
 pub const ENVIRONMENT_COLOR: [f32; 3] = [0.60, 0.65, 0.72];
 
-
 /// The ommatidium that exports describe to other tools: one ball lens, its pigment layer and its
 /// rhabdom.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -31,12 +31,7 @@ impl Sites {
     }
 
     /// The tangent-plane Voronoi cell of site `i`, searching from `search` out to four times it.
-    pub fn cell(
-        &self,
-        i: usize,
-        boundary: Option<&BoundaryIndex>,
-        search: f64,
-    ) -> TangentCell {
+    pub fn cell(&self, i: usize, boundary: Option<&BoundaryIndex>, search: f64) -> TangentCell {
         tangent_cell(
             i as u32,
             &self.positions,

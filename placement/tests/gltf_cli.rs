@@ -24,7 +24,12 @@ fn validate(files: &[&Path]) -> Vec<serde_json::Value> {
         .lines()
         .map(|l| serde_json::from_str(l).expect("one JSON report a line"))
         .collect();
-    assert_eq!(reports.len(), files.len(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        reports.len(),
+        files.len(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     reports
 }
 
@@ -35,9 +40,24 @@ fn exported_eyes_pass_the_khronos_validator() {
     let hemisphere = assets().join("hemisphere.obj");
     let bee = assets().join("real/bees/AM_60185-real.eye");
     let runs: [(&[&str], &str); 3] = [
-        (&[hemisphere.to_str().unwrap(), "--count", "800"], "placed.glb"),
-        (&[hemisphere.to_str().unwrap(), "--count", "300", "--gltf-instances", "nodes"], "nodes.glb"),
-        (&["--lenses", bee.to_str().unwrap(), "--eye", "left"], "bee.glb"),
+        (
+            &[hemisphere.to_str().unwrap(), "--count", "800"],
+            "placed.glb",
+        ),
+        (
+            &[
+                hemisphere.to_str().unwrap(),
+                "--count",
+                "300",
+                "--gltf-instances",
+                "nodes",
+            ],
+            "nodes.glb",
+        ),
+        (
+            &["--lenses", bee.to_str().unwrap(), "--eye", "left"],
+            "bee.glb",
+        ),
     ];
     for (args, glb) in runs {
         let layout = d(&glb.replace(".glb", ".lens"));
@@ -60,7 +80,8 @@ fn exported_eyes_pass_the_khronos_validator() {
         for info in report["info_messages"].as_array().unwrap() {
             let info = info.as_str().unwrap();
             assert!(
-                info == "UNSUPPORTED_EXTENSION /extensionsUsed/3" || info.starts_with("UNUSED_OBJECT /accessors/"),
+                info == "UNSUPPORTED_EXTENSION /extensionsUsed/3"
+                    || info.starts_with("UNUSED_OBJECT /accessors/"),
                 "{report}"
             );
         }
@@ -69,9 +90,21 @@ fn exported_eyes_pass_the_khronos_validator() {
     assert_eq!(reports[1]["infos"], 0, "{}", reports[1]);
     assert_eq!(reports[1]["hints"], 0, "{}", reports[1]);
     let used = |i: usize| reports[i]["extensions"].to_string();
-    assert!(used(0).contains("EXT_mesh_gpu_instancing"), "{}", reports[0]);
-    assert!(!used(1).contains("EXT_mesh_gpu_instancing"), "{}", reports[1]);
-    for ext in ["KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_volume"] {
+    assert!(
+        used(0).contains("EXT_mesh_gpu_instancing"),
+        "{}",
+        reports[0]
+    );
+    assert!(
+        !used(1).contains("EXT_mesh_gpu_instancing"),
+        "{}",
+        reports[1]
+    );
+    for ext in [
+        "KHR_materials_transmission",
+        "KHR_materials_ior",
+        "KHR_materials_volume",
+    ] {
         assert!(used(2).contains(ext), "{}", reports[2]);
     }
 }
@@ -92,6 +125,9 @@ fn an_export_that_cannot_be_written_leaves_nothing() {
     ]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let message = stderr(&out);
-    assert!(message.contains("eye.glb") && message.lines().count() == 1, "{message}");
+    assert!(
+        message.contains("eye.glb") && message.lines().count() == 1,
+        "{message}"
+    );
     assert!(!layout.exists());
 }

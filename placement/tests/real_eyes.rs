@@ -75,7 +75,14 @@ fn a_file_of_two_eyes_asks_which_and_all_keeps_both_in_file_order() {
     let path = bee("BT_77973");
     let err = bake_points(&path, &BakeOptions::DEFAULT, &mut |_| {}).unwrap_err();
     assert!(
-        matches!(err, placement::BakeError::WhichEye { eyes: 2, wanted: EyeChoice::Only, .. }),
+        matches!(
+            err,
+            placement::BakeError::WhichEye {
+                eyes: 2,
+                wanted: EyeChoice::Only,
+                ..
+            }
+        ),
         "{err}"
     );
     assert!(err.to_string().contains("holds 2 eyes"), "{err}");
@@ -165,14 +172,23 @@ fn a_micro_ct_eye_keeps_its_outer_side_by_itself() {
         ..BakeOptions::DEFAULT.with_count(500)
     };
     let baked = placement::bake_mesh(&mesh, &options, &mut |_| {}).unwrap();
-    let outer = baked.report.outer_side.expect("a closed mesh's outer side kept");
+    let outer = baked
+        .report
+        .outer_side
+        .expect("a closed mesh's outer side kept");
     assert!(outer.kept < outer.faces);
     assert!((0.5..0.65).contains(&outer.area_kept), "{outer:?}");
-    assert!(baked.report.warnings().iter().any(|r| r.contains("kept its outer side")));
-    assert_eq!(baked.report.packing.open_cells, 0, "no lens at the rim's fold");
-    let backward = |layout: &placement::LensLayout| {
-        layout.lenses.iter().filter(|l| l.axis[1] < -0.8).count()
-    };
+    assert!(baked
+        .report
+        .warnings()
+        .iter()
+        .any(|r| r.contains("kept its outer side")));
+    assert_eq!(
+        baked.report.packing.open_cells, 0,
+        "no lens at the rim's fold"
+    );
+    let backward =
+        |layout: &placement::LensLayout| layout.lenses.iter().filter(|l| l.axis[1] < -0.8).count();
     assert_eq!(backward(&baked.layout), 0);
 
     let whole = BakeOptions {
@@ -196,7 +212,9 @@ fn a_map_wider_than_the_eye_is_stretched_over_it_rim_to_rim() {
     let exact = BakeOptions::DEFAULT.with_placement(placement::Placement::Directions(
         directions_file(&dir, &dirs),
     ));
-    let err = placement::bake_mesh(&mesh, &exact, &mut |_| {}).unwrap_err().to_string();
+    let err = placement::bake_mesh(&mesh, &exact, &mut |_| {})
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("directions are not covered"), "{err}");
     let stretched = BakeOptions {
         direction_map: placement::DirectionMap::Stretched,
@@ -207,7 +225,10 @@ fn a_map_wider_than_the_eye_is_stretched_over_it_rim_to_rim() {
     let mut order: Vec<(f64, f64)> = Vec::new();
     for (i, d) in dirs.iter().enumerate() {
         let c = baked.layout.world_center(i);
-        assert!((c.length() - 1.0).abs() < 2e-3, "lens {i} off the dome: {c}");
+        assert!(
+            (c.length() - 1.0).abs() < 2e-3,
+            "lens {i} off the dome: {c}"
+        );
         assert!(polar(c) < 50.0, "lens {i} beyond the rim: {}°", polar(c));
         let a = glam::Vec3::from(baked.layout.lenses[i].axis).as_dvec3();
         assert!(a.distance(*d) < 1e-6, "the axis is the direction");
@@ -217,11 +238,25 @@ fn a_map_wider_than_the_eye_is_stretched_over_it_rim_to_rim() {
     // rim is read in 10° bins of azimuth, so neighbours in different bins may trade places by less
     // than half the lens spacing (here 4.5°).
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let worst = order.windows(2).map(|w| w[0].1 - w[1].1).fold(f64::MIN, f64::max);
-    assert!(worst < 2.0, "order broken by {worst}°: {:?}", &order[order.len() - 10..]);
+    let worst = order
+        .windows(2)
+        .map(|w| w[0].1 - w[1].1)
+        .fold(f64::MIN, f64::max);
+    assert!(
+        worst < 2.0,
+        "order broken by {worst}°: {:?}",
+        &order[order.len() - 10..]
+    );
     let outermost = order.last().unwrap().1;
-    assert!((44.0..50.0).contains(&outermost), "outermost lens at {outermost}°");
-    assert!(baked.report.packing.nn_cv < 0.2, "{}", baked.report.packing.nn_cv);
+    assert!(
+        (44.0..50.0).contains(&outermost),
+        "outermost lens at {outermost}°"
+    );
+    assert!(
+        baked.report.packing.nn_cv < 0.2,
+        "{}",
+        baked.report.packing.nn_cv
+    );
 
     // Within the eye's reach nothing is stretched: on the hemisphere, each lens sits where the
     // normal is its direction.
@@ -229,9 +264,9 @@ fn a_map_wider_than_the_eye_is_stretched_over_it_rim_to_rim() {
     let inside = directions(200, 1.0);
     let options = BakeOptions {
         direction_map: placement::DirectionMap::Stretched,
-        ..BakeOptions::DEFAULT.with_placement(placement::Placement::Directions(
-            directions_file(&dir, &inside),
-        ))
+        ..BakeOptions::DEFAULT.with_placement(placement::Placement::Directions(directions_file(
+            &dir, &inside,
+        )))
     };
     let baked = placement::bake_mesh(&hemisphere, &options, &mut |_| {}).unwrap();
     for (i, d) in inside.iter().enumerate() {
@@ -261,5 +296,8 @@ fn buchners_axes_land_on_the_micro_ct_eye() {
     assert!(p.nn_cv < 0.3 && p.coverage > 0.9, "{p:?}");
     assert!(baked.layout.lenses.iter().all(|l| l.axis[1] > -0.8));
     let median = baked.report.direction_median_degrees.unwrap();
-    assert!(median < 20.0, "axes {median}° from the scan's normals at the median");
+    assert!(
+        median < 20.0,
+        "axes {median}° from the scan's normals at the median"
+    );
 }

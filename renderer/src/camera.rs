@@ -88,4 +88,50 @@ impl Camera {
             (1.0 - y) * 0.5 * height as f64,
         ))
     }
+
+    /// The rays through this camera's pixels for a `width × height` image, relative to `origin`
+    /// (the layout's, as the GPU works).
+    pub fn pixel_rays(&self, origin: DVec3, width: u32, height: u32) -> PixelRays {
+        let (right, up, forward) = self.basis();
+        PixelRays {
+            eye: self.from - origin,
+            right,
+            up,
+            forward,
+            tan: (0.5 * self.fov.to_radians()).tan(),
+            aspect: width as f64 / height as f64,
+            width: width as f64,
+            height: height as f64,
+        }
+    }
+}
+
+/// Camera rays through pixel positions, as the shaders' `camera_ray` makes them.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelRays {
+    eye: DVec3,
+    right: DVec3,
+    up: DVec3,
+    forward: DVec3,
+    tan: f64,
+    aspect: f64,
+    width: f64,
+    height: f64,
+}
+
+impl PixelRays {
+    /// Where every ray starts: the camera, relative to the origin the rays were made for.
+    pub fn eye(&self) -> DVec3 {
+        self.eye
+    }
+
+    /// Unit direction through pixel position (x, y) (x right, y down, pixel centres at +0.5).
+    pub fn dir(&self, x: f64, y: f64) -> DVec3 {
+        let ndc_x = x / self.width * 2.0 - 1.0;
+        let ndc_y = 1.0 - y / self.height * 2.0;
+        (self.forward
+            + self.right * (ndc_x * self.tan * self.aspect)
+            + self.up * (ndc_y * self.tan))
+            .normalize()
+    }
 }

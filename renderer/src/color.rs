@@ -31,3 +31,15 @@ pub fn luminance(rgba: &[u8]) -> f64 {
     let [r, g, b] = [0, 1, 2].map(|k| decode_srgb(rgba[k]));
     0.2126 * r + 0.7152 * g + 0.0722 * b
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_round_trips_every_code() {
+        for v in 0..=255u8 {
+            assert_eq!(encode_srgb(decode_srgb(v)), v);
+        }
+    }
+}

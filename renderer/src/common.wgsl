@@ -76,10 +76,8 @@ override NEIGHBOUR_RHABDOMS: bool = true;
 // How many of the first lens's reflections are traced as second paths (0, 1: internal, 2: both).
 override TRACED_REFLECTIONS: u32 = 1u;
 
-const NO_LENS: u32 = 0xffffffffu;
-// A facet (facets.wgsl) that is the pigment layer around a lens rather than its sphere: bit 31 of
-// the lens id.
-const FLOOR_FACET: u32 = 0x80000000u;
+// NO_LENS, FLOOR_FACET, FLOOR_REACH and the other constants shared with Rust come before this
+// file, generated from `wgsl.rs`.
 const INFINITY: f32 = 3.0e38;
 
 // Unpolarised Fresnel reflectance for a ray meeting a surface at cos_i, from index n1 into n2.
@@ -94,10 +92,15 @@ fn fresnel(cos_i: f32, n1: f32, n2: f32) -> f32 {
     return 0.5 * (rs * rs + rp * rp);
 }
 
+// The foot of the axis of `lens` on its pigment layer, `depth` radii behind the centre.
+fn pigment_foot(lens: Lens) -> vec3<f32> {
+    return lens.center - lens.axis * (globals.depth * lens.radius);
+}
+
 // Distance along the ray to the pigment plane of `lens`, or INFINITY when the ray moves away from it.
 fn plane_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
     let facing = dot(dir, lens.axis);
-    let t = dot(lens.center - lens.axis * (globals.depth * lens.radius) - origin, lens.axis) / facing;
+    let t = dot(pigment_foot(lens) - origin, lens.axis) / facing;
     return select(INFINITY, t, facing < -1e-6 && t >= 0.0);
 }
 
@@ -119,22 +122,17 @@ fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> vec2
     return vec2<f32>(select(INFINITY, -b - s, -b - s > t_min), approach);
 }
 
-// A camera ray that passes between the spheres sees the pigment layer where it crosses a lens's
-// pigment plane within this many lens spacings of that lens's axis: the disk of pigment layer each
-// lens brings to the facet pass (facets.wgsl), and the floor of a walk (hashed.wgsl).
-const FLOOR_REACH: f32 = 1.0;
 // Where the ray crosses the pigment plane of `lens` within FLOOR_REACH spacings of its axis
 // (INFINITY if it does not: it passed outside the eye there).
 fn floor_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
     let t = plane_t(origin, dir, lens);
-    let foot = lens.center - lens.axis * (globals.depth * lens.radius);
-    return select(INFINITY, t, t < INFINITY && distance(origin + dir * t, foot) < FLOOR_REACH * lens.spacing);
+    return select(INFINITY, t, t < INFINITY && distance(origin + dir * t, pigment_foot(lens)) < FLOOR_REACH * lens.spacing);
 }
 
 // Whether point `q` of a pigment layer lies on the rhabdom disk of `lens`: within the disk's radius
 // of the lens axis, and within a lens radius of the axis's foot on the layer.
 fn on_rhabdom(q: vec3<f32>, lens: Lens) -> bool {
-    let v = q - (lens.center - lens.axis * (globals.depth * lens.radius));
+    let v = q - pigment_foot(lens);
     let along = dot(v, lens.axis);
     return abs(along) <= lens.radius && length(v - lens.axis * along) < globals.rhabdom * lens.spacing;
 }
@@ -180,7 +178,7 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
     }
     var d = refract(dir, n, 1.0 / globals.ior);
     var q = p;
-    for (var bounce = 0u; bounce < 4u; bounce = bounce + 1u) {
+    for (var bounce = 0u; bounce < LENS_BOUNCES; bounce = bounce + 1u) {
         let chord = -2.0 * dot(q - lens.center, d);
         q = q + d * max(chord, 0.0);
         let m = normalize(q - lens.center);

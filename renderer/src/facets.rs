@@ -6,8 +6,9 @@
 use crate::frame::{both_faces, nearest_kept, render_target, Prepass, DEPTH_FORMAT, FACET_FORMAT};
 use crate::gpu::Gpu;
 
-/// The facet pass's shader: the shared optics, then the pass.
-pub const FACETS_WGSL: &str = concat!(include_str!("common.wgsl"), include_str!("facets.wgsl"));
+/// The facet pass's shader: [`crate::COMMON_WGSL`], then the pass.
+pub static FACETS_WGSL: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| crate::wgsl::with_common(include_str!("facets.wgsl")));
 
 /// Vertices a lens draws: two quads of two triangles.
 const VERTICES_PER_LENS: u32 = 12;
@@ -46,7 +47,7 @@ impl FacetPass {
         let device = &gpu.device;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("facets"),
-            source: wgpu::ShaderSource::Wgsl(FACETS_WGSL.into()),
+            source: wgpu::ShaderSource::Wgsl(FACETS_WGSL.as_str().into()),
         });
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,

@@ -36,7 +36,7 @@ fn vs_facet(@builtin(vertex_index) vertex: u32, @builtin(instance_index) id: u32
     let r2 = lens.radius * lens.radius;
     var half = select(0.0, OUTLINE_MARGIN * lens.radius * sqrt(d2 / (d2 - r2)), d2 > r2);
     if (part == 1u) {
-        centre = lens.center - lens.axis * (globals.depth * lens.radius);
+        centre = pigment_foot(lens);
         normal = lens.axis;
         half = FLOOR_REACH * lens.spacing;
     }
@@ -59,7 +59,7 @@ struct Facet {
 @fragment
 fn fs_facet(in: FacetVertex) -> Facet {
     let pixel = vec2<u32>(in.clip.xy);
-    atomicAdd(&facet_tests[pixel.x + pixel.y * u32(globals.width)], select(1u, 0x10000u, in.part == 1u));
+    atomicAdd(&facet_tests[pixel.x + pixel.y * u32(globals.width)], select(1u, 1u << DISK_TESTS_SHIFT, in.part == 1u));
     let dir = camera_ray(in.clip.xy);
     let lens = lenses[in.lens];
     let t = select(sphere_hit(globals.eye, dir, lens, 0.0).x, floor_t(globals.eye, dir, lens), in.part == 1u);

@@ -3,6 +3,7 @@
 
 use crate::gpu::{Gpu, RenderError};
 use crate::quality::Stages;
+use crate::wgsl::{NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT, WALK_TESTS_MASK};
 use std::collections::HashMap;
 use std::sync::Mutex;
 use wgpu::util::DeviceExt as _;
@@ -12,8 +13,7 @@ pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth3
 const INFO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 pub(crate) const FACET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
-/// `lens_ids` value of a pixel whose ray entered no lens of the layout.
-pub const NO_LENS: u32 = u32::MAX;
+pub use crate::wgsl::NO_LENS;
 
 /// A rendered image, rows top to bottom.
 pub struct Frame {
@@ -560,14 +560,12 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         Spheres::LayoutLenses => facets.clone(),
         Spheres::GridCells => vec![NO_LENS; facets.len()],
     };
-    // The shader packs walk tests in bits 0-15, reflection tests in 16-30, a non-finite colour
-    // in bit 31.
-    let walk_tests: Vec<u32> = packed.iter().map(|t| t & 0xffff).collect();
+    let walk_tests: Vec<u32> = packed.iter().map(|t| t & WALK_TESTS_MASK).collect();
     let tests = packed
         .iter()
-        .map(|t| (t & 0xffff) + ((t >> 16) & 0x7fff))
+        .map(|t| (t & WALK_TESTS_MASK) + ((t >> REFLECTION_TESTS_SHIFT) & REFLECTION_TESTS_MASK))
         .collect();
-    let non_finite_pixels = packed.iter().filter(|&&t| t >> 31 == 1).count();
+    let non_finite_pixels = packed.iter().filter(|&&t| t & NON_FINITE_BIT != 0).count();
     Ok(Frame {
         width,
         height,

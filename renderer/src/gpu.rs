@@ -31,6 +31,13 @@ pub enum RenderError {
         count: u32,
         limit: u32,
     },
+    /// More lenses than the facet ids can tell apart ([`crate::MAX_LENSES`]).
+    #[error("{path}: {count} lenses, more than the {limit} a render can tell apart")]
+    TooManyLenses {
+        path: String,
+        count: usize,
+        limit: u32,
+    },
     /// An image this GPU cannot draw in one pass.
     #[error("a {width}x{height} image is more than this GPU draws in one pass: 1 to {side} pixels a side and at most {pixels} pixels in all")]
     ImageSize {
@@ -46,7 +53,7 @@ pub enum RenderError {
     DeviceLost(String),
     /// The UV-grid method was asked for on a mesh without UVs.
     #[error(
-        "{path}: the mesh has no UVs, which --method uv-grid needs (the hashed method does not)"
+        "{path}: the mesh has no UVs, which the UV-grid method needs (the hashed method does not)"
     )]
     NoUvs { path: String },
     #[error("the GPU failed while rendering: {0}")]

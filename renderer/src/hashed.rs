@@ -12,10 +12,12 @@ use crate::neighbours::neighbour_lists;
 use crate::optics::Optics;
 use crate::quality::{Quality, Stages};
 use crate::raw::GlobalsRaw;
+use crate::wgsl::MAX_LENSES;
 use placement::{LensLayout, Section};
 
-/// The hashed method's shader: the shared optics, then the method.
-pub const HASHED_WGSL: &str = concat!(include_str!("common.wgsl"), include_str!("hashed.wgsl"));
+/// The hashed method's shader: [`crate::COMMON_WGSL`], then the method.
+pub static HASHED_WGSL: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| crate::wgsl::with_common(include_str!("hashed.wgsl")));
 
 /// The most lenses one hash cell may list: each ray tests every lens of every cell it walks, so a
 /// layout with lenses piled on one spot would stall the GPU (a real one resets the device).
@@ -63,7 +65,7 @@ impl HashedRenderer {
             pipelines: Pipelines::new(
                 gpu,
                 "hashed",
-                HASHED_WGSL,
+                HASHED_WGSL.as_str(),
                 &entries,
                 vec![vec3(&POSITION), vec3(&NORMAL)],
             ),
@@ -194,10 +196,23 @@ impl LayoutFrame {
     }
 }
 
+/// Refuses more lenses than a facet id can name ([`MAX_LENSES`]).
+fn check_lens_count(path: &str, count: usize) -> Result<(), RenderError> {
+    if count > MAX_LENSES as usize {
+        return Err(RenderError::TooManyLenses {
+            path: path.into(),
+            count,
+            limit: MAX_LENSES,
+        });
+    }
+    Ok(())
+}
+
 impl UploadedLayout {
     /// Uploads `layout`'s sections as they are; refuses a section larger than one storage binding
     /// may hold (`path` names the layout in the error).
     pub fn new(gpu: &Gpu, layout: &LensLayout, path: &str) -> Result<UploadedLayout, RenderError> {
+        check_lens_count(path, layout.lenses.len())?;
         let count = layout.hash.grid.max_cell_count;
         if count > MAX_CELL_LENSES {
             return Err(RenderError::TooDense {
@@ -307,5 +322,27 @@ pub fn globals(
         background: optics.background,
         _pad0: 0,
         grid: layout.grid,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wgsl::{FLOOR_FACET, NO_LENS};
+
+    #[test]
+    fn the_lens_count_limit_is_what_the_facet_ids_can_name() {
+        // The last lens id, even marked as a floor facet, is not NO_LENS; one more lens would be.
+        let last = MAX_LENSES - 1;
+        assert_ne!(last | FLOOR_FACET, NO_LENS);
+        assert_eq!(MAX_LENSES | FLOOR_FACET, NO_LENS);
+        assert!(check_lens_count("eye.lens", MAX_LENSES as usize).is_ok());
+        let refused = check_lens_count("eye.lens", MAX_LENSES as usize + 1).unwrap_err();
+        assert!(
+            matches!(refused, RenderError::TooManyLenses { count, limit, .. }
+                if count == MAX_LENSES as usize + 1 && limit == MAX_LENSES),
+            "{refused}"
+        );
+        assert!(refused.to_string().starts_with("eye.lens: "));
     }
 }

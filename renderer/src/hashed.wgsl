@@ -11,12 +11,8 @@
 @group(0) @binding(4) var<storage, read> facet_tests: array<u32>;
 @group(0) @binding(6) var facets: texture_2d<u32>;
 // Per lens, NEIGHBOUR_SLOTS neighbours within NEIGHBOUR_REACH of its spacing, nearest first,
-// padded with NO_LENS (`neighbours.rs`, whose constants a test holds equal to these).
+// padded with NO_LENS (`neighbours.rs`).
 @group(0) @binding(5) var<storage, read> neighbours: array<u32>;
-const NEIGHBOUR_SLOTS: u32 = 8u;
-const NEIGHBOUR_REACH: f32 = 1.5;
-
-const EMPTY_KEY: u32 = 0xffffffffu;
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
@@ -64,11 +60,6 @@ fn find_slot(cell: vec3<u32>) -> CellSlot {
     }
     return CellSlot(EMPTY_KEY, 0u, 0u);
 }
-
-// With shortcuts, a ray leaving a lens is not walked to its neighbours when it stays within this
-// many lens spacings (less a radius) of the lens's axis all the way to the pigment plane: the
-// neighbouring spheres lie outside that cylinder (their centres are about a spacing away).
-const NEIGHBOUR_CLEARANCE: f32 = 0.9;
 
 struct Hit {
     t: f32,
@@ -260,11 +251,8 @@ fn neighbour_walk(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, lef
     return found;
 }
 
-// With neighbour rhabdoms, a ray landing on its lens's pigment plane farther than this many lens
-// spacings from the axis has crossed into another ommatidium: it is followed onto the pigment
-// plane of the lens nearest the landing point (the layer curves with the eye), at most
-// LANDING_HOPS times.
-const CROSSTALK_REACH: f32 = 0.5;
+// With neighbour rhabdoms, a ray landing farther than CROSSTALK_REACH from its lens's axis is
+// followed onto the pigment plane of the lens nearest the landing point at most this many times.
 const LANDING_HOPS: u32 = 3u;
 
 // Where a ray that last passed lens `id` meets the pigment layer: distance, the lens whose plane
@@ -326,7 +314,7 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
 // Whether the camera lies behind the pigment plane of `lens`: the lens is across the eye, or just
 // past its limb.
 fn camera_behind(lens: Lens) -> bool {
-    return dot(globals.eye - (lens.center - lens.axis * (globals.depth * lens.radius)), lens.axis) < 0.0;
+    return dot(globals.eye - pigment_foot(lens), lens.axis) < 0.0;
 }
 
 // The camera ray's first hit at a pixel centre, from its facet: the entry into the facet's sphere,
@@ -351,10 +339,6 @@ fn facet_hit(dir: vec3<f32>, facet: u32, tests: u32) -> Hit {
     hit.lens = id;
     return hit;
 }
-
-// How far (in lens spacings) a secondary ray leaving the first lens is followed looking for another
-// lens before it is taken to have left the eye.
-const SECONDARY_REACH: f32 = 2.0;
 
 struct Traced {
     color: vec3<f32>,
@@ -526,7 +510,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         var camera = true;
         var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
         for (var k = 0u; k <= TRACED_REFLECTIONS; k = k + 1u) {
-            let path = trace_path(origin, dir, select(0.0, t_start, camera), skip, camera, i == 0u, facet, centre_tests & 0xffffu);
+            let path = trace_path(origin, dir, select(0.0, t_start, camera), skip, camera, i == 0u, facet, centre_tests & WALK_TESTS_MASK);
             color = color + weight * path.color;
             if (TRACED_REFLECTIONS > 0u && !camera) {
                 reflection_tests = reflection_tests + path.tests;
@@ -568,10 +552,10 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         discard;
     }
     let rgb = color / f32(spp);
-    // Walk tests in bits 0-15, reflection tests in bits 16-30 (each saturating), and bit 31 set
-    // when the colour is not finite (exponent bits all ones: NaN or infinity).
+    // Walk tests, reflection tests (each saturating) and whether the colour is not finite
+    // (exponent bits all ones: NaN or infinity), packed as `wgsl.rs` says.
     let bits = bitcast<vec3<u32>>(rgb) & vec3<u32>(0x7f800000u);
-    let non_finite = select(0u, 0x80000000u, any(bits == vec3<u32>(0x7f800000u)));
-    let packed = min(tests, 0xffffu) | (min(reflection_tests, 0x7fffu) << 16u) | non_finite;
-    return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, centre_tests >> 16u, 0u));
+    let non_finite = select(0u, NON_FINITE_BIT, any(bits == vec3<u32>(0x7f800000u)));
+    let packed = min(tests, WALK_TESTS_MASK) | (min(reflection_tests, REFLECTION_TESTS_MASK) << REFLECTION_TESTS_SHIFT) | non_finite;
+    return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, centre_tests >> DISK_TESTS_SHIFT, 0u));
 }

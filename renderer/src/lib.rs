@@ -84,7 +84,6 @@
 //! - **no supersampling where a facet covers many pixels**: when the first lens of a pixel spans
 //!   more than [`Quality::facet_pixels`] pixels, one sample is taken.
 
-pub mod parse;
 mod axis_pupil;
 mod camera;
 mod color;
@@ -96,7 +95,8 @@ mod gpu;
 mod hashed;
 mod job;
 mod neighbours;
-mod optics;
+pub mod optics;
+pub mod parse;
 mod quality;
 pub mod raw;
 mod sampling;
@@ -105,9 +105,10 @@ mod seam_image;
 mod stats;
 pub mod theory;
 mod uv_grid;
+mod wgsl;
 
 pub use axis_pupil::{dark_threshold, eye_axes, predicted_pupil, pupil_shape, PupilShape};
-pub use camera::Camera;
+pub use camera::{Camera, PixelRays};
 pub use color::{decode_srgb, encode_srgb, linear_luminance, luminance};
 pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
@@ -131,3 +132,8 @@ pub use stats::{
     BETWEEN_NEIGHBOURS, FACING_NEIGHBOUR,
 };
 pub use uv_grid::{default_cells, uv_grid_centres, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};
+pub use wgsl::{
+    ShaderValue, COMMON_WGSL, CROSSTALK_REACH, DISK_TESTS_SHIFT, FLOOR_FACET, FLOOR_REACH,
+    MAX_LENSES, NEIGHBOUR_CLEARANCE, NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT,
+    SECONDARY_REACH, SHADER_CONSTANTS, WALK_TESTS_MASK,
+};

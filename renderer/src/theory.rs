@@ -45,7 +45,7 @@
 //! where the ball lens still images cleanly, so there is little to see. [`lattice_dark_fraction`]
 //! traces this on the flat lattice, and [`side_pupil_angle`] is where it peaks.
 
-use crate::cpu::refract;
+use crate::optics::through_lens;
 use glam::DVec3;
 
 /// Fraction of a lens's aperture (as the viewer sees it) whose light lands on the rhabdom disk, for
@@ -119,14 +119,9 @@ fn landed_fraction(
             inside += 1;
             // Entry point on the unit sphere's viewer-facing side.
             let p = e1 * u + e2 * v + view * (1.0 - u * u - v * v).sqrt();
-            let Some(d_in) = refract(dir, p, 1.0 / ior) else {
-                continue;
-            };
-            let q = p + d_in * (-2.0 * p.dot(d_in));
-            let Some(d_out) = refract(d_in, -q, ior) else {
-                continue;
-            };
-            if d_out.z >= 0.0 {
+            let out = through_lens(DVec3::ZERO, p, dir, ior, false);
+            let (q, d_out) = (out.origin, out.dir);
+            if !out.escaped || d_out.z >= 0.0 {
                 continue;
             }
             let hit = q + d_out * ((-depth - q.z) / d_out.z);

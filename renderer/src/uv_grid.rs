@@ -14,8 +14,9 @@ use crate::raw::UvGridRaw;
 use glam::{Vec2, Vec3};
 use placement::LensLayout;
 
-/// The UV-grid method's shader: the shared optics, then the method.
-pub const UV_GRID_WGSL: &str = concat!(include_str!("common.wgsl"), include_str!("uv_grid.wgsl"));
+/// The UV-grid method's shader: [`crate::COMMON_WGSL`], then the method.
+pub static UV_GRID_WGSL: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| crate::wgsl::with_common(include_str!("uv_grid.wgsl")));
 
 /// Planes stepped through per ray.
 pub const UV_GRID_STEPS: u32 = 8;
@@ -129,7 +130,7 @@ impl UvGridRenderer {
         let pipelines = Pipelines::new(
             gpu,
             "uv-grid",
-            UV_GRID_WGSL,
+            UV_GRID_WGSL.as_str(),
             &[
                 uniform_entry(0),
                 uniform_entry(1),

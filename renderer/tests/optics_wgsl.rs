@@ -1,11 +1,13 @@
 //! The shader's own optics (`common.wgsl`), run in a compute kernel on the GPU adapter and checked
 //! against hand-computed answers: Snell's law through a sphere, Fresnel reflectance, the onset of
 //! total internal reflection at asin(1/n), and entries at grazing and tangent incidence.
+//! (`optics_differential.rs` holds every WGSL function to its Rust twin on random inputs.)
+
+mod kernel;
 
 use glam::Vec3;
+use kernel::Kernel;
 use renderer::raw::GlobalsRaw;
-use renderer::Gpu;
-use wgpu::util::DeviceExt;
 
 const IOR: f32 = 1.491;
 
@@ -33,8 +35,11 @@ struct Out {
 @group(0) @binding(1) var<storage, read> cases: array<Case>;
 @group(0) @binding(2) var<storage, read_write> outs: array<Out>;
 
-@compute @workgroup_size(1)
+@compute @workgroup_size(64)
 fn run(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x >= arrayLength(&cases)) {
+        return;
+    }
     let c = cases[id.x];
     var o: Out;
     if (c.kind == 0u) {
@@ -77,89 +82,13 @@ struct Out {
 /// Runs the cases through the shader's optics with n = 1.491 and Fresnel on (the `FRESNEL`
 /// override's default).
 fn run(cases: &[Case]) -> Vec<Out> {
-    let gpu = Gpu::new()
-        .unwrap_or_else(|e| panic!("the optics tests run the shader on a GPU adapter: {e}"));
-    let device = &gpu.device;
-    let source = format!("{}{KERNEL}", include_str!("../src/common.wgsl"));
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: None,
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
     let globals = GlobalsRaw {
         ior: IOR,
         ..Default::default()
     };
-    let init = |contents: &[u8], usage| {
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: None,
-            contents,
-            usage,
-        })
-    };
-    let uniform = init(bytemuck::bytes_of(&globals), wgpu::BufferUsages::UNIFORM);
-    let input = init(bytemuck::cast_slice(cases), wgpu::BufferUsages::STORAGE);
-    let size = (cases.len() * size_of::<Out>()) as u64;
-    let output = device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: None,
-        layout: None,
-        module: &module,
-        entry_point: Some("run"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniform.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: input.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: output.as_entire_binding(),
-            },
-        ],
-    });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_compute_pass(&Default::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind_group, &[]);
-        pass.dispatch_workgroups(cases.len() as u32, 1, 1);
-    }
-    encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, size);
-    gpu.queue.submit([encoder.finish()]);
-    readback
-        .slice(..)
-        .map_async(wgpu::MapMode::Read, |r| r.expect("maps"));
-    device
-        .poll(wgpu::PollType::Wait {
-            submission_index: None,
-            timeout: None,
-        })
-        .expect("GPU idle");
-    let out = bytemuck::pod_collect_to_vec(&readback.slice(..).get_mapped_range().expect("mapped"));
-    out
+    Kernel::new(KERNEL, "run").run(&globals, cases)
 }
 
-/// A ray along -z hitting the unit sphere at the origin with impact parameter `b` (in x).
 /// Unpolarised reflectance from air into index `n` at incidence `i` (Fresnel's equations, in f64).
 fn fresnel_reference(i: f32, n: f32) -> f32 {
     let (i, n) = (i as f64, n as f64);
@@ -169,6 +98,7 @@ fn fresnel_reference(i: f32, n: f32) -> f32 {
     (0.5 * (rs * rs + rp * rp)) as f32
 }
 
+/// A ray along -z entering the unit sphere at the origin with impact parameter `b` (in x).
 fn passage_case(b: f32) -> Case {
     let z = (1.0 - b * b).max(0.0).sqrt();
     Case {

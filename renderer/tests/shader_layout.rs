@@ -1,5 +1,5 @@
-//! The WGSL structs mirror the CPU structs byte for byte: naga reflects the shader and every size
-//! and field offset is compared with the Rust `#[repr(C)]` type.
+//! The WGSL mirrors the Rust: naga reflects each shader, every struct's size and field offsets are
+//! compared with the Rust `#[repr(C)]` type, and every constant shared with Rust has its value.
 
 use placement::{CellSlot, GridRaw, LensRaw};
 use renderer::raw::GlobalsRaw;
@@ -43,7 +43,7 @@ fn wgsl_struct_in(source: &str, name: &str) -> (u32, Vec<(String, u32)>) {
 
 macro_rules! assert_mirrors {
     ($wgsl:literal, $rust:ty, [$(($field:literal, $rust_field:ident)),* $(,)?]) => {
-        assert_mirrors!(renderer::HASHED_WGSL, $wgsl, $rust, [$(($field, $rust_field)),*])
+        assert_mirrors!(&renderer::HASHED_WGSL, $wgsl, $rust, [$(($field, $rust_field)),*])
     };
     ($source:expr, $wgsl:literal, $rust:ty, [$(($field:literal, $rust_field:ident)),* $(,)?]) => {{
         let (size, members) = wgsl_struct_in($source, $wgsl);
@@ -124,7 +124,7 @@ fn globals_uniform_mirrors_its_rust_struct() {
 #[test]
 fn wgsl_cell_hash_is_the_cpu_hash() {
     // The shader's finaliser must match placement::cell_hash, or sparse lookups would miss.
-    let text = renderer::HASHED_WGSL;
+    let text = renderer::HASHED_WGSL.as_str();
     for constant in ["0x85ebca6bu", "0xc2b2ae35u", "(h >> 16u)", "(h >> 13u)"] {
         assert!(text.contains(constant), "cell_hash uses {constant}");
     }
@@ -135,7 +135,7 @@ fn wgsl_cell_hash_is_the_cpu_hash() {
 fn uv_grid_shader_validates_and_mirrors_its_structs() {
     use renderer::raw::UvGridRaw;
     assert_mirrors!(
-        renderer::UV_GRID_WGSL,
+        &renderer::UV_GRID_WGSL,
         "UvGrid",
         UvGridRaw,
         [
@@ -148,7 +148,7 @@ fn uv_grid_shader_validates_and_mirrors_its_structs() {
             ("pad2", _pad2)
         ]
     );
-    let (size, _) = wgsl_struct_in(renderer::UV_GRID_WGSL, "Globals");
+    let (size, _) = wgsl_struct_in(&renderer::UV_GRID_WGSL, "Globals");
     assert_eq!(
         size as usize,
         size_of::<GlobalsRaw>(),
@@ -160,8 +160,8 @@ fn uv_grid_shader_validates_and_mirrors_its_structs() {
 fn facet_shader_validates_and_shares_the_structs() {
     for name in ["Globals", "Lens"] {
         assert_eq!(
-            wgsl_struct_in(renderer::FACETS_WGSL, name),
-            wgsl_struct_in(renderer::HASHED_WGSL, name),
+            wgsl_struct_in(&renderer::FACETS_WGSL, name),
+            wgsl_struct_in(&renderer::HASHED_WGSL, name),
             "the facet pass and the shading pass read the same {name}"
         );
     }
@@ -170,7 +170,7 @@ fn facet_shader_validates_and_shares_the_structs() {
 #[test]
 fn every_presets_stage_constants_are_overrides_of_both_shaders() {
     use renderer::{Optics, Preset, Stages};
-    for source in [renderer::HASHED_WGSL, renderer::UV_GRID_WGSL] {
+    for source in [&*renderer::HASHED_WGSL, &*renderer::UV_GRID_WGSL] {
         let (module, _) = reflect_source(source);
         let overrides: Vec<String> = module
             .overrides
@@ -208,26 +208,51 @@ fn every_presets_stage_constants_are_overrides_of_both_shaders() {
 }
 
 #[test]
-fn the_shaders_neighbour_constants_are_the_uploaded_lists() {
-    let (module, _) = reflect_source(renderer::HASHED_WGSL);
-    let literal = |name: &str| {
-        let (_, constant) = module
-            .constants
-            .iter()
-            .find(|(_, c)| c.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("hashed.wgsl declares {name}"));
-        module.global_expressions[constant.init].clone()
-    };
-    match literal("NEIGHBOUR_SLOTS") {
-        naga::Expression::Literal(naga::Literal::U32(slots)) => {
-            assert_eq!(slots as usize, renderer::NEIGHBOUR_SLOTS)
+fn every_shader_holds_the_rust_value_of_each_shared_constant_and_uses_it() {
+    use renderer::{ShaderValue, SHADER_CONSTANTS};
+    let sources = [
+        ("hashed", &*renderer::HASHED_WGSL),
+        ("facets", &*renderer::FACETS_WGSL),
+        ("uv-grid", &*renderer::UV_GRID_WGSL),
+    ];
+    for (name, source) in sources {
+        // A shader that defined one of them again would not parse: WGSL refuses a second
+        // declaration of a name.
+        let (module, _) = reflect_source(source);
+        for (constant, value) in SHADER_CONSTANTS {
+            let (_, declared) = module
+                .constants
+                .iter()
+                .find(|(_, c)| c.name.as_deref() == Some(constant))
+                .unwrap_or_else(|| panic!("the {name} shader declares {constant}"));
+            let literal = &module.global_expressions[declared.init];
+            let holds = match (literal, value) {
+                (naga::Expression::Literal(naga::Literal::U32(v)), ShaderValue::U32(r)) => v == r,
+                (naga::Expression::Literal(naga::Literal::F32(v)), ShaderValue::F32(r)) => v == r,
+                _ => false,
+            };
+            assert!(
+                holds,
+                "{name}: {constant} is {literal:?}, Rust says {value:?}"
+            );
         }
-        other => panic!("NEIGHBOUR_SLOTS is {other:?}"),
     }
-    match literal("NEIGHBOUR_REACH") {
-        naga::Expression::Literal(naga::Literal::F32(reach)) => {
-            assert_eq!(reach, renderer::NEIGHBOUR_REACH)
-        }
-        other => panic!("NEIGHBOUR_REACH is {other:?}"),
+    // Each is used by the hand-written WGSL (the code after the generated prelude, comments
+    // left out).
+    let written: String = sources
+        .iter()
+        .flat_map(|(_, s)| {
+            s[s.find("// Shared by every method")
+                .expect("common.wgsl follows")..]
+                .lines()
+        })
+        .map(|line| line.split("//").next().unwrap_or_default().to_owned() + "\n")
+        .collect();
+    for (constant, _) in SHADER_CONSTANTS {
+        let used = written.match_indices(constant).any(|(at, _)| {
+            let after = written[at + constant.len()..].chars().next();
+            !after.is_some_and(|c| c.is_alphanumeric() || c == '_')
+        });
+        assert!(used, "no shader uses {constant}");
     }
 }

@@ -7,43 +7,30 @@ mod common;
 
 use glam::DVec3;
 use placement::{procedural, LensLayout};
+use renderer::optics::{self, LensFrame};
 use renderer::{Camera, Optics, Quality, NO_LENS};
 
 const SIZE: u32 = 128;
 
-/// How far from a lens's axis its pigment layer stops a ray, in lens spacings (the shaders'
-/// FLOOR_REACH).
-const FLOOR_REACH: f64 = 1.0;
-
 /// The first lens each pixel centre's ray enters, or NO_LENS where the pigment layer (or nothing)
-/// comes first: every lens's sphere and pigment disk tested, in f64.
+/// comes first: every lens's sphere and pigment disk tested, in f64, with the Rust optics.
 fn brute_force_first_lenses(layout: &LensLayout, camera: &Camera, depth: f64) -> Vec<u32> {
-    let (right, up, forward) = camera.basis();
-    let tan = (0.5 * camera.fov.to_radians()).tan();
+    let rays = camera.pixel_rays(layout.origin, SIZE, SIZE);
+    let lenses: Vec<LensFrame> = layout.lenses.iter().map(LensFrame::from).collect();
     let mut ids = Vec::with_capacity((SIZE * SIZE) as usize);
     for py in 0..SIZE {
         for px in 0..SIZE {
-            let x = (px as f64 + 0.5) / SIZE as f64 * 2.0 - 1.0;
-            let y = 1.0 - (py as f64 + 0.5) / SIZE as f64 * 2.0;
-            let dir = (forward + right * (x * tan) + up * (y * tan)).normalize();
+            let dir = rays.dir(px as f64 + 0.5, py as f64 + 0.5);
             let (mut best, mut best_t) = (NO_LENS, f64::INFINITY);
-            for (i, lens) in layout.lenses.iter().enumerate() {
-                let c = layout.origin + DVec3::from(lens.center.map(f64::from));
-                let (r, axis) = (lens.radius as f64, DVec3::from(lens.axis.map(f64::from)));
-                let oc = camera.from - c;
-                let b = oc.dot(dir);
-                let h = r * r - (oc - b * dir).length_squared();
-                if h >= 0.0 && -b - h.sqrt() > 0.0 && -b - h.sqrt() < best_t {
-                    (best, best_t) = (i as u32, -b - h.sqrt());
+            for (i, lens) in lenses.iter().enumerate() {
+                let entry = optics::sphere_entry(rays.eye(), dir, lens.center, lens.radius, 0.0);
+                if let Some(t) = entry.filter(|&t| t < best_t) {
+                    (best, best_t) = (i as u32, t);
                 }
-                let foot = c - axis * (depth * r);
-                let facing = dir.dot(axis);
-                if facing < -1e-6 {
-                    let t = (foot - camera.from).dot(axis) / facing;
-                    let reach = FLOOR_REACH * lens.spacing as f64;
-                    if t > 0.0 && t < best_t && (camera.from + dir * t).distance(foot) < reach {
-                        (best, best_t) = (NO_LENS, t);
-                    }
+                if let Some(t) =
+                    optics::floor_t(rays.eye(), dir, lens, depth).filter(|&t| t < best_t)
+                {
+                    (best, best_t) = (NO_LENS, t);
                 }
             }
             ids.push(best);

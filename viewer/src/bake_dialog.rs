@@ -52,12 +52,13 @@ impl BakeRequest {
     }
 
     pub fn options(&self) -> BakeOptions {
-        let mut options = BakeOptions::DEFAULT
-            .with_count(self.count)
-            .with_placement(match self.method {
-                Method::Hex => Placement::Hex,
-                Method::Poisson => Placement::Poisson,
-            });
+        let mut options =
+            BakeOptions::DEFAULT
+                .with_count(self.count)
+                .with_placement(match self.method {
+                    Method::Hex => Placement::Hex,
+                    Method::Poisson => Placement::Poisson,
+                });
         match self.side {
             Side::Outer => {}
             Side::Whole => options.outer_side = None,
@@ -176,7 +177,10 @@ mod tests {
     fn a_request_maps_to_bake_options_and_the_same_command_line() {
         let mut r = BakeRequest::new("meshes/LEye.STL".into());
         assert_eq!(r.options(), BakeOptions::DEFAULT);
-        assert_eq!(r.command(), "bake meshes/LEye.STL -o LEye.lens --count 5000 --method hex");
+        assert_eq!(
+            r.command(),
+            "bake meshes/LEye.STL -o LEye.lens --count 5000 --method hex"
+        );
         r.count = 750;
         r.method = Method::Poisson;
         r.side = Side::Whole;
@@ -184,7 +188,9 @@ mod tests {
         assert_eq!(o.target, Target::Count(750));
         assert_eq!(o.placement, Placement::Poisson);
         assert_eq!(o.outer_side, None);
-        assert!(r.command().ends_with("--count 750 --method poisson --whole-mesh"));
+        assert!(r
+            .command()
+            .ends_with("--count 750 --method poisson --whole-mesh"));
         r.side = Side::Facing([0.0, 1.0, 0.0]);
         assert_eq!(r.options().facing, Some((glam::DVec3::Y, 0.0)));
         assert!(r.command().ends_with("--facing 0,1,0"));

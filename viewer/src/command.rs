@@ -18,7 +18,11 @@ pub fn vec3_text(v: glam::DVec3) -> String {
         } else {
             text
         };
-        if text == "-0" { "0".into() } else { text }
+        if text == "-0" {
+            "0".into()
+        } else {
+            text
+        }
     };
     format!("{},{},{}", short(v.x), short(v.y), short(v.z))
 }
@@ -95,8 +99,14 @@ mod tests {
     #[test]
     fn numbers_are_written_as_a_person_would_type_them() {
         assert_eq!(vec3_text(DVec3::new(0.1 + 0.2, -2.0, 0.0)), "0.3,-2,0");
-        assert_eq!(vec3_text(DVec3::new(1234.56789, 1.0 / 3.0, -1e-4 / 3.0)), "1234.57,0.333333,-0.0000333333");
-        assert_eq!(vec3_text(DVec3::new(-1e-12, 5e9, 7.0)), "-0.000000000001,5000000000,7");
+        assert_eq!(
+            vec3_text(DVec3::new(1234.56789, 1.0 / 3.0, -1e-4 / 3.0)),
+            "1234.57,0.333333,-0.0000333333"
+        );
+        assert_eq!(
+            vec3_text(DVec3::new(-1e-12, 5e9, 7.0)),
+            "-0.000000000001,5000000000,7"
+        );
     }
 
     #[test]
@@ -109,10 +119,18 @@ mod tests {
             fov: 30.0,
         };
         let cmd = render_command(&camera, (64, 48), &settings, "my eye.lens", None);
-        assert!(cmd.starts_with("render 'my eye.lens' -o view.png --size 64x48 --look-from 0.3,0,3 "), "{cmd}");
+        assert!(
+            cmd.starts_with("render 'my eye.lens' -o view.png --size 64x48 --look-from 0.3,0,3 "),
+            "{cmd}"
+        );
         assert!(!cmd.contains('('), "{cmd}");
         let baked = BakeRequest::new("eyes/LEye.stl".into());
         let cmd = render_command(&camera, (64, 48), &settings, "ignored", Some(&baked));
-        assert!(cmd.starts_with("bake eyes/LEye.stl -o LEye.lens --count 5000 --method hex && render LEye.lens "), "{cmd}");
+        assert!(
+            cmd.starts_with(
+                "bake eyes/LEye.stl -o LEye.lens --count 5000 --method hex && render LEye.lens "
+            ),
+            "{cmd}"
+        );
     }
 }

@@ -113,14 +113,28 @@ fn a_baked_micro_ct_eye_prints_a_bake_and_render_command_that_runs() {
         shot.to_str().unwrap(),
         "--print-command",
     ]);
-    let command = printed.lines().last().expect("a printed command").to_string();
-    assert!(command.starts_with("bake ") && command.contains(" && render LEye.lens "), "{command}");
+    let command = printed
+        .lines()
+        .last()
+        .expect("a printed command")
+        .to_string();
+    assert!(
+        command.starts_with("bake ") && command.contains(" && render LEye.lens "),
+        "{command}"
+    );
     // The binaries sit beside the viewer's; the command runs in a shell from a fresh folder.
     let bin = Path::new(env!("CARGO_BIN_EXE_viewer")).parent().unwrap();
     for tool in ["bake", "render"] {
-        assert!(bin.join(tool).exists(), "{tool} is not built beside the viewer (cargo build --workspace)");
+        assert!(
+            bin.join(tool).exists(),
+            "{tool} is not built beside the viewer (cargo build --workspace)"
+        );
     }
-    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
     let run = Command::new("sh")
         .args(["-c", &command])
         .current_dir(dir.path())
@@ -143,7 +157,10 @@ fn a_baked_micro_ct_eye_prints_a_bake_and_render_command_that_runs() {
         .map(|(a, b)| (*a as f64 - *b as f64).abs())
         .sum::<f64>()
         / drawn.as_raw().len() as f64;
-    assert!(diff < 1.0, "render of the printed command differs from the viewer by {diff:.3} levels");
+    assert!(
+        diff < 1.0,
+        "render of the printed command differs from the viewer by {diff:.3} levels"
+    );
 }
 
 #[test]
@@ -274,13 +291,18 @@ fn without_a_display_it_says_so_in_one_line_and_points_to_render() {
 /// Starts the viewer under Xvfb with `args`, lets it draw a while, then runs the shell `steps` on
 /// its window (`$w`, with xdotool) while it draws; returns the viewer's exit code and stderr.
 fn viewer_window_gets(args: &str, steps: &str) -> (Option<i32>, String) {
+    // One such viewer at a time: each draws flat out on the shared CPU (llvmpipe), and several
+    // at once starved each other's windows of the time to appear under CI.
+    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let script = format!(
         r#"{viewer} {args} 2> "$ERR" &
 pid=$!
-# The window can take a while to appear when the other tests load the machine: up to 30 s.
-for i in $(seq 1 300); do
+# The window can take a while to appear when the other tests load the machine: up to 120 s.
+for i in $(seq 1 1200); do
   w=$(xdotool search --pid $pid 2>/dev/null | head -1)
   [ -n "$w" ] && break
+  kill -0 $pid 2>/dev/null || exit 93
   sleep 0.1
 done
 [ -n "$w" ] || {{ kill -9 $pid; exit 92; }}
@@ -300,14 +322,24 @@ wait $pid"#,
         .output()
         .unwrap_or_else(|e| panic!("xvfb-run: {e}; install it (apt-get install xvfb xauth)"));
     let code = run.status.code();
+    let stderr = std::fs::read_to_string(&err).unwrap_or_default();
     assert_ne!(
         code,
         Some(90),
         "xdotool failed (apt-get install xdotool): {run:?}"
     );
-    assert_ne!(code, Some(91), "the viewer did not end");
-    assert_ne!(code, Some(92), "the viewer's window did not appear within 30 s");
-    (code, std::fs::read_to_string(&err).unwrap_or_default())
+    assert_ne!(code, Some(91), "the viewer did not end: {stderr}");
+    assert_ne!(
+        code,
+        Some(92),
+        "the viewer's window did not appear within 120 s: {stderr}"
+    );
+    assert_ne!(
+        code,
+        Some(93),
+        "the viewer ended before its window appeared: {stderr}"
+    );
+    (code, stderr)
 }
 
 /// Frames enough to be drawing still when the window is acted on.
@@ -349,7 +381,7 @@ fn killing_the_viewers_display_connection_ends_it_in_one_line() {
     // where the broken connection surfaces first (5 was seen once under CI, from the driver's
     // side): non-zero, and not the script's own codes.
     assert!(
-        matches!(code, Some(c) if c != 0 && !(90..=92).contains(&c)),
+        matches!(code, Some(c) if c != 0 && !(90..=93).contains(&c)),
         "{code:?}: {stderr}"
     );
     let lines: Vec<&str> = stderr

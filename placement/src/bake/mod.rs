@@ -243,7 +243,12 @@ fn drop_coincident<A, R>(
         return (points, axes, radii, 0);
     }
     fn kept<T>(values: Vec<T>, keep: &[bool]) -> Vec<T> {
-        values.into_iter().zip(keep).filter(|(_, k)| **k).map(|(v, _)| v).collect()
+        values
+            .into_iter()
+            .zip(keep)
+            .filter(|(_, k)| **k)
+            .map(|(v, _)| v)
+            .collect()
     }
     (
         kept(points, &keep),
@@ -383,7 +388,9 @@ impl BakeReport {
                 }
             );
         }
-        if let (Some(max), Some(median)) = (self.direction_max_degrees, self.direction_median_degrees) {
+        if let (Some(max), Some(median)) =
+            (self.direction_max_degrees, self.direction_median_degrees)
+        {
             s += &format!(
                 "  axes from the surface normal at their lenses: median {median:.1}°, largest {max:.1}°\n"
             );

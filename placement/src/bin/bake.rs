@@ -383,7 +383,9 @@ fn run(args: &Args) -> anyhow::Result<()> {
     if baked.report.outer_side.is_some() {
         eprintln!("  (--facing X,Y,Z chooses the side instead, --whole-mesh keeps every face)");
     } else if baked.report.packing.open_cells > 0 {
-        eprintln!("  (for a closed eye mesh, --facing X,Y,Z keeps only the side that faces that way)");
+        eprintln!(
+            "  (for a closed eye mesh, --facing X,Y,Z keeps only the side that faces that way)"
+        );
     }
     // Built before anything is written, so a refused export leaves no layout behind.
     let gltf = match &args.export_gltf {

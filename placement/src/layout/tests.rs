@@ -209,7 +209,10 @@ fn scaling_the_radii_rebuilds_the_hash_with_the_layouts_own_options() {
     layout.hash = LensHash::build(&layout.lenses, &HashOptions::DEFAULT.with_cell_scale(0.5));
     assert!((layout.hash_options().cell_scale - 0.5).abs() < 1e-6);
     let bigger = layout.with_radius_scale(1.5).unwrap();
-    assert!(bigger.lenses.iter().all(|l| (l.radius - 0.075).abs() < 1e-7));
+    assert!(bigger
+        .lenses
+        .iter()
+        .all(|l| (l.radius - 0.075).abs() < 1e-7));
     assert!((bigger.hash_options().cell_scale - 0.5).abs() < 1e-6);
     bigger.validate().unwrap();
     for bad in [0.0, -1.0, f32::NAN] {
@@ -228,7 +231,10 @@ fn resealed_files_with_sections_out_of_place_or_zeros_after_them_are_rejected() 
     let n = tail.len() as u64;
     tail[file_size..file_size + 8].copy_from_slice(&n.to_le_bytes());
     let error = LensLayout::from_bytes(&resealed(tail), Path::new("tail.lens")).unwrap_err();
-    assert!(error.to_string().contains("after the last section"), "{error}");
+    assert!(
+        error.to_string().contains("after the last section"),
+        "{error}"
+    );
     // The last section moved one boundary on, the zeros before it.
     let mut moved = bytes.clone();
     let last = std::mem::offset_of!(HeaderRaw, sections) + (SECTION_COUNT - 1) * 16;

@@ -56,7 +56,6 @@ impl LensLayout {
     }
 }
 
-
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = path

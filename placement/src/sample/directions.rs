@@ -88,12 +88,21 @@ const RIM_BINS: usize = 36;
 
 /// The largest angle from `axis` of `dirs` in each azimuth bin around it (about `u`, `v`), empty
 /// bins filled from their nearest filled neighbours, then averaged over three bins.
-fn rim_angles(dirs: impl Iterator<Item = DVec3>, axis: DVec3, u: DVec3, v: DVec3) -> Option<[f64; RIM_BINS]> {
+fn rim_angles(
+    dirs: impl Iterator<Item = DVec3>,
+    axis: DVec3,
+    u: DVec3,
+    v: DVec3,
+) -> Option<[f64; RIM_BINS]> {
     let mut rim = [f64::NAN; RIM_BINS];
     for d in dirs {
         let (theta, bin) = polar(d, axis, u, v);
         let slot = &mut rim[bin.floor() as usize % RIM_BINS];
-        *slot = if slot.is_nan() { theta } else { slot.max(theta) };
+        *slot = if slot.is_nan() {
+            theta
+        } else {
+            slot.max(theta)
+        };
     }
     if rim.iter().all(|r| r.is_nan()) {
         return None;
@@ -102,8 +111,19 @@ fn rim_angles(dirs: impl Iterator<Item = DVec3>, axis: DVec3, u: DVec3, v: DVec3
     for (i, r) in rim.iter_mut().enumerate().filter(|(_, r)| r.is_nan()) {
         *r = (1..RIM_BINS)
             .find_map(|k| {
-                let (a, b) = (filled[(i + k) % RIM_BINS], filled[(i + RIM_BINS - k) % RIM_BINS]);
-                (!a.is_nan() || !b.is_nan()).then(|| if a.is_nan() { b } else if b.is_nan() { a } else { a.min(b) })
+                let (a, b) = (
+                    filled[(i + k) % RIM_BINS],
+                    filled[(i + RIM_BINS - k) % RIM_BINS],
+                );
+                (!a.is_nan() || !b.is_nan()).then(|| {
+                    if a.is_nan() {
+                        b
+                    } else if b.is_nan() {
+                        a
+                    } else {
+                        a.min(b)
+                    }
+                })
             })
             .expect("a filled bin");
     }
@@ -148,10 +168,17 @@ fn rim_at(rim: &[f64; RIM_BINS], bin: f64) -> f64 {
 /// Per direction: the point, and the angle (degrees) between the direction and the surface's own
 /// normal there. `None` when no ellipsoid fits the surface or a ray misses it (a surface that is
 /// not star-shaped about the ellipsoid's centre).
-pub fn place_stretched(surface: &Surface, directions: &[DVec3]) -> Option<Vec<(SurfacePoint, f64)>> {
+pub fn place_stretched(
+    surface: &Surface,
+    directions: &[DVec3],
+) -> Option<Vec<(SurfacePoint, f64)>> {
     let eye = crate::fit::fit_ellipsoid(&surface.positions)?;
     let g = |p: DVec3| (eye.m * (p - eye.centre)).normalize_or_zero();
-    let axis = directions.iter().map(|d| d.normalize_or_zero()).sum::<DVec3>().try_normalize()?;
+    let axis = directions
+        .iter()
+        .map(|d| d.normalize_or_zero())
+        .sum::<DVec3>()
+        .try_normalize()?;
     let (u, v) = axis.any_orthonormal_pair();
     let field = rim_angles(directions.iter().map(|d| d.normalize_or_zero()), axis, u, v)?;
     let rim = rim_angles(surface.positions.iter().map(|&p| g(p)), axis, u, v)?;
@@ -180,14 +207,22 @@ pub fn place_stretched(surface: &Surface, directions: &[DVec3]) -> Option<Vec<(S
             let ray = |t: f64| {
                 let target = axis * t.cos() + (u * phi.cos() + v * phi.sin()) * t.sin();
                 let toward = (eye.point_facing(target) - eye.centre).normalize();
-                rays.first_hit(eye.centre, toward, 0.0, reach).map(|(hit, face)| (eye.centre + toward * hit, face))
+                rays.first_hit(eye.centre, toward, 0.0, reach)
+                    .map(|(hit, face)| (eye.centre + toward * hit, face))
             };
             // The binned rim can overshoot the true one between bins: draw in until on the eye.
             let (position, face) = (0..50).find_map(|k| ray(theta * s * 0.99f64.powi(k)))?;
             let bary = barycentric(surface.corners(face as usize), position);
             let normal = surface.normal_at(face as usize, bary);
             let angle = normal.dot(d).clamp(-1.0, 1.0).acos().to_degrees();
-            Some((SurfacePoint { position, face, bary }, angle))
+            Some((
+                SurfacePoint {
+                    position,
+                    face,
+                    bary,
+                },
+                angle,
+            ))
         })
         .collect()
 }

@@ -65,12 +65,17 @@ impl TriangleRays {
             return None;
         }
         let mut hit = RayHit::none();
-        let found = self
-            .bvh
-            .ray_traverse(self.ray(from, dir, t_min, t_max), &mut hit, |ray, slot| {
-                self.triangles[self.bvh.primitive_indices[slot] as usize].intersect(ray)
-            });
-        found.then(|| (hit.t as f64, self.bvh.primitive_indices[hit.primitive_id as usize]))
+        let found =
+            self.bvh
+                .ray_traverse(self.ray(from, dir, t_min, t_max), &mut hit, |ray, slot| {
+                    self.triangles[self.bvh.primitive_indices[slot] as usize].intersect(ray)
+                });
+        found.then(|| {
+            (
+                hit.t as f64,
+                self.bvh.primitive_indices[hit.primitive_id as usize],
+            )
+        })
     }
 
     /// Whether the ray from `from` (beyond `t_min`) leaves without hitting any triangle other

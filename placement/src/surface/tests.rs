@@ -161,11 +161,23 @@ fn a_dome_on_its_base_keeps_the_dome() {
     // A micro-CT eye's shape: a cap of 70° closed by a flat base at z = cos 70°.
     let (_, faces) = outer_split(&procedural::capped_dome(1.0, 70.0, 24, 48)).unwrap();
     let base = 70f64.to_radians().cos() + 1e-9;
-    let dome: Vec<bool> = faces.iter().filter(|(c, _)| c.z > base + 1e-3).map(|f| f.1).collect();
-    let floor: Vec<bool> = faces.iter().filter(|(c, _)| c.z <= base).map(|f| f.1).collect();
+    let dome: Vec<bool> = faces
+        .iter()
+        .filter(|(c, _)| c.z > base + 1e-3)
+        .map(|f| f.1)
+        .collect();
+    let floor: Vec<bool> = faces
+        .iter()
+        .filter(|(c, _)| c.z <= base)
+        .map(|f| f.1)
+        .collect();
     assert!(!floor.is_empty() && !dome.is_empty());
     assert_eq!(floor.iter().filter(|k| **k).count(), 0, "base faces kept");
-    assert_eq!(dome.iter().filter(|k| !**k).count(), 0, "dome faces dropped");
+    assert_eq!(
+        dome.iter().filter(|k| !**k).count(),
+        0,
+        "dome faces dropped"
+    );
 }
 
 #[test]
@@ -174,7 +186,11 @@ fn a_thin_bowl_keeps_its_convex_wall() {
     let (_, faces) = outer_split(&procedural::bowl_shell(r, t, 60.0, 20, 48)).unwrap();
     let outer = faces.iter().filter(|(c, _)| c.length() > r - 0.1 * t);
     let inner = faces.iter().filter(|(c, _)| c.length() < r - 0.9 * t);
-    assert_eq!(outer.filter(|f| !f.1).count(), 0, "outer wall faces dropped");
+    assert_eq!(
+        outer.filter(|f| !f.1).count(),
+        0,
+        "outer wall faces dropped"
+    );
     assert_eq!(inner.filter(|f| f.1).count(), 0, "inner wall faces kept");
 }
 

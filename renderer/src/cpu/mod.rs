@@ -15,14 +15,9 @@
 
 mod bvh;
 mod scene;
-#[cfg(test)]
-mod tests;
 mod trace;
 
-/// Snell refraction, shared with the optics predictions in `theory`.
-pub(crate) use trace::refract;
-
-use crate::camera::Camera;
+use crate::camera::{Camera, PixelRays};
 use crate::color::{decode_srgb, encode_srgb};
 use crate::frame::{Frame, NO_LENS};
 use crate::optics::Optics;
@@ -82,7 +77,7 @@ impl CpuRenderer {
         height: u32,
     ) -> Frame {
         let start = std::time::Instant::now();
-        let rays = Rays::new(origin, camera, width, height);
+        let rays = camera.pixel_rays(origin, width, height);
         let rows: Vec<Vec<Pixel>> = (0..height)
             .into_par_iter()
             .map(|y| {
@@ -119,7 +114,7 @@ impl CpuRenderer {
     }
 
     /// One pixel: every sample of `quality.spp` averaged (samples off the eye see the background).
-    fn pixel(&self, rays: &Rays, quality: &Quality, x: u32, y: u32) -> Pixel {
+    fn pixel(&self, rays: &PixelRays, quality: &Quality, x: u32, y: u32) -> Pixel {
         let optics = &self.optics;
         let tracer = trace::Tracer {
             scene: &self.scene,
@@ -131,7 +126,7 @@ impl CpuRenderer {
         let (mut sum, mut first, mut tests) = (DVec3::ZERO, NO_LENS, 0);
         for i in 0..spp {
             let (ox, oy) = sample_offset(i, spp);
-            let s = tracer.camera(rays.eye, rays.dir(x as f64 + ox, y as f64 + oy));
+            let s = tracer.camera(rays.eye(), rays.dir(x as f64 + ox, y as f64 + oy));
             sum += if s.on_eye { s.color } else { background };
             tests += s.tests;
             if i == 0 {
@@ -153,42 +148,4 @@ struct Pixel {
     finite: bool,
     first: u32,
     tests: u32,
-}
-
-/// Camera rays through pixel positions, as the GPU's `camera_ray` makes them.
-struct Rays {
-    eye: DVec3,
-    right: DVec3,
-    up: DVec3,
-    forward: DVec3,
-    tan: f64,
-    aspect: f64,
-    width: f64,
-    height: f64,
-}
-
-impl Rays {
-    fn new(origin: DVec3, camera: &Camera, width: u32, height: u32) -> Rays {
-        let (right, up, forward) = camera.basis();
-        Rays {
-            eye: camera.from - origin,
-            right,
-            up,
-            forward,
-            tan: (0.5 * camera.fov.to_radians()).tan(),
-            aspect: width as f64 / height as f64,
-            width: width as f64,
-            height: height as f64,
-        }
-    }
-
-    /// Unit direction through pixel position (x, y) (x right, y down, pixel centres at +0.5).
-    fn dir(&self, x: f64, y: f64) -> DVec3 {
-        let ndc_x = x / self.width * 2.0 - 1.0;
-        let ndc_y = 1.0 - y / self.height * 2.0;
-        (self.forward
-            + self.right * (ndc_x * self.tan * self.aspect)
-            + self.up * (ndc_y * self.tan))
-            .normalize()
-    }
 }

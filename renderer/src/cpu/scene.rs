@@ -3,7 +3,7 @@
 //! it. All in f64, relative to the layout origin.
 
 use super::bvh::BoxBvh;
-use crate::optics::Optics;
+use crate::optics::{pigment_foot, LensFrame, Optics};
 use glam::{DVec3, Vec3};
 use placement::{LensLayout, PointGrid};
 
@@ -91,13 +91,12 @@ impl Scene {
             .lenses
             .iter()
             .map(|l| {
-                let axis = dvec(l.axis).normalize_or_zero();
-                let radius = l.radius as f64;
+                let lens = LensFrame::from(l);
                 Rhabdom {
-                    center: dvec(l.center) - axis * depth * radius,
-                    axis,
-                    radius: optics.rhabdom * l.spacing as f64,
-                    reach: radius,
+                    center: pigment_foot(&lens, depth),
+                    axis: lens.axis,
+                    radius: optics.rhabdom * lens.spacing,
+                    reach: lens.radius,
                 }
             })
             .collect();

@@ -3,64 +3,9 @@
 //! spheres as one glass body, the pigment layer as a surface with rhabdom disks.
 
 use super::scene::Scene;
-use crate::optics::Optics;
+use crate::optics::{fresnel, reflect, refract, sphere_entry, sphere_exit, Optics};
 use crate::quality::Quality;
 use glam::DVec3;
-
-/// Unpolarised Fresnel reflectance at cos_i from index n1 into n2 (1 past the critical angle).
-pub fn fresnel(cos_i: f64, n1: f64, n2: f64) -> f64 {
-    let cos_i = cos_i.clamp(0.0, 1.0);
-    let sin_t = n1 / n2 * (1.0 - cos_i * cos_i).max(0.0).sqrt();
-    if sin_t >= 1.0 {
-        return 1.0;
-    }
-    let cos_t = (1.0 - sin_t * sin_t).sqrt();
-    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
-    let rp = (n1 * cos_t - n2 * cos_i) / (n1 * cos_t + n2 * cos_i);
-    0.5 * (rs * rs + rp * rp)
-}
-
-/// Snell refraction of unit `d` through a surface with unit normal `n` facing against `d`, for
-/// the index ratio `eta` = n1 / n2; `None` past the critical angle (total internal reflection).
-pub fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
-    let cos_i = -d.dot(n);
-    let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
-    (k >= 0.0).then(|| (eta * d + (eta * cos_i - k.sqrt()) * n).normalize())
-}
-
-pub fn reflect(d: DVec3, n: DVec3) -> DVec3 {
-    (d - 2.0 * d.dot(n) * n).normalize()
-}
-
-/// Distance along the unit ray to where it enters the sphere from outside, beyond `t_min`.
-/// The chord's half-length comes from the ray's closest approach (not b² − c), which keeps its
-/// precision when the ray starts far from the sphere.
-pub fn sphere_entry(
-    origin: DVec3,
-    dir: DVec3,
-    center: DVec3,
-    radius: f64,
-    t_min: f64,
-) -> Option<f64> {
-    let oc = origin - center;
-    let b = oc.dot(dir);
-    let closest = oc - b * dir;
-    let h = radius * radius - closest.length_squared();
-    if h < 0.0 || oc.length_squared() < radius * radius {
-        return None;
-    }
-    let t = -b - h.sqrt();
-    (t > t_min).then_some(t)
-}
-
-/// Distance along the unit ray from a point inside (or on) the sphere to where it leaves.
-pub fn sphere_exit(origin: DVec3, dir: DVec3, center: DVec3, radius: f64) -> f64 {
-    let oc = origin - center;
-    let b = oc.dot(dir);
-    let closest = oc - b * dir;
-    let h = (radius * radius - closest.length_squared()).max(0.0);
-    (-b + h.sqrt()).max(0.0)
-}
 
 /// Möller–Trumbore, in f64; hits from either side.
 fn triangle_hit(origin: DVec3, dir: DVec3, [a, b, c]: &[DVec3; 3], t_min: f64) -> Option<f64> {

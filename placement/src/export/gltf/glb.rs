@@ -32,7 +32,8 @@ impl Glb {
         while self.bin.len() % 4 != 0 {
             self.bin.push(0);
         }
-        let mut view = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
+        let mut view =
+            json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
         if let Some(target) = target {
             view["target"] = json!(target);
         }
@@ -52,13 +53,16 @@ impl Glb {
             "type": format!("VEC{N}"),
         });
         if bounds {
-            let (lo, hi) = data.iter().fold(([f32::INFINITY; N], [f32::NEG_INFINITY; N]), |(mut lo, mut hi), v| {
-                for k in 0..N {
-                    lo[k] = lo[k].min(v[k]);
-                    hi[k] = hi[k].max(v[k]);
-                }
-                (lo, hi)
-            });
+            let (lo, hi) = data.iter().fold(
+                ([f32::INFINITY; N], [f32::NEG_INFINITY; N]),
+                |(mut lo, mut hi), v| {
+                    for k in 0..N {
+                        lo[k] = lo[k].min(v[k]);
+                        hi[k] = hi[k].max(v[k]);
+                    }
+                    (lo, hi)
+                },
+            );
             accessor["min"] = json!(lo.as_slice());
             accessor["max"] = json!(hi.as_slice());
         }

@@ -123,14 +123,25 @@ const LIFT_SAMPLES: usize = 16;
 /// How far a rhabdom disk of radius `rho` at `foot`, facing `axis`, must move along its axis for
 /// its centre and rim to lie 1% of a lens radius in front of the shell (`rays` over the shell): the
 /// shell is found under each sample point along the axis, from as high as the lens centre.
-fn rhabdom_lift(rays: &TriangleRays, foot: DVec3, axis: DVec3, rho: f64, radius: f64, depth: f64) -> f64 {
+fn rhabdom_lift(
+    rays: &TriangleRays,
+    foot: DVec3,
+    axis: DVec3,
+    rho: f64,
+    radius: f64,
+    depth: f64,
+) -> f64 {
     let (u, v) = axis.any_orthonormal_pair();
     let above = depth * radius;
     let clearance = 0.01 * radius;
     (0..=LIFT_SAMPLES)
         .filter_map(|k| {
             let a = std::f64::consts::TAU * k as f64 / LIFT_SAMPLES as f64;
-            let point = if k == LIFT_SAMPLES { foot } else { foot + (u * a.cos() + v * a.sin()) * rho };
+            let point = if k == LIFT_SAMPLES {
+                foot
+            } else {
+                foot + (u * a.cos() + v * a.sin()) * rho
+            };
             let (t, _) = rays.first_hit(point + axis * above, -axis, 0.0, 2.0 * above)?;
             // The shell lies `above - t` in front of the sample point.
             Some(above - t + clearance)
@@ -139,7 +150,11 @@ fn rhabdom_lift(rays: &TriangleRays, foot: DVec3, axis: DVec3, rho: f64, radius:
 }
 
 fn placements(layout: &LensLayout, depth: f64, rhabdom: f64, shell: &shapes::Shape) -> Placements {
-    let shell_points: Vec<DVec3> = shell.positions.iter().map(|p| Vec3::from(*p).as_dvec3()).collect();
+    let shell_points: Vec<DVec3> = shell
+        .positions
+        .iter()
+        .map(|p| Vec3::from(*p).as_dvec3())
+        .collect();
     let rays = TriangleRays::new(&shell_points, &shell.triangles);
     let mut out = Placements {
         lens_translation: Vec::with_capacity(layout.lenses.len()),
@@ -157,7 +172,8 @@ fn placements(layout: &LensLayout, depth: f64, rhabdom: f64, shell: &shapes::Sha
         let lift = rhabdom_lift(&rays, foot, axis, rhabdom_radius, radius, depth);
         out.lens_translation.push(lens.center);
         out.lens_scale.push([lens.radius; 3]);
-        out.rhabdom_translation.push((foot + axis * lift).as_vec3().to_array());
+        out.rhabdom_translation
+            .push((foot + axis * lift).as_vec3().to_array());
         out.rhabdom_rotation.push(
             DQuat::from_rotation_arc(DVec3::Z, axis)
                 .as_quat()
@@ -266,50 +282,74 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
         Instancing::Gpu => {
             let translation = glb.floats(&at.lens_translation, Use::Instance, false);
             let scale = glb.floats(&at.lens_scale, Use::Instance, false);
-            children.push(push(&mut nodes, json!({
-                "name": "lenses",
-                "mesh": lens_mesh,
-                "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
-                    "TRANSLATION": translation, "SCALE": scale,
-                }}},
-            })));
+            children.push(push(
+                &mut nodes,
+                json!({
+                    "name": "lenses",
+                    "mesh": lens_mesh,
+                    "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
+                        "TRANSLATION": translation, "SCALE": scale,
+                    }}},
+                }),
+            ));
             let translation = glb.floats(&at.rhabdom_translation, Use::Instance, false);
             let rotation = glb.floats(&at.rhabdom_rotation, Use::Instance, false);
             let scale = glb.floats(&at.rhabdom_scale, Use::Instance, false);
-            children.push(push(&mut nodes, json!({
-                "name": "rhabdoms",
-                "mesh": disk_mesh,
-                "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
-                    "TRANSLATION": translation, "ROTATION": rotation, "SCALE": scale,
-                }}},
-            })));
+            children.push(push(
+                &mut nodes,
+                json!({
+                    "name": "rhabdoms",
+                    "mesh": disk_mesh,
+                    "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
+                        "TRANSLATION": translation, "ROTATION": rotation, "SCALE": scale,
+                    }}},
+                }),
+            ));
         }
         Instancing::Nodes => {
             let first = nodes.len() + 2;
             let n = layout.lenses.len();
-            children.push(push(&mut nodes, json!({
-                "name": "lenses", "children": (first..first + n).collect::<Vec<_>>(),
-            })));
-            children.push(push(&mut nodes, json!({
-                "name": "rhabdoms", "children": (first + n..first + 2 * n).collect::<Vec<_>>(),
-            })));
+            children.push(push(
+                &mut nodes,
+                json!({
+                    "name": "lenses", "children": (first..first + n).collect::<Vec<_>>(),
+                }),
+            ));
+            children.push(push(
+                &mut nodes,
+                json!({
+                    "name": "rhabdoms", "children": (first + n..first + 2 * n).collect::<Vec<_>>(),
+                }),
+            ));
             for i in 0..n {
-                push(&mut nodes, json!({
-                    "name": format!("lens {i}"), "mesh": lens_mesh,
-                    "translation": at.lens_translation[i], "scale": at.lens_scale[i],
-                }));
+                push(
+                    &mut nodes,
+                    json!({
+                        "name": format!("lens {i}"), "mesh": lens_mesh,
+                        "translation": at.lens_translation[i], "scale": at.lens_scale[i],
+                    }),
+                );
             }
             for i in 0..n {
-                push(&mut nodes, json!({
-                    "name": format!("rhabdom {i}"), "mesh": disk_mesh,
-                    "translation": at.rhabdom_translation[i],
-                    "rotation": at.rhabdom_rotation[i], "scale": at.rhabdom_scale[i],
-                }));
+                push(
+                    &mut nodes,
+                    json!({
+                        "name": format!("rhabdom {i}"), "mesh": disk_mesh,
+                        "translation": at.rhabdom_translation[i],
+                        "rotation": at.rhabdom_rotation[i], "scale": at.rhabdom_scale[i],
+                    }),
+                );
             }
         }
     }
-    children.push(push(&mut nodes, json!({"name": "pigment shell", "mesh": shell_mesh})));
-    children.push(push(&mut nodes, json!({"name": "cornea envelope", "mesh": envelope_mesh})));
+    children.push(push(
+        &mut nodes,
+        json!({"name": "pigment shell", "mesh": shell_mesh}),
+    ));
+    children.push(push(
+        &mut nodes,
+        json!({"name": "cornea envelope", "mesh": envelope_mesh}),
+    ));
     let metres = layout.units.metres().unwrap_or(1.0);
     nodes[0] = json!({
         "name": "compound eye",

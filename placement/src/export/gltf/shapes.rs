@@ -35,10 +35,26 @@ pub fn icosphere(subdivisions: u32) -> Shape {
     .map(|p| DVec3::from(p).normalize())
     .collect();
     let mut triangles: Vec<[u32; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..subdivisions {
         let mut midpoints: HashMap<(u32, u32), u32> = HashMap::new();
@@ -60,7 +76,10 @@ pub fn icosphere(subdivisions: u32) -> Shape {
     }
     let positions: Vec<[f32; 3]> = points.iter().map(|p| p.as_vec3().to_array()).collect();
     Shape {
-        normals: positions.iter().map(|p| Vec3::from(*p).normalize().to_array()).collect(),
+        normals: positions
+            .iter()
+            .map(|p| Vec3::from(*p).normalize().to_array())
+            .collect(),
         positions,
         triangles,
     }
@@ -76,7 +95,9 @@ pub fn disk(segments: u32) -> Shape {
     Shape {
         normals: vec![[0.0, 0.0, 1.0]; positions.len()],
         positions,
-        triangles: (0..segments).map(|k| [0, 1 + k, 1 + (k + 1) % segments]).collect(),
+        triangles: (0..segments)
+            .map(|k| [0, 1 + k, 1 + (k + 1) % segments])
+            .collect(),
     }
 }
 
@@ -123,7 +144,11 @@ pub fn search_reach(layout: &LensLayout) -> f64 {
             (lo.min(p), hi.max(p))
         });
     // The pigment layer lies a few radii inside; reach past it too.
-    let radius = layout.lenses.iter().map(|l| l.radius as f64).fold(0.0, f64::max);
+    let radius = layout
+        .lenses
+        .iter()
+        .map(|l| l.radius as f64)
+        .fold(0.0, f64::max);
     (hi - lo).length() + 4.0 * radius + f64::MIN_POSITIVE
 }
 
@@ -138,7 +163,11 @@ pub fn pigment_shell(layout: &LensLayout, depth: f64) -> Shape {
         .iter()
         .map(|l| Vec3::from(l.center).as_dvec3())
         .collect();
-    let axes: Vec<DVec3> = layout.lenses.iter().map(|l| Vec3::from(l.axis).as_dvec3()).collect();
+    let axes: Vec<DVec3> = layout
+        .lenses
+        .iter()
+        .map(|l| Vec3::from(l.axis).as_dvec3())
+        .collect();
     let spacing = layout
         .lenses
         .iter()

@@ -42,7 +42,10 @@ fn instances_are_the_lenses_and_their_rhabdoms() {
     let layout = layout(300);
     let glb = gltf_eye(&layout, &GltfOptions::DEFAULT).unwrap();
     let (doc, bin) = chunks(&glb);
-    assert_eq!(doc["extensionsRequired"], json!(["EXT_mesh_gpu_instancing"]));
+    assert_eq!(
+        doc["extensionsRequired"],
+        json!(["EXT_mesh_gpu_instancing"])
+    );
     assert_eq!(doc["scenes"][0]["extras"]["compound_eye"]["lenses"], 300);
     let node = |name: &str| {
         doc["nodes"]
@@ -73,12 +76,18 @@ fn instances_are_the_lenses_and_their_rhabdoms() {
         assert!((q * Vec3::Z).distance(axis) < 1e-5, "lens {i}");
         let foot = Vec3::from(lens.center) - axis * depth * lens.radius;
         let lift = (Vec3::from(rt[i]) - foot).dot(axis);
-        assert!((Vec3::from(rt[i]) - foot - axis * lift).length() < 1e-5, "lens {i}");
+        assert!(
+            (Vec3::from(rt[i]) - foot - axis * lift).length() < 1e-5,
+            "lens {i}"
+        );
         worst_lift = worst_lift.max(lift / lens.radius);
         assert!((rs[i][0] - 0.25 * lens.spacing).abs() < 1e-6);
     }
     eprintln!("largest rhabdom lift {worst_lift} radii");
-    assert!((0.0..0.05).contains(&worst_lift), "a rhabdom lifted {worst_lift} radii");
+    assert!(
+        (0.0..0.05).contains(&worst_lift),
+        "a rhabdom lifted {worst_lift} radii"
+    );
 }
 
 #[test]
@@ -92,7 +101,10 @@ fn the_pigment_shell_lies_at_the_pigment_depth_under_every_lens() {
     let origin = -layout.origin.as_vec3();
     for p in &shell.positions {
         let distance = (Vec3::from(*p) - origin).length() as f64;
-        assert!((distance - (1.0 - depth * r)).abs() < 0.3 * depth * r, "{distance}");
+        assert!(
+            (distance - (1.0 - depth * r)).abs() < 0.3 * depth * r,
+            "{distance}"
+        );
     }
 }
 
@@ -113,10 +125,19 @@ fn a_skewed_rhabdom_is_lifted_clear_of_the_shell() {
     // Lowest rim point: rho sin(tilt) below the centre, which the lift raises by lift cos(tilt).
     let lowest = lift * tilt.cos() - rho * tilt.sin();
     // The rim is sampled at 16 points, so the lowest is found to within 1 − cos(π/16) of rho sin.
-    assert!(lowest >= 0.01 * radius * tilt.cos() - 1e-6, "lowest rim point {lowest}");
-    assert!(lowest < 0.01 * radius + 0.02 * rho * tilt.sin(), "lowest rim point {lowest}");
+    assert!(
+        lowest >= 0.01 * radius * tilt.cos() - 1e-6,
+        "lowest rim point {lowest}"
+    );
+    assert!(
+        lowest < 0.01 * radius + 0.02 * rho * tilt.sin(),
+        "lowest rim point {lowest}"
+    );
     // Already clear (a disk above the plane facing it): not moved.
-    assert_eq!(rhabdom_lift(&rays, DVec3::Z, DVec3::Z, rho, radius, depth), 0.0);
+    assert_eq!(
+        rhabdom_lift(&rays, DVec3::Z, DVec3::Z, rho, radius, depth),
+        0.0
+    );
 }
 
 #[test]
@@ -169,7 +190,13 @@ fn the_lens_sphere_is_round_and_closed() {
 fn empty_layouts_are_refused() {
     let mut layout = layout(20);
     layout.mesh.indices.clear();
-    assert_eq!(gltf_eye(&layout, &GltfOptions::DEFAULT), Err(GltfError::NoMesh));
+    assert_eq!(
+        gltf_eye(&layout, &GltfOptions::DEFAULT),
+        Err(GltfError::NoMesh)
+    );
     layout.lenses.clear();
-    assert_eq!(gltf_eye(&layout, &GltfOptions::DEFAULT), Err(GltfError::NoLenses));
+    assert_eq!(
+        gltf_eye(&layout, &GltfOptions::DEFAULT),
+        Err(GltfError::NoLenses)
+    );
 }

@@ -1,5 +1,7 @@
-use super::trace::{fresnel, reflect, refract, sphere_entry, sphere_exit};
-use crate::color::{decode_srgb, encode_srgb};
+//! The Rust optics against hand-computed answers (the WGSL copy is held to these by
+//! `tests/optics_differential.rs`).
+
+use super::{fresnel, reflect, refract, sphere_entry, sphere_exit};
 use glam::DVec3;
 
 const N: f64 = 1.491;
@@ -84,11 +86,4 @@ fn a_far_origin_keeps_the_entry_point_on_the_sphere() {
 fn reflection_is_mirror_symmetric() {
     let d = DVec3::new(1.0, 0.0, -1.0).normalize();
     assert!(reflect(d, DVec3::Z).abs_diff_eq(DVec3::new(1.0, 0.0, 1.0).normalize(), 1e-15));
-}
-
-#[test]
-fn srgb_round_trips_every_code() {
-    for v in 0..=255u8 {
-        assert_eq!(encode_srgb(decode_srgb(v)), v);
-    }
 }

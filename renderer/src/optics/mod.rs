@@ -1,0 +1,28 @@
+//! The optics of one glass sphere over its pigment layer, in f64: one definition in Rust of each
+//! function the shaders define in `common.wgsl` (same names, same conventions), which the CPU
+//! tracer, [`crate::theory`] and the tests all use. The GPU keeps its own WGSL copy, and
+//! `tests/optics_differential.rs` runs each WGSL function in a compute kernel against the one here
+//! on tens of thousands of random inputs, grazing and total-internal-reflection cases included.
+//!
+//! | here | `common.wgsl` |
+//! |---|---|
+//! | [`fresnel`] | `fresnel` |
+//! | [`refract`], [`reflect`] | the WGSL built-ins `refract`, `reflect` |
+//! | [`sphere_entry`] | `sphere_hit` |
+//! | [`through_lens`] | `through_lens` |
+//! | [`pigment_foot`], [`plane_t`], [`floor_t`], [`on_rhabdom`] | the same names |
+//! | [`crate::PixelRays::dir`] | `camera_ray` |
+//! | [`crate::sample_offset`] | `sample_offset` |
+
+mod interface;
+mod params;
+mod pigment;
+mod sphere;
+
+pub use interface::{fresnel, reflect, refract};
+pub use params::Optics;
+pub use pigment::{floor_t, on_rhabdom, pigment_foot, plane_t, LensFrame};
+pub use sphere::{sphere_entry, sphere_exit, through_lens, Passage, LENS_BOUNCES};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,59 @@
+//! Where a ray meets the pigment layer behind a lens, and whether it lands on the rhabdom there.
+//! Each lens's layer is the plane perpendicular to its axis at `depth` lens radii behind its
+//! centre; its rhabdom is the disk of `rhabdom` lens spacings about the axis's foot on the plane.
+
+use crate::wgsl::FLOOR_REACH;
+use glam::DVec3;
+
+/// One lens as the optics sees it, in f64: what the shaders' `Lens` struct holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LensFrame {
+    pub center: DVec3,
+    pub radius: f64,
+    /// Unit outward optical axis.
+    pub axis: DVec3,
+    /// The local lens spacing, which scales the rhabdom and the reaches.
+    pub spacing: f64,
+}
+
+impl From<&placement::LensRaw> for LensFrame {
+    /// A layout's lens, relative to the layout's origin (as the GPU holds it).
+    fn from(lens: &placement::LensRaw) -> LensFrame {
+        LensFrame {
+            center: DVec3::from(lens.center.map(f64::from)),
+            radius: lens.radius as f64,
+            axis: DVec3::from(lens.axis.map(f64::from)).normalize_or_zero(),
+            spacing: lens.spacing as f64,
+        }
+    }
+}
+
+/// The foot of the lens's axis on its pigment layer, `depth` radii behind the centre.
+pub fn pigment_foot(lens: &LensFrame, depth: f64) -> DVec3 {
+    lens.center - lens.axis * (depth * lens.radius)
+}
+
+/// Distance along the ray to the lens's pigment plane; `None` when the ray moves away from it or
+/// the plane lies behind the origin.
+pub fn plane_t(origin: DVec3, dir: DVec3, lens: &LensFrame, depth: f64) -> Option<f64> {
+    let facing = dir.dot(lens.axis);
+    let t = (pigment_foot(lens, depth) - origin).dot(lens.axis) / facing;
+    (facing < -1e-6 && t >= 0.0).then_some(t)
+}
+
+/// Where the ray crosses the lens's pigment plane within [`FLOOR_REACH`] spacings of its axis:
+/// the disk of pigment layer that stops a ray passing between the spheres. `None` where it does
+/// not (it passed outside the eye there).
+pub fn floor_t(origin: DVec3, dir: DVec3, lens: &LensFrame, depth: f64) -> Option<f64> {
+    plane_t(origin, dir, lens, depth).filter(|&t| {
+        (origin + dir * t).distance(pigment_foot(lens, depth)) < FLOOR_REACH * lens.spacing
+    })
+}
+
+/// Whether point `q` of a pigment layer lies on the lens's rhabdom disk (radius `rhabdom`
+/// spacings): within the disk's radius of the axis, and within a lens radius of the axis's foot.
+pub fn on_rhabdom(q: DVec3, lens: &LensFrame, depth: f64, rhabdom: f64) -> bool {
+    let v = q - pigment_foot(lens, depth);
+    let along = v.dot(lens.axis);
+    along.abs() <= lens.radius && (v - lens.axis * along).length() < rhabdom * lens.spacing
+}
