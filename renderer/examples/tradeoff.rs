@@ -47,15 +47,24 @@ fn measure(
         size,
         size,
     );
-    let dark = |frame: &Frame| {
+    let off_rhabdom = CpuRenderer::new(&scene.layout, &optics.without_rhabdoms()).render(
+        scene.layout.origin,
+        &scene.camera,
+        &exact_quality,
+        size,
+        size,
+    );
+    // Each frame's pupil is judged against its own preset's view without rhabdoms.
+    let dark = |frame: &Frame, off_rhabdom: &Frame| {
         pupil(
             &lens_stats(frame, &scene.layout, &scene.camera),
+            &lens_stats(off_rhabdom, &scene.layout, &scene.camera),
             &scene.layout,
             &scene.camera,
         )
         .dark_lenses
     };
-    let exact_dark = dark(&exact);
+    let exact_dark = dark(&exact, &off_rhabdom);
     let mut rows = vec![Row {
         scene: scene.name,
         preset: Preset::Exact,
@@ -70,24 +79,26 @@ fn measure(
     for preset in [Preset::Fast, Preset::Balanced, Preset::High] {
         let quality = preset.quality();
         assert_eq!(quality.backend, Backend::Gpu);
-        let draw = || {
+        let draw_with = |optics: &Optics| {
             hashed.render(
                 gpu,
                 &scene.layout,
                 scene.name,
                 &scene.camera,
-                &optics,
+                optics,
                 &quality,
                 size,
                 size,
             )
         };
+        let draw = || draw_with(&optics);
         let frame = draw()?;
+        let off_rhabdom = draw_with(&optics.without_rhabdoms())?;
         let times = (0..FRAMES)
             .map(|_| draw().map(|f| f.gpu_seconds))
             .collect::<Result<Vec<_>, _>>()?;
         let error = luminance_error(&frame, &exact, optics.background);
-        let frame_dark = dark(&frame);
+        let frame_dark = dark(&frame, &off_rhabdom);
         rows.push(Row {
             scene: scene.name,
             preset,

@@ -5,8 +5,8 @@
 //! direction from its centre to the camera, where `θp` is the view angle at which the traced
 //! fraction `f` of its aperture imaged onto the rhabdom falls to the fraction at which the lens
 //! statistics stop calling a lens dark ([`crate::theory::pupil_radius`], for this lens's own
-//! rhabdom-to-radius ratio). A lens is dark below [`DARK_FRACTION`] of the median lens, which shows
-//! the pigment `P`; a lens imaging a fraction `f` on the rhabdom `Rh` shows `(1 − f) P + f Rh`, so it
+//! rhabdom-to-radius ratio). A lens is dark below [`DARK_FRACTION`] of what it shows off its
+//! rhabdom, without Fresnel reflection the pigment `P`; a lens imaging a fraction `f` on the rhabdom `Rh` shows `(1 − f) P + f Rh`, so it
 //! reads dark for `f > DARK_FRACTION P / (P − Rh)`. This is the lens's imaging alone: a render with
 //! Fresnel reflection adds the reflected environment to every lens, which brightens the pupil's rim
 //! lenses past the threshold (on the default eye the rendered pupil then holds about half the

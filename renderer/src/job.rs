@@ -146,9 +146,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
                 Renderer::UvGrid(UvGridRenderer::new(&gpu), cells, gpu)
             }
         };
-    let draw = || -> Result<Frame, JobError> {
+    let draw_with = |optics: &Optics| -> Result<Frame, JobError> {
         Ok(match &renderer {
-            Renderer::Cpu(r) => r.render(layout.origin, &camera, quality, w, h),
+            // The reference tracer binds its optics to its scene.
+            Renderer::Cpu(r) if optics == r.optics() => {
+                r.render(layout.origin, &camera, quality, w, h)
+            }
+            Renderer::Cpu(_) => {
+                CpuRenderer::new(&layout, optics).render(layout.origin, &camera, quality, w, h)
+            }
             Renderer::Hashed(r, gpu) => {
                 r.render(gpu, &layout, &name, &camera, optics, quality, w, h)?
             }
@@ -157,6 +163,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             }
         })
     };
+    let draw = || draw_with(optics);
     let frame: Frame = draw()?;
     let mut bench = serde_json::Value::Null;
     if let Some(frames) = job.bench.filter(|&n| n > 0) {
@@ -178,7 +185,9 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     }
     let stats = lens_stats(&frame, &layout, &camera);
     let tests = mean_tests_per_pixel(&frame);
-    let pupil = pupil(&stats, &layout, &camera);
+    // The pupil's dark lenses are judged against the same view without rhabdoms: a second frame.
+    let off_rhabdom = lens_stats(&draw_with(&optics.without_rhabdoms())?, &layout, &camera);
+    let pupil = pupil(&stats, &off_rhabdom, &layout, &camera);
     let side = side_pupil(&stats, &layout, &camera, optics);
     let predicted = predicted_pupil(&stats, &layout, &camera, optics);
     let elongation = |ids: &[u32]| pupil_shape(&layout, ids).map(|s| s.elongation());
@@ -241,11 +250,11 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         .map_err(|e| JobError::Input(format!("{}: cannot encode: {e}", job.output.display())))?;
     write(&job.output, &png)?;
     if let Some(path) = &job.lens_stats {
-        let mut csv = String::from("id,px,py,pixels,brightness\n");
-        for s in &stats {
+        let mut csv = String::from("id,px,py,pixels,brightness,off_rhabdom_brightness\n");
+        for (s, off) in stats.iter().zip(&off_rhabdom) {
             csv += &format!(
-                "{},{:.3},{:.3},{},{:.6}\n",
-                s.id, s.px, s.py, s.pixels, s.brightness
+                "{},{:.3},{:.3},{},{:.6},{:.6}\n",
+                s.id, s.px, s.py, s.pixels, s.brightness, off.brightness
             );
         }
         write(path, csv.as_bytes())?;

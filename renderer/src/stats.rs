@@ -2,9 +2,13 @@
 //! report's `pupil`).
 //!
 //! A lens's *brightness* is the mean linear luminance of the pixels whose camera ray entered it
-//! first. The *dark lenses* are the judged lenses darker than half the median judged lens: the
-//! lenses that form the pseudopupil. A lens is judged when it covers at least a quarter of the
-//! median lens's pixels (edge-on lenses at the silhouette are not). The pupil's *mean axis* is the normalised sum of their
+//! first. The *dark lenses* are the judged lenses darker than half of what they show where they do
+//! not see a rhabdom: their brightness in the same view drawn with the rhabdoms coloured as the
+//! pigment ([`Optics::without_rhabdoms`]), reflections and all. Those form the pseudopupil. (Not
+//! half the median lens: on a flat eye seen head-on every lens sees its rhabdom, the median lens is
+//! dark too, and a median would find no pupil.) A lens is judged when it covers at least a quarter
+//! of the median lens's pixels (edge-on lenses at the silhouette are not). The pupil's *mean axis*
+//! is the normalised sum of their
 //! optical axes; its *angle to the camera* is the angle between that axis and the direction from
 //! their mean centre to the camera; its *angular radius* is √2 × the RMS angle between each dark
 //! lens's axis and the mean axis (exact for axes filling a disk uniformly).
@@ -55,7 +59,8 @@ pub struct Pupil {
 /// lenses seen edge-on at the silhouette, a pixel or two each, say nothing reliable.
 pub const MIN_PIXEL_FRACTION: f64 = 0.25;
 
-/// A judged lens is dark when its brightness is below this fraction of the median judged lens.
+/// A judged lens is dark when its brightness is below this fraction of its brightness where it
+/// sees no rhabdom.
 pub const DARK_FRACTION: f64 = 0.5;
 
 /// Statistics of every lens of `layout` in `frame`, rendered from `camera`.
@@ -91,18 +96,26 @@ pub fn lens_stats(frame: &Frame, layout: &LensLayout, camera: &Camera) -> Vec<Le
         .collect()
 }
 
-/// The pseudopupil: the dark lenses and where their axes point.
-pub fn pupil(stats: &[LensStat], layout: &LensLayout, camera: &Camera) -> Pupil {
+/// The pseudopupil: the dark lenses and where their axes point. `stats` are a frame's,
+/// `off_rhabdom` the same view's drawn with [`Optics::without_rhabdoms`] (what each lens shows
+/// where it sees no rhabdom).
+pub fn pupil(
+    stats: &[LensStat],
+    off_rhabdom: &[LensStat],
+    layout: &LensLayout,
+    camera: &Camera,
+) -> Pupil {
     let judged = judged(stats);
     if judged.is_empty() {
         return Pupil::default();
     }
-    let mut lit: Vec<f64> = judged.iter().map(|s| s.brightness).collect();
-    lit.sort_by(f64::total_cmp);
-    let median = lit[lit.len() / 2];
     let dark_lenses: Vec<u32> = judged
         .iter()
-        .filter(|s| s.brightness < DARK_FRACTION * median)
+        .filter(|s| {
+            off_rhabdom
+                .get(s.id as usize)
+                .is_some_and(|off| off.pixels > 0 && s.brightness < DARK_FRACTION * off.brightness)
+        })
         .map(|s| s.id)
         .collect();
     if dark_lenses.is_empty() {

@@ -257,7 +257,10 @@ fn report_lens_stats_and_bench() {
         "{timing}"
     );
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(text.lines().next(), Some("id,px,py,pixels,brightness"));
+    assert_eq!(
+        text.lines().next(),
+        Some("id,px,py,pixels,brightness,off_rhabdom_brightness")
+    );
     let layout = placement::LensLayout::read(Path::new(&default_layout())).unwrap();
     assert_eq!(text.lines().count(), layout.lenses.len() + 1);
     let seen: u64 = text

@@ -23,7 +23,20 @@ fn pupils(layout: &LensLayout, camera: &Camera) -> (Vec<u32>, Vec<u32>, DVec3) {
         .render(gpu, layout, "eye", camera, &optics, &quality, SIZE, SIZE)
         .unwrap();
     let stats = lens_stats(&frame, layout, camera);
-    let rendered = pupil(&stats, layout, camera).dark_lenses;
+    let off_rhabdom = hashed
+        .render(
+            gpu,
+            layout,
+            "eye",
+            camera,
+            &optics.without_rhabdoms(),
+            &quality,
+            SIZE,
+            SIZE,
+        )
+        .unwrap();
+    let off_rhabdom = lens_stats(&off_rhabdom, layout, camera);
+    let rendered = pupil(&stats, &off_rhabdom, layout, camera).dark_lenses;
     let predicted = predicted_pupil(&stats, layout, camera, &optics);
     let centre = rendered
         .iter()

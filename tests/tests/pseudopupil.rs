@@ -45,6 +45,29 @@ fn render_with(camera: &Camera, optics: &Optics, quality: &Quality) -> Frame {
         .unwrap()
 }
 
+/// The pupil of `layout` from `camera`: the frame, and the same view without rhabdoms to judge
+/// its dark lenses against.
+fn pupil_in(
+    layout: &LensLayout,
+    camera: &Camera,
+    optics: &Optics,
+    quality: &Quality,
+) -> renderer::Pupil {
+    let (gpu, hashed) = gpu();
+    let stats = |optics: &Optics| {
+        let frame = hashed
+            .render(gpu, layout, "eye", camera, optics, quality, SIZE, SIZE)
+            .unwrap();
+        renderer::lens_stats(&frame, layout, camera)
+    };
+    renderer::pupil(
+        &stats(optics),
+        &stats(&optics.without_rhabdoms()),
+        layout,
+        camera,
+    )
+}
+
 /// White background and environment, so that only rhabdoms are dark.
 fn optics() -> Optics {
     let mut o = Optics::DEFAULT;
@@ -132,12 +155,7 @@ fn no_pixel_is_nan_and_the_eye_is_drawn() {
 /// The pupil's mean axis toward a camera in direction `d`, and its angle to the camera, in degrees.
 fn pupil_toward(d: DVec3) -> (usize, f64) {
     let camera = camera_toward(d);
-    let frame = render(&camera, &Optics::DEFAULT);
-    let pupil = renderer::pupil(
-        &renderer::lens_stats(&frame, layout(), &camera),
-        layout(),
-        &camera,
-    );
+    let pupil = pupil_in(layout(), &camera, &Optics::DEFAULT, &Quality::DEFAULT);
     (
         pupil.dark_lenses.len(),
         pupil.angle_to_camera.expect("a pupil"),
@@ -168,9 +186,7 @@ fn pupil_axis_is_within_one_interommatidial_angle_of_the_camera_from_8_direction
             polar.cos(),
         );
         let camera = camera_toward(d);
-        let frame = render(&camera, &Optics::DEFAULT);
-        let stats = renderer::lens_stats(&frame, layout, &camera);
-        let pupil = renderer::pupil(&stats, layout, &camera);
+        let pupil = pupil_in(layout, &camera, &Optics::DEFAULT, &Quality::DEFAULT);
         let angle = pupil.angle_to_camera.expect("a pupil");
         assert!(
             pupil.dark_lenses.len() >= 7,
@@ -187,11 +203,11 @@ fn pupil_angular_radius_grows_with_the_rhabdom() {
     let radii: Vec<f64> = [0.15, 0.25, 0.4]
         .iter()
         .map(|&r| {
-            let frame = render(&camera, &Optics::DEFAULT.with_rhabdom(r));
-            renderer::pupil(
-                &renderer::lens_stats(&frame, layout(), &camera),
+            pupil_in(
                 layout(),
                 &camera,
+                &Optics::DEFAULT.with_rhabdom(r),
+                &Quality::DEFAULT,
             )
             .angular_radius
             .unwrap()
@@ -310,9 +326,7 @@ fn goniometer_turning_the_eye_by_k_interommatidial_angles_moves_the_pupil_k_face
     let axis_at = |polar: f64| {
         let d = DVec3::new(polar.sin(), 0.0, polar.cos());
         let camera = camera_toward(d);
-        let frame = render(&camera, &Optics::DEFAULT);
-        let stats = renderer::lens_stats(&frame, layout, &camera);
-        renderer::pupil(&stats, layout, &camera)
+        pupil_in(layout, &camera, &Optics::DEFAULT, &Quality::DEFAULT)
             .mean_axis
             .expect("a pupil")
     };
@@ -334,11 +348,11 @@ fn goniometer_turning_the_eye_by_k_interommatidial_angles_moves_the_pupil_k_face
 fn pupil_radius_against_optics(optics: &Optics) -> (f64, f64) {
     let layout = layout();
     let camera = camera_toward(DVec3::new(0.1, 0.05, 1.0));
-    let frame = render_with(&camera, optics, &Quality::DEFAULT.with_fresnel(false));
-    let p = renderer::pupil(
-        &renderer::lens_stats(&frame, layout, &camera),
+    let p = pupil_in(
         layout,
         &camera,
+        optics,
+        &Quality::DEFAULT.with_fresnel(false),
     );
     let n = layout.lenses.len() as f64;
     let r = layout.lenses.iter().map(|l| l.radius as f64).sum::<f64>() / n;
@@ -385,4 +399,32 @@ fn off_focus_the_pupil_follows_the_traced_optics() {
             "depth {depth}: {m:.1} deg against {p:.1} deg"
         );
     }
+}
+
+#[test]
+fn a_flat_eye_seen_head_on_is_all_pupil_and_tilted_past_the_pupil_radius_has_none() {
+    // Every lens of a flat patch faces a camera far along its axes and images it onto its own
+    // rhabdom: the whole eye is the pupil (dark is judged against what each lens shows off its
+    // rhabdom, not against the median lens, which is dark here too). Tilted 30° (past the pupil
+    // radius of about 18°, short of the side pupils at 52.8°) every lens images pigment: none.
+    let patch = procedural::hex_patch(6, 1.0);
+    let pupil_at = |degrees: f64| {
+        let t = degrees.to_radians();
+        let camera = Camera::toward(DVec3::ZERO, DVec3::new(t.sin(), 0.0, t.cos()), 200.0, 5.0);
+        pupil_in(&patch, &camera, &Optics::DEFAULT, &Quality::DEFAULT)
+    };
+    let head_on = pupil_at(0.0);
+    let lenses = patch.lenses.len();
+    assert!(
+        head_on.dark_lenses.len() * 10 >= lenses * 9,
+        "head-on, {} of {lenses} lenses dark",
+        head_on.dark_lenses.len()
+    );
+    assert!(head_on.angle_to_camera.expect("a pupil") < 1.0);
+    let tilted = pupil_at(30.0);
+    assert!(
+        tilted.dark_lenses.is_empty(),
+        "tilted 30°: {} dark",
+        tilted.dark_lenses.len()
+    );
 }

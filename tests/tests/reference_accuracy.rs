@@ -6,7 +6,7 @@
 use glam::DVec3;
 use renderer::{
     jaccard, lens_stats, luminance_error, pupil, standard_scenes, Camera, CpuRenderer, Frame,
-    Optics, Preset, Quality, StandardScene,
+    Optics, Preset, Pupil, Quality, StandardScene,
 };
 mod common;
 
@@ -32,31 +32,61 @@ fn render(camera: &Camera, optics: &Optics, quality: &Quality) -> Frame {
     frame
 }
 
-fn exact() -> &'static Frame {
-    static EXACT: OnceLock<Frame> = OnceLock::new();
+/// The exact image, and the same view without rhabdoms (what the pupil is judged against).
+fn exact_pair() -> &'static (Frame, Frame) {
+    static EXACT: OnceLock<(Frame, Frame)> = OnceLock::new();
     EXACT.get_or_init(|| {
         let s = scene();
-        CpuRenderer::new(&s.layout, &Optics::DEFAULT).render(
-            s.layout.origin,
-            &s.camera,
-            &Preset::Exact.quality(),
-            SIZE,
-            SIZE,
+        let trace = |optics: &Optics| {
+            CpuRenderer::new(&s.layout, optics).render(
+                s.layout.origin,
+                &s.camera,
+                &Preset::Exact.quality(),
+                SIZE,
+                SIZE,
+            )
+        };
+        (
+            trace(&Optics::DEFAULT),
+            trace(&Optics::DEFAULT.without_rhabdoms()),
         )
     })
 }
 
-fn dark(frame: &Frame, camera: &Camera) -> Vec<u32> {
+fn exact() -> &'static Frame {
+    &exact_pair().0
+}
+
+/// The pupil of a frame, judged against its view without rhabdoms.
+fn pupil_of(frame: &Frame, off_rhabdom: &Frame, camera: &Camera) -> Pupil {
     let s = scene();
-    pupil(&lens_stats(frame, &s.layout, camera), &s.layout, camera).dark_lenses
+    pupil(
+        &lens_stats(frame, &s.layout, camera),
+        &lens_stats(off_rhabdom, &s.layout, camera),
+        &s.layout,
+        camera,
+    )
+}
+
+fn exact_dark() -> Vec<u32> {
+    let (frame, off) = exact_pair();
+    pupil_of(frame, off, &scene().camera).dark_lenses
 }
 
 /// (mean error, pupil Jaccard) of a preset against the exact image.
 fn measure(preset: Preset) -> (f64, f64) {
     let s = scene();
     let frame = render(&s.camera, &Optics::DEFAULT, &preset.quality());
+    let off = render(
+        &s.camera,
+        &Optics::DEFAULT.without_rhabdoms(),
+        &preset.quality(),
+    );
     let error = luminance_error(&frame, exact(), Optics::DEFAULT.background);
-    let j = jaccard(&dark(&frame, &s.camera), &dark(exact(), &s.camera));
+    let j = jaccard(
+        &pupil_of(&frame, &off, &s.camera).dark_lenses,
+        &exact_dark(),
+    );
     eprintln!(
         "{}: mean |error| {:.4}, p99 {:.4}, pupil Jaccard {j:.3}",
         preset.name(),
@@ -69,12 +99,12 @@ fn measure(preset: Preset) -> (f64, f64) {
 #[test]
 fn the_exact_image_shows_a_pupil_facing_the_camera() {
     let s = scene();
-    let dark = dark(exact(), &s.camera);
-    assert!(dark.len() >= 3, "{} dark lenses", dark.len());
-    let p = pupil(
-        &lens_stats(exact(), &s.layout, &s.camera),
-        &s.layout,
-        &s.camera,
+    let (frame, off) = exact_pair();
+    let p = pupil_of(frame, off, &s.camera);
+    assert!(
+        p.dark_lenses.len() >= 3,
+        "{} dark lenses",
+        p.dark_lenses.len()
     );
     let delta_phi = s.layout.bake.spacing.to_degrees();
     assert!(p.angle_to_camera.unwrap() < delta_phi);

@@ -305,6 +305,15 @@ impl App {
 
     /// Draws the eye at `view_size` from `camera` with the panel's parameters.
     fn draw_eye(&self, camera: &Camera) -> Result<Frame, renderer::RenderError> {
+        self.draw_eye_with(camera, &self.settings.optics)
+    }
+
+    /// The same with other optics (the pupil's view without rhabdoms).
+    fn draw_eye_with(
+        &self,
+        camera: &Camera,
+        optics: &renderer::Optics,
+    ) -> Result<Frame, renderer::RenderError> {
         let g = self.gfx.as_ref().expect("drawn only with a window");
         let (w, h) = self.view_size;
         let s = &self.settings;
@@ -314,7 +323,7 @@ impl App {
                 &self.shown,
                 &self.path,
                 camera,
-                &s.optics,
+                optics,
                 &s.quality,
                 None,
                 w,
@@ -323,7 +332,7 @@ impl App {
         }
         let view = View {
             camera,
-            optics: &s.optics,
+            optics,
             quality: &s.quality,
             width: w,
             height: h,
@@ -506,10 +515,15 @@ impl App {
             layout: self.generation,
         };
         if self.drawn.as_ref() != Some(&key) {
-            match self.draw_eye(&camera) {
-                Ok(frame) => {
+            let drawn = self.draw_eye(&camera).and_then(|frame| {
+                let off = self.draw_eye_with(&camera, &self.settings.optics.without_rhabdoms())?;
+                Ok((frame, off))
+            });
+            match drawn {
+                Ok((frame, off_rhabdom)) => {
                     let stats = lens_stats(&frame, &self.shown, &camera);
-                    let p = pupil(&stats, &self.shown, &camera);
+                    let off_rhabdom = lens_stats(&off_rhabdom, &self.shown, &camera);
+                    let p = pupil(&stats, &off_rhabdom, &self.shown, &camera);
                     self.readout.dark_lenses = p.dark_lenses.len();
                     self.readout.pupil_angle = p.angle_to_camera;
                     self.readout.side_pupil =

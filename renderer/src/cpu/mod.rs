@@ -66,6 +66,11 @@ impl CpuRenderer {
         }
     }
 
+    /// The optics its scene was built for.
+    pub fn optics(&self) -> &Optics {
+        &self.optics
+    }
+
     /// Renders from `camera` (world coordinates; `origin` is the layout's) into a frame whose
     /// `gpu_seconds` is the wall time of the trace.
     pub fn render(

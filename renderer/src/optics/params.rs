@@ -59,6 +59,15 @@ impl Optics {
             .unwrap_or_else(|| placement::optics::ball_focal_depth(self.ior))
     }
 
+    /// The same optics with the rhabdoms coloured as the pigment: what each lens shows where it
+    /// does not see a rhabdom, against which the pupil's dark lenses are judged.
+    pub fn without_rhabdoms(&self) -> Optics {
+        Optics {
+            rhabdom_color: self.pigment,
+            ..self.clone()
+        }
+    }
+
     pub fn with_ior(mut self, ior: f64) -> Self {
         self.ior = ior;
         self
