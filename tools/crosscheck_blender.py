@@ -15,7 +15,9 @@ Dark lenses are found the same way in both images, by the rule of `render --lens
 (renderer/src/stats.rs), with each pixel given to the nearest lens whose projected disk covers it
 (`render` itself finds which sphere a ray enters first: its own set is the third). A lens's
 brightness is the mean linear luminance of its pixels; it is judged when it covers a quarter of
-the median lens's pixels; the dark ones are darker than half the median judged lens. Prints the Jaccard indices, writes
+the median lens's pixels; the dark ones are darker than half their brightness in the same view
+drawn again with the rhabdoms coloured as the pigment (so each renderer draws the view twice: in
+Cycles the rhabdom disks take the pigment's material). Prints the Jaccard indices, writes
 DIR/cycles.png, DIR/ours.png, DIR/crosscheck.json and DIR/side_by_side.png (the two renders
 cropped to the eye, Cycles left; the README's figure), and exits 1 when the Blender import loses
 or moves a lens or the Jaccard against `render`'s pupil is below 0.7.
@@ -39,7 +41,7 @@ ROOT = Path(__file__).resolve().parent.parent
 EYE = ROOT / "assets/real/bees/AM_60185-real.eye"
 # placement::optics::ENVIRONMENT_COLOR (linear RGB): the world of both renders.
 ENVIRONMENT = (0.60, 0.65, 0.72)
-DARK_FRACTION = 0.5  # renderer/src/stats.rs: dark below half the median judged lens
+DARK_FRACTION = 0.5  # renderer/src/stats.rs: dark below half of what the lens shows off its rhabdom
 
 
 def run(*args):
@@ -104,31 +106,31 @@ def lens_labels(centres_px, radii_px, depth, size):
     return label
 
 
-def dark_set(linear, label, count):
+def dark_set(linear, off_linear, label, count):
     """The dark lenses of an image by `render --lens-stats`'s rule (renderer/src/stats.rs): a
     lens's brightness is the mean linear luminance of its pixels; it is judged when it covers a
-    quarter of the median lens's pixels, and dark below half the median judged lens."""
-    lum = linear @ np.array([0.2126, 0.7152, 0.0722])
+    quarter of the median lens's pixels, and dark below half its brightness in `off_linear`, the
+    same view without rhabdoms."""
+    weights = np.array([0.2126, 0.7152, 0.0722])
     on = label >= 0
     pixels = np.bincount(label[on], minlength=count)
-    total = np.bincount(label[on], weights=lum[on], minlength=count)
     seen = np.sort(pixels[pixels > 0])
     judged = pixels >= max(int(seen[len(seen) // 2] * 0.25), 1)
-    brightness = total / np.maximum(pixels, 1)
-    median = np.sort(brightness[judged])[judged.sum() // 2]
-    return {int(i) for i in np.flatnonzero(judged & (brightness < DARK_FRACTION * median))}
+    mean = lambda image: np.bincount(
+        label[on], weights=(image @ weights)[on], minlength=count) / np.maximum(pixels, 1)
+    brightness, off = mean(linear), mean(off_linear)
+    return {int(i) for i in np.flatnonzero(judged & (brightness < DARK_FRACTION * off))}
 
 
 def render_dark_set(csv_path):
     """The dark lenses of `render --lens-stats`, by its own rule (renderer/src/stats.rs: judged
-    when covering a quarter of the median lens's pixels, dark below half the median judged)."""
+    when covering a quarter of the median lens's pixels, dark below half its brightness without
+    rhabdoms, the CSV's last column)."""
     rows = [line.split(",") for line in csv_path.read_text().splitlines()[1:]]
-    stats = [(int(r[0]), int(r[3]), float(r[4])) for r in rows]
-    pixels = sorted(p for _, p, _ in stats if p > 0)
+    stats = [(int(r[0]), int(r[3]), float(r[4]), float(r[5])) for r in rows]
+    pixels = sorted(p for _, p, _, _ in stats if p > 0)
     least = max(int(pixels[len(pixels) // 2] * 0.25), 1)
-    judged = [(i, b) for i, p, b in stats if p >= least]
-    median = sorted(b for _, b in judged)[len(judged) // 2]
-    return {i for i, b in judged if b < DARK_FRACTION * median}
+    return {i for i, p, b, off in stats if p >= least and off > 0 and b < DARK_FRACTION * off}
 
 
 def jaccard(a, b):
@@ -150,6 +152,9 @@ def main():
     run(args.bin / "bake", "--lenses", EYE, "--eye", "left", "-o", lens, "--export-gltf", glb)
     run(args.bin / "render", lens, "-o", out / "ours.png", "--size", f"{args.size}x{args.size}",
         "--report", out / "ours.json", "--lens-stats", out / "ours.csv", "--preset", args.preset)
+    # The same view without rhabdoms (a rhabdom of radius 0 is the pigment all over).
+    run(args.bin / "render", lens, "-o", out / "ours_off.png", "--size", f"{args.size}x{args.size}",
+        "--preset", args.preset, "--rhabdom", "0")
     report = json.loads((out / "ours.json").read_text())
     camera = report["camera"]
 
@@ -233,6 +238,14 @@ def main():
     bpy.ops.render.render(write_still=True)
     cycles_s = time.time() - started
     print(f"Cycles: {args.size}x{args.size}, {args.samples} samples a pixel, {cycles_s:.1f} s")
+    # Again with the rhabdom disks in the pigment's material: what each lens shows off its rhabdom.
+    pigment = bpy.data.materials["pigment"]
+    for mesh in bpy.data.meshes:
+        for k, material in enumerate(mesh.materials):
+            if material is not None and material.name == "rhabdom":
+                mesh.materials[k] = pigment
+    scene.render.filepath = str(out / "cycles_off.png")
+    bpy.ops.render.render(write_still=True)
 
     # Each lens projected with Blender's own camera.
     size = args.size
@@ -245,8 +258,8 @@ def main():
         depth.append(v.z)
     label = lens_labels(np.array(centres_px), np.array(radii_px), np.array(depth), size)
     count = len(centres)
-    cycles = dark_set(load_linear(out / "cycles.png"), label, count)
-    ours = dark_set(load_linear(out / "ours.png"), label, count)
+    cycles = dark_set(load_linear(out / "cycles.png"), load_linear(out / "cycles_off.png"), label, count)
+    ours = dark_set(load_linear(out / "ours.png"), load_linear(out / "ours_off.png"), label, count)
     reported = render_dark_set(out / "ours.csv")
     assert len(reported) == report["pupil"]["dark_lenses"], "the lens-stats rule drifted from render's"
     result = {

@@ -91,9 +91,33 @@ pub fn render_command(
     cmd
 }
 
+/// The camera typed in the panel (look-from, look-at, up as `x,y,z`, and the vertical field of
+/// view in degrees), when it is one.
+pub fn camera_from_text(text: &[String; 4]) -> Option<Camera> {
+    let vec = |s: &String| renderer::parse::parse_vec3(s).ok();
+    let fov = text[3]
+        .trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|f| (1.0..179.0).contains(f))?;
+    let (from, at, up) = (vec(&text[0])?, vec(&text[1])?, vec(&text[2])?);
+    (from != at).then_some(Camera { from, at, up, fov })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_typed_camera_is_read_back_and_a_bad_one_refused() {
+        let text = |a: &str, b: &str, c: &str, d: &str| [a, b, c, d].map(String::from);
+        let camera = camera_from_text(&text("0,0,5", "0,0,0", "0,1,0", "30")).unwrap();
+        assert_eq!(camera.from, glam::DVec3::new(0.0, 0.0, 5.0));
+        assert_eq!(camera.fov, 30.0);
+        assert!(camera_from_text(&text("0,0,0", "0,0,0", "0,1,0", "30")).is_none());
+        assert!(camera_from_text(&text("0,0,5", "0,0,0", "0,1,0", "180")).is_none());
+        assert!(camera_from_text(&text("0,0", "0,0,0", "0,1,0", "30")).is_none());
+    }
     use glam::DVec3;
 
     #[test]

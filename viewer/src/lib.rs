@@ -14,13 +14,20 @@
 //! with the `bake` command that makes the same layout.
 
 mod app;
+mod background_bake;
 mod bake_dialog;
+mod capture;
 mod command;
+mod exports;
+mod eye;
+mod gfx;
 mod guard;
 mod options;
 mod orbit;
 mod overlay;
 mod panel;
+mod script;
+mod view_panel;
 
 pub use app::run;
 pub use options::{ViewerError, ViewerOptions};

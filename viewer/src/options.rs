@@ -101,7 +101,7 @@ impl Default for ViewerOptions {
     }
 }
 
-/// Why the viewer stopped.
+/// Why the viewer stopped, or what the panel reports as failed.
 #[derive(Debug, thiserror::Error)]
 pub enum ViewerError {
     /// No window system to open a window on.
@@ -111,9 +111,36 @@ pub enum ViewerError {
     Layout(#[from] placement::LayoutError),
     #[error(transparent)]
     Render(#[from] renderer::RenderError),
-    /// A screenshot, turntable or other output that could not be written.
-    #[error("{0}")]
-    Output(String),
+    /// A mesh baked in the background failed.
+    #[error(transparent)]
+    Bake(#[from] placement::BakeError),
+    /// The background bake ended without a result.
+    #[error("{}: the bake stopped without a result", mesh.display())]
+    BakeLost { mesh: PathBuf },
+    /// An image (screenshot, turntable frame or GIF) that could not be encoded.
+    #[error("{}: cannot encode: {source}", path.display())]
+    Encode {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+    /// An output file or folder that could not be written.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// The window's pixels could not be read back for `--capture-window`.
+    #[error("{}: cannot read the window back: {source}", path.display())]
+    Capture {
+        path: PathBuf,
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// An environment map that is not a readable image.
+    #[error("{}: not a readable image: {source}", path.display())]
+    Environment {
+        path: PathBuf,
+        source: image::ImageError,
+    },
     #[error("the window system failed: {0}")]
     Window(String),
 }

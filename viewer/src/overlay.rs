@@ -2,7 +2,7 @@
 //! occupancy and sphere tests per pixel as heat maps, lens centres and the mesh's UV seams as marks.
 
 use placement::LensLayout;
-use renderer::{Frame, NO_LENS};
+use renderer::{Camera, Frame, NO_LENS};
 
 /// What is drawn over (or instead of) the eye.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -82,6 +82,48 @@ pub fn pixels(frame: &Frame, layout: &LensLayout, view: DebugView) -> (Vec<u8>, 
             (rgba, Some(top))
         }
         _ => (frame.rgba.clone(), None),
+    }
+}
+
+/// Lens centres and UV seams, drawn over the eye image at `rect` (`ppp` pixels a point).
+pub fn marks(
+    ui: &egui::Ui,
+    rect: egui::Rect,
+    ppp: f32,
+    debug: DebugView,
+    layout: &LensLayout,
+    frame: &Frame,
+    camera: &Camera,
+) {
+    let painter = ui.painter_at(rect);
+    let to_screen = |(x, y): (f64, f64)| rect.min + egui::vec2(x as f32, y as f32) / ppp;
+    match debug {
+        DebugView::LensCentres => {
+            for s in renderer::lens_stats(frame, layout, camera)
+                .iter()
+                .filter(|s| s.pixels > 0)
+            {
+                painter.circle_filled(to_screen((s.px, s.py)), 1.5, egui::Color32::WHITE);
+            }
+        }
+        DebugView::UvSeams => {
+            let m = &layout.mesh;
+            let world =
+                |i: u32| layout.origin + glam::Vec3::from(m.positions[i as usize]).as_dvec3();
+            let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(80, 255, 80));
+            for (a, b) in placement::uv_seam_edges(m) {
+                let (pa, pb) = (world(a), world(b));
+                let normal = glam::Vec3::from(m.normals[a as usize]).as_dvec3();
+                if normal.dot(camera.from - pa) <= 0.0 {
+                    continue; // on the far side of the eye
+                }
+                let project = |p| camera.project(p, frame.width, frame.height);
+                if let (Some(qa), Some(qb)) = (project(pa), project(pb)) {
+                    painter.line_segment([to_screen(qa), to_screen(qb)], stroke);
+                }
+            }
+        }
+        _ => {}
     }
 }
 

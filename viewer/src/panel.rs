@@ -1,7 +1,8 @@
-//! The side panel: every parameter live, the read-outs, and the actions they ask for.
+//! The side panel: every parameter live, the read-outs, the actions they ask for, and its font.
 
 use crate::overlay::DebugView;
 use renderer::{Optics, Preset, Quality};
+use std::sync::Arc;
 
 /// Everything the panel edits.
 #[derive(Clone, Debug)]
@@ -307,6 +308,26 @@ fn browser(ctx: &egui::Context, s: &mut Settings) -> Option<std::path::PathBuf> 
     }
     s.browsing = open && chosen.is_none();
     chosen
+}
+
+/// The panel's font: egui's own fonts are not in this build's registry, so DejaVu Sans (in
+/// `assets/fonts`, licence beside it) is compiled in for every text style.
+pub fn fonts() -> egui::FontDefinitions {
+    let mut fonts = egui::FontDefinitions::empty();
+    fonts.font_data.insert(
+        "DejaVuSans".into(),
+        Arc::new(egui::FontData::from_static(include_bytes!(
+            "../../assets/fonts/DejaVuSans.ttf"
+        ))),
+    );
+    for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+        fonts
+            .families
+            .entry(family)
+            .or_default()
+            .push("DejaVuSans".into());
+    }
+    fonts
 }
 
 #[cfg(test)]

@@ -230,6 +230,30 @@ fn a_mesh_given_at_start_is_baked_in_the_background_then_shown() {
 }
 
 #[test]
+fn a_mesh_that_fails_to_bake_ends_a_scripted_run_with_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("broken.obj");
+    std::fs::write(&mesh, "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
+    let shot = dir.path().join("shot.png");
+    let run = Command::new("xvfb-run")
+        .args(["-a"])
+        .arg(env!("CARGO_BIN_EXE_viewer"))
+        .arg(&mesh)
+        .args(["--frames", "2", "--size", "64", "--screenshot"])
+        .arg(&shot)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    assert!(errors[0].contains("broken.obj"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!shot.exists(), "a failed run writes no screenshot");
+}
+
+#[test]
 fn resizing_the_window_resizes_the_view() {
     let dir = tempfile::tempdir().unwrap();
     let (before, after) = (dir.path().join("before.png"), dir.path().join("after.png"));

@@ -1,0 +1,207 @@
+//! The window and what draws into it: the wgpu surface on the viewer's GPU, the renderers, and the
+//! egui pass that presents each frame (the eye is an egui image in it).
+
+use crate::capture::WindowReadback;
+use crate::eye::Renderers;
+use crate::options::ViewerError;
+use renderer::Gpu;
+use std::path::Path;
+use std::sync::Arc;
+use winit::event_loop::{ActiveEventLoop, OwnedDisplayHandle};
+use winit::window::Window;
+
+pub struct Gfx {
+    pub window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    pub gpu: Gpu,
+    pub renderers: Renderers,
+    pub egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+}
+
+/// What the window needs to know to open.
+pub struct WindowOptions<'a> {
+    /// Inner size in logical pixels.
+    pub size: (u32, u32),
+    pub vsync: bool,
+    /// Whether the window's pixels will be read back (`--capture-window`).
+    pub capture: bool,
+    pub display: &'a OwnedDisplayHandle,
+    pub egui_ctx: &'a egui::Context,
+}
+
+fn present_mode(vsync: bool) -> wgpu::PresentMode {
+    if vsync {
+        wgpu::PresentMode::AutoVsync
+    } else {
+        wgpu::PresentMode::AutoNoVsync
+    }
+}
+
+impl Gfx {
+    pub fn new(event_loop: &ActiveEventLoop, o: WindowOptions<'_>) -> Result<Gfx, ViewerError> {
+        let (w, h) = o.size;
+        let attributes = Window::default_attributes()
+            .with_title("compound-eye viewer")
+            .with_inner_size(winit::dpi::LogicalSize::new(w, h));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| ViewerError::NoDisplay(e.to_string()))?,
+        );
+        let instance = wgpu::Instance::new(
+            Gpu::instance_descriptor().with_display_handle(Box::new(o.display.clone())),
+        );
+        let surface = instance
+            .create_surface(window.clone())
+            .map_err(|e| ViewerError::Window(e.to_string()))?;
+        let gpu = Gpu::from_instance(&instance, Some(&surface))?;
+        let size = window.inner_size();
+        let mut config = surface
+            .get_default_config(&gpu.adapter, size.width.max(1), size.height.max(1))
+            .ok_or_else(|| ViewerError::Window("the GPU cannot present to this window".into()))?;
+        // egui expects an sRGB target.
+        let caps = surface.get_capabilities(&gpu.adapter);
+        if let Some(format) = caps.formats.iter().find(|f| f.is_srgb()) {
+            config.format = *format;
+        }
+        config.present_mode = present_mode(o.vsync);
+        if o.capture {
+            if !caps.usages.contains(wgpu::TextureUsages::COPY_SRC) {
+                return Err(ViewerError::Window(
+                    "this window's surface cannot be read back for --capture-window".into(),
+                ));
+            }
+            config.usage |= wgpu::TextureUsages::COPY_SRC;
+        }
+        surface.configure(&gpu.device, &config);
+        let egui_state = egui_winit::State::new(
+            o.egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(gpu.limits.max_texture_dimension_2d as usize),
+        );
+        let egui_renderer =
+            egui_wgpu::Renderer::new(&gpu.device, config.format, Default::default());
+        Ok(Gfx {
+            renderers: Renderers::new(&gpu),
+            window,
+            surface,
+            config,
+            gpu,
+            egui_state,
+            egui_renderer,
+        })
+    }
+
+    /// Whether the window has no area (minimised).
+    pub fn minimised(&self) -> bool {
+        self.config.width == 0 || self.config.height == 0
+    }
+
+    pub fn resize(&mut self, width: u32, height: u32) {
+        self.config.width = width;
+        self.config.height = height;
+        if width > 0 && height > 0 {
+            self.surface.configure(&self.gpu.device, &self.config);
+        }
+        self.window.request_redraw();
+    }
+
+    pub fn set_vsync(&mut self, vsync: bool) {
+        self.config.present_mode = present_mode(vsync);
+        self.surface.configure(&self.gpu.device, &self.config);
+    }
+
+    /// Draws egui's `output` into the window and presents it; with `capture`, the window's pixels
+    /// are written there too. A surface that cannot give a texture this frame (outdated, lost,
+    /// timed out) is reconfigured and the frame skipped.
+    pub fn present(
+        &mut self,
+        egui_ctx: &egui::Context,
+        output: egui::FullOutput,
+        capture: Option<&Path>,
+    ) -> Result<(), ViewerError> {
+        self.egui_state
+            .handle_platform_output(&self.window, output.platform_output);
+        let primitives = egui_ctx.tessellate(output.shapes, output.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.config.width, self.config.height],
+            pixels_per_point: output.pixels_per_point,
+        };
+        let device = &self.gpu.device;
+        // Texture updates come once (the font atlas in the first frame): apply them even when this
+        // frame cannot be presented.
+        for (id, deltas) in &output.textures_delta.set {
+            for delta in deltas {
+                self.egui_renderer
+                    .update_texture(device, &self.gpu.queue, *id, delta);
+            }
+        }
+        let surface_texture = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(device, &self.config);
+                self.window.request_redraw();
+                return Ok(());
+            }
+            _ => {
+                self.window.request_redraw();
+                return Ok(());
+            }
+        };
+        let mut encoder = device.create_command_encoder(&Default::default());
+        let mut buffers = self.egui_renderer.update_buffers(
+            device,
+            &self.gpu.queue,
+            &mut encoder,
+            &primitives,
+            &screen,
+        );
+        let view = surface_texture.texture.create_view(&Default::default());
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.egui_renderer
+                .render(&mut pass.forget_lifetime(), &primitives, &screen);
+        }
+        let readback = capture.map(|_| {
+            WindowReadback::record(
+                device,
+                &mut encoder,
+                &surface_texture.texture,
+                self.config.format,
+            )
+        });
+        buffers.push(encoder.finish());
+        self.gpu.queue.submit(buffers);
+        let saved = match (readback, capture) {
+            (Some(readback), Some(path)) => readback.save(device, path),
+            _ => Ok(()),
+        };
+        self.window.pre_present_notify();
+        self.gpu.queue.present(surface_texture);
+        for id in &output.textures_delta.free {
+            self.egui_renderer.free_texture(id);
+        }
+        saved
+    }
+}
