@@ -581,6 +581,11 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
     })
 }
 
+/// A readback's failure (mapping, polling, the channel back from the callback).
+fn gpu_error(e: impl std::error::Error + Send + Sync + 'static) -> RenderError {
+    RenderError::Gpu(Box::new(e))
+}
+
 /// Two GPU timestamps around the render pass, resolved into a mappable buffer.
 struct Timer {
     queries: wgpu::QuerySet,
@@ -616,7 +621,6 @@ impl Timer {
 
     /// The pass's GPU time (call after the submission completed).
     fn seconds(&self, gpu: &Gpu) -> Result<f64, RenderError> {
-        let gpu_error = |e: &dyn std::fmt::Display| RenderError::Gpu(e.to_string());
         let slice = self.readable.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         gpu.device
@@ -624,9 +628,9 @@ impl Timer {
                 submission_index: None,
                 timeout: None,
             })
-            .map_err(|e| gpu_error(&e))?;
+            .map_err(gpu_error)?;
         let ticks: Vec<u64> =
-            bytemuck::pod_collect_to_vec(&slice.get_mapped_range().map_err(|e| gpu_error(&e))?);
+            bytemuck::pod_collect_to_vec(&slice.get_mapped_range().map_err(gpu_error)?);
         let period_ns = gpu.queue.get_timestamp_period() as f64;
         Ok(ticks[1].saturating_sub(ticks[0]) as f64 * period_ns * 1e-9)
     }
@@ -684,7 +688,6 @@ impl Readback {
 
     /// Waits for the GPU and returns the rows without their padding.
     fn read(self, device: &wgpu::Device) -> Result<Vec<u8>, RenderError> {
-        let gpu_error = |e: &dyn std::fmt::Display| RenderError::Gpu(e.to_string());
         let (tx, rx) = std::sync::mpsc::channel();
         self.buffer
             .slice(..)
@@ -695,15 +698,13 @@ impl Readback {
             submission_index: None,
             timeout: None,
         };
-        device.poll(wait).map_err(|e| gpu_error(&e))?;
-        rx.recv()
-            .map_err(|e| gpu_error(&e))?
-            .map_err(|e| gpu_error(&e))?;
+        device.poll(wait).map_err(gpu_error)?;
+        rx.recv().map_err(gpu_error)?.map_err(gpu_error)?;
         let mapped = self
             .buffer
             .slice(..)
             .get_mapped_range()
-            .map_err(|e| gpu_error(&e))?;
+            .map_err(gpu_error)?;
         let mut out = Vec::with_capacity((self.unpadded * self.height) as usize);
         for y in 0..self.height as usize {
             let at = y * self.row as usize;

@@ -12,9 +12,9 @@ use std::sync::{Arc, Mutex};
 pub enum RenderError {
     /// No adapter: no GPU and no software driver.
     #[error("no GPU adapter found ({0})")]
-    NoAdapter(String),
+    NoAdapter(#[source] wgpu::RequestAdapterError),
     #[error("the GPU refused a device: {0}")]
-    Device(String),
+    Device(#[source] wgpu::RequestDeviceError),
     /// A layout section exceeds what one binding or buffer may hold on this GPU.
     #[error("{path}: the {section} section is {size} bytes, more than this GPU's {limit_name} of {limit} bytes")]
     TooLarge {
@@ -56,8 +56,9 @@ pub enum RenderError {
         "{path}: the mesh has no UVs, which the UV-grid method needs (the hashed method does not)"
     )]
     NoUvs { path: String },
+    /// A GPU error caught in a render's error scope, or a readback that failed.
     #[error("the GPU failed while rendering: {0}")]
-    Gpu(String),
+    Gpu(#[source] Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// An adapter, device and queue.
@@ -108,7 +109,7 @@ impl Gpu {
             compatible_surface: surface,
             ..Default::default()
         }))
-        .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        .map_err(RenderError::NoAdapter)?;
         let mut limits = adapter.limits();
         lower(&mut limits);
         // Timestamp queries time the GPU's own work in `--bench`, where the adapter has them.
@@ -119,7 +120,7 @@ impl Gpu {
             required_limits: limits.clone(),
             ..Default::default()
         }))
-        .map_err(|e| RenderError::Device(e.to_string()))?;
+        .map_err(RenderError::Device)?;
         let lost = Arc::new(Mutex::new(None));
         let record = lost.clone();
         device.set_device_lost_callback(move |reason, message| {
@@ -178,7 +179,7 @@ impl Gpu {
             return Err(RenderError::DeviceLost(reason));
         }
         match caught {
-            Some(error) => Err(RenderError::Gpu(error.to_string())),
+            Some(error) => Err(RenderError::Gpu(error.into())),
             None => result,
         }
     }

@@ -39,7 +39,7 @@ pub struct RenderJob {
     pub optics: Optics,
     pub quality: Quality,
     pub method: Method,
-    /// Write `id,px,py,pixels,brightness` per lens here.
+    /// Write `id,px,py,pixels,brightness,off_rhabdom_brightness` per lens here.
     pub lens_stats: Option<PathBuf>,
     /// Write the JSON report (pupil, cost, timings) here.
     pub report: Option<PathBuf>,
@@ -56,9 +56,30 @@ pub enum JobError {
     Layout(#[from] LayoutError),
     #[error(transparent)]
     Render(#[from] RenderError),
-    /// Bad options or an output that cannot be written.
-    #[error("{0}")]
-    Input(String),
+    /// The environment map is not a readable image.
+    #[error("{}: not a readable environment image: {source}", path.display())]
+    Environment {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+    /// The camera looks from the point it looks at.
+    #[error("{}: the camera's position and target are the same point", layout.display())]
+    CameraOnTarget { layout: PathBuf },
+    /// The CPU tracer asked for the UV-grid method, which only the GPU draws.
+    #[error("the CPU tracer traces the baked lenses; the UV-grid method is a GPU baseline only")]
+    CpuUvGrid,
+    /// An output image that could not be encoded.
+    #[error("{}: cannot encode: {source}", path.display())]
+    Encode {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+    /// An output file that could not be written.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 /// What a job measured, for the terminal.
@@ -70,8 +91,10 @@ pub struct JobSummary {
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), JobError> {
-    placement::write_atomically(path, bytes)
-        .map_err(|e| JobError::Input(format!("{}: cannot write: {e}", path.display())))
+    placement::write_atomically(path, bytes).map_err(|source| JobError::Write {
+        path: path.to_owned(),
+        source,
+    })
 }
 
 /// Median and minimum of a set of seconds.
@@ -102,11 +125,9 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let layout = LensLayout::read(&job.layout)?;
     let mut optics = job.optics.clone();
     if let Some(path) = &job.environment {
-        let map = image::open(path).map_err(|e| {
-            JobError::Input(format!(
-                "{}: not a readable environment image: {e}",
-                path.display()
-            ))
+        let map = image::open(path).map_err(|source| JobError::Environment {
+            path: path.clone(),
+            source,
         })?;
         optics.environment_map = Some(std::sync::Arc::new(map.to_rgba8()));
     }
@@ -118,34 +139,24 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         fov: job.fov,
     };
     if camera.from.distance(camera.at) == 0.0 {
-        return Err(JobError::Input(format!(
-            "{}: --look-from and --look-at are the same point",
-            job.layout.display()
-        )));
-    }
-    if camera.basis().0.length() == 0.0 || !camera.basis().0.is_finite() {
-        return Err(JobError::Input(
-            "--up is parallel to the view direction".into(),
-        ));
+        return Err(JobError::CameraOnTarget {
+            layout: job.layout.clone(),
+        });
     }
     let name = job.layout.display().to_string();
     let (w, h, optics, quality) = (job.width, job.height, &optics, &job.quality);
-    let renderer =
-        match (quality.backend, job.method) {
-            (Backend::Cpu, Method::UvGrid { .. }) => return Err(JobError::Input(
-                "--backend cpu traces the baked lenses; --method uv-grid is a GPU baseline only"
-                    .into(),
-            )),
-            (Backend::Cpu, Method::Hashed) => Renderer::Cpu(CpuRenderer::new(&layout, optics)),
-            (Backend::Gpu, Method::Hashed) => {
-                let gpu = Gpu::new()?;
-                Renderer::Hashed(HashedRenderer::new(&gpu), gpu)
-            }
-            (Backend::Gpu, Method::UvGrid { cells }) => {
-                let gpu = Gpu::new()?;
-                Renderer::UvGrid(UvGridRenderer::new(&gpu), cells, gpu)
-            }
-        };
+    let renderer = match (quality.backend, job.method) {
+        (Backend::Cpu, Method::UvGrid { .. }) => return Err(JobError::CpuUvGrid),
+        (Backend::Cpu, Method::Hashed) => Renderer::Cpu(CpuRenderer::new(&layout, optics)),
+        (Backend::Gpu, Method::Hashed) => {
+            let gpu = Gpu::new()?;
+            Renderer::Hashed(HashedRenderer::new(&gpu), gpu)
+        }
+        (Backend::Gpu, Method::UvGrid { cells }) => {
+            let gpu = Gpu::new()?;
+            Renderer::UvGrid(UvGridRenderer::new(&gpu), cells, gpu)
+        }
+    };
     let draw_with = |optics: &Optics| -> Result<Frame, JobError> {
         Ok(match &renderer {
             // The reference tracer binds its optics to its scene.
@@ -247,7 +258,10 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     frame
         .to_image()
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .map_err(|e| JobError::Input(format!("{}: cannot encode: {e}", job.output.display())))?;
+        .map_err(|source| JobError::Encode {
+            path: job.output.clone(),
+            source,
+        })?;
     write(&job.output, &png)?;
     if let Some(path) = &job.lens_stats {
         let mut csv = String::from("id,px,py,pixels,brightness,off_rhabdom_brightness\n");

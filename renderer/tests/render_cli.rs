@@ -351,6 +351,31 @@ fn the_cpu_backend_refuses_the_uv_grid_baseline_clearly() {
 }
 
 #[test]
+fn a_camera_on_its_target_says_which_flags_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.png");
+    let layout = default_layout();
+    let args = [
+        "-o",
+        out.to_str().unwrap(),
+        "--look-from",
+        "1,2,3",
+        "--look-at",
+        "1,2,3",
+    ];
+    let run = render(&[&[layout.as_str()][..], &args].concat());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("default.lens: "), "{stderr}");
+    assert!(
+        stderr.trim_end().ends_with("(--look-from, --look-at)"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
 fn killing_a_render_at_any_moment_leaves_the_existing_png_whole() {
     // The PNG goes to a temporary file renamed into place: a render killed mid-way leaves the old
     // file byte for byte (or, had it finished, a whole new image).

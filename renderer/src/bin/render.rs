@@ -183,6 +183,9 @@ fn main() -> ExitCode {
             // The library says what failed; how to install a driver is the command line's to say.
             let hint = match error {
                 JobError::Render(RenderError::NoAdapter(_)) => NO_ADAPTER_HINT,
+                JobError::CameraOnTarget { .. } => " (--look-from, --look-at)",
+                JobError::CpuUvGrid => " (--backend cpu, --method uv-grid)",
+                JobError::Render(RenderError::NoUvs { .. }) => " (--method uv-grid)",
                 _ => "",
             };
             eprintln!("error: {error}{hint}");
@@ -190,10 +193,15 @@ fn main() -> ExitCode {
             let input = matches!(
                 error,
                 JobError::Layout(_)
-                    | JobError::Input(_)
+                    | JobError::Environment { .. }
+                    | JobError::CameraOnTarget { .. }
+                    | JobError::CpuUvGrid
+                    | JobError::Encode { .. }
+                    | JobError::Write { .. }
                     | JobError::Render(
                         RenderError::TooLarge { .. }
                             | RenderError::TooDense { .. }
+                            | RenderError::TooManyLenses { .. }
                             | RenderError::ImageSize { .. }
                             | RenderError::NoUvs { .. }
                     )
