@@ -33,10 +33,10 @@ fn benches(c: &mut Criterion) {
     .unwrap()
     .layout;
     group.bench_function("hash build", |b| {
-        b.iter(|| LensHash::build(&layout.lenses, &HashOptions::DEFAULT))
+        b.iter(|| LensHash::build(layout.lenses(), &HashOptions::DEFAULT))
     });
     group.bench_function("hash validate", |b| {
-        b.iter(|| layout.hash.validate(&layout.lenses).unwrap())
+        b.iter(|| layout.hash().validate(layout.lenses()).unwrap())
     });
     group.finish();
 }

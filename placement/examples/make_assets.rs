@@ -73,7 +73,7 @@ fn draw_panels(surface: &Surface, panels: &[Baked], size: u32) -> image::RgbImag
         image::RgbImage::from_pixel(size * panels.len() as u32, size, image::Rgb([18, 18, 22]));
     for (k, baked) in panels.iter().enumerate() {
         let layout = &baked.layout;
-        let centers: Vec<DVec3> = (0..layout.lenses.len())
+        let centers: Vec<DVec3> = (0..layout.lenses().len())
             .map(|i| layout.world_center(i))
             .collect();
         let flat: Vec<DVec2> = centers.iter().map(|c| DVec2::new(c.x, c.y)).collect();
@@ -89,7 +89,7 @@ fn draw_panels(surface: &Surface, panels: &[Baked], size: u32) -> image::RgbImag
             k as f64 * size as f64 + 0.5 * size as f64,
             0.5 * size as f64,
         );
-        for (i, lens) in layout.lenses.iter().enumerate() {
+        for (i, lens) in layout.lenses().iter().enumerate() {
             let tint: [f64; 3] = match valences[i] {
                 None => [0.55, 0.55, 0.55],
                 Some(6) => [0.95, 0.72, 0.30],

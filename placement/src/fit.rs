@@ -28,14 +28,19 @@ fn least_squares<const N: usize>(rows: impl Iterator<Item = ([f64; N], f64)>) ->
         }
         m.swap(col, pivot);
         b.swap(col, pivot);
-        for row in 0..N {
-            if row != col {
-                let f = m[row][col] / m[col][col];
-                for k in col..N {
-                    m[row][k] -= f * m[col][k];
-                }
-                b[row] -= f * b[col];
+        let (pivot_row, pivot_b) = (m[col], b[col]);
+        for (row, b_row) in m
+            .iter_mut()
+            .zip(b.iter_mut())
+            .enumerate()
+            .filter(|(r, _)| *r != col)
+            .map(|(_, x)| x)
+        {
+            let f = row[col] / pivot_row[col];
+            for (x, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                *x -= f * p;
             }
+            *b_row -= f * pivot_b;
         }
     }
     Some(std::array::from_fn(|i| b[i] / m[i][i]))
@@ -77,7 +82,7 @@ pub(crate) fn fit_ellipsoid(points: &[DVec3]) -> Option<Ellipsoid> {
     let n = points.len().max(1) as f64;
     let mean = points.iter().sum::<DVec3>() / n;
     let scale = (points.iter().map(|p| p.distance_squared(mean)).sum::<f64>() / n).sqrt();
-    if !(scale > 0.0) {
+    if scale.is_nan() || scale <= 0.0 {
         return None;
     }
     let x = least_squares(points.iter().map(|p| {

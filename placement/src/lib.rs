@@ -59,8 +59,9 @@ pub use hash::{
     cell_hash, CellSlot, GridRaw, HashError, HashMode, HashOptions, LensHash, EMPTY_KEY,
 };
 pub use layout::{
-    write_atomically, BakeParamsRaw, HeaderRaw, LayoutError, LayoutMesh, LensLayout, LensRaw,
-    Method, Section, SectionRaw, FLAG_HAS_UVS, FORMAT_VERSION, MAGIC, SECTION_ALIGN, SECTION_COUNT,
+    write_atomically, BakeParamsRaw, HeaderRaw, LayoutError, LayoutMesh, LayoutParts, LensLayout,
+    LensRaw, Method, Section, SectionRaw, FLAG_HAS_UVS, FORMAT_VERSION, MAGIC, SECTION_ALIGN,
+    SECTION_COUNT,
 };
 pub use lens::{build_lenses, Lens, RadiusMode};
 pub use mesh::{Mesh, MeshError, Part, Units};

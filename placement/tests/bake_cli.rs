@@ -56,7 +56,7 @@ fn bakes_a_layout_with_report_and_csv() {
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let layout = placement::LensLayout::read(&out_path).unwrap();
-    assert_eq!(layout.lenses.len(), 800);
+    assert_eq!(layout.lenses().len(), 800);
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     for key in [
@@ -373,20 +373,20 @@ fn select_and_import_round_trip() {
         placement::LensLayout::read(&first).unwrap(),
         placement::LensLayout::read(&second).unwrap(),
     );
-    assert_eq!(a.lenses.len(), b.lenses.len());
-    for i in 0..a.lenses.len() {
+    assert_eq!(a.lenses().len(), b.lenses().len());
+    for i in 0..a.lenses().len() {
         assert!(
             a.world_center(i).distance(b.world_center(i)) < 1e-6,
             "lens {i} lands where it was exported"
         );
         let (x, y) = (
-            glam::Vec3::from(a.lenses[i].axis),
-            glam::Vec3::from(b.lenses[i].axis),
+            glam::Vec3::from(a.lenses()[i].axis),
+            glam::Vec3::from(b.lenses()[i].axis),
         );
         assert!(x.dot(y) > 0.99999, "lens {i} keeps its axis");
     }
     // The left eye sits at +y on the head: every lens of it must.
-    assert!((0..a.lenses.len()).all(|i| a.world_center(i).y > 0.0));
+    assert!((0..a.lenses().len()).all(|i| a.world_center(i).y > 0.0));
 }
 
 #[test]

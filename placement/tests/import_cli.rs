@@ -86,7 +86,7 @@ fn a_placed_eye_exported_to_compound_ray_and_csv_imports_as_the_same_lenses() {
         .map(|v| v.parse().unwrap())
         .collect();
     // Acceptance d / f with d = 2 × 0.25 spacing and f = 1.518 r; focal offset f.
-    let l0 = placed.lenses[0];
+    let l0 = placed.lenses()[0];
     let f = 1.491 / (2.0 * 0.491) * l0.radius as f64;
     assert!(
         (first[6] - 0.5 * l0.spacing as f64 / f).abs() < 1e-6,
@@ -98,21 +98,22 @@ fn a_placed_eye_exported_to_compound_ray_and_csv_imports_as_the_same_lenses() {
         let out = bake(&["--lenses", s(&p(file)), "-o", s(&back)]);
         assert!(out.status.success(), "{file}: {}", stderr(&out));
         let back = placement::LensLayout::read(&back).unwrap();
-        assert_eq!(back.lenses.len(), 600);
+        assert_eq!(back.lenses().len(), 600);
         for i in 0..600 {
             let (a, b) = (placed.world_center(i), back.world_center(i));
             assert!(
                 a.distance(b) <= 1e-6 * a.length().max(1.0),
                 "{file} lens {i}: {a} {b}"
             );
-            let (x, y) = (placed.lenses[i].axis, back.lenses[i].axis);
+            let (x, y) = (placed.lenses()[i].axis, back.lenses()[i].axis);
             assert!(
                 (0..3).all(|k| (x[k] - y[k]).abs() < 1e-6),
                 "{file} lens {i}"
             );
             if extra.is_some() {
                 assert_eq!(
-                    placed.lenses[i].radius, back.lenses[i].radius,
+                    placed.lenses()[i].radius,
+                    back.lenses()[i].radius,
                     "{file} lens {i}"
                 );
             }

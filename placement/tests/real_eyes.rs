@@ -36,8 +36,8 @@ fn every_bee_file_splits_into_two_eyes_that_each_bake_onto_a_disc_without_folds(
         for eye in [EyeChoice::Left, EyeChoice::Right] {
             let baked = bake_points(&path, &options(eye), &mut |_| {}).unwrap();
             let layout = &baked.layout;
-            assert_eq!(layout.lenses.len(), per_eye, "{name} {eye:?}");
-            assert_eq!(layout.units, Units::Millimetre);
+            assert_eq!(layout.lenses().len(), per_eye, "{name} {eye:?}");
+            assert_eq!(layout.units(), Units::Millimetre);
             let [report] = &baked.report.eyes[..] else {
                 panic!("one eye reported: {:?}", baked.report.eyes)
             };
@@ -50,7 +50,7 @@ fn every_bee_file_splits_into_two_eyes_that_each_bake_onto_a_disc_without_folds(
             let limit = if name == "BT_77967" { 35.0 } else { 30.0 };
             assert!(t.max_fold_degrees < limit, "{name} {eye:?}: {t:?}");
             // Left is the eye at smaller x (CompoundRay's frame: +x is the animal's right).
-            let mean_x = (0..layout.lenses.len())
+            let mean_x = (0..layout.lenses().len())
                 .map(|i| layout.world_center(i).x)
                 .sum::<f64>()
                 / per_eye as f64;
@@ -59,7 +59,7 @@ fn every_bee_file_splits_into_two_eyes_that_each_bake_onto_a_disc_without_folds(
             for (i, l) in baked.imported.iter().enumerate() {
                 let c = layout.world_center(i);
                 assert!(c.distance(l.position) < 1e-6, "{name} lens {i}");
-                let a = glam::Vec3::from(layout.lenses[i].axis).as_dvec3();
+                let a = glam::Vec3::from(layout.lenses()[i].axis).as_dvec3();
                 assert!(a.distance(l.axis.unwrap()) < 1e-6, "{name} lens {i}");
             }
             // Bees: facets about 25 µm apart, Δφ 1.3–1.9° (SOURCE.md's nearest-neighbour figures).
@@ -87,7 +87,7 @@ fn a_file_of_two_eyes_asks_which_and_all_keeps_both_in_file_order() {
     );
     assert!(err.to_string().contains("holds 2 eyes"), "{err}");
     let baked = bake_points(&path, &options(EyeChoice::All), &mut |_| {}).unwrap();
-    assert_eq!(baked.layout.lenses.len(), 2 * 1889);
+    assert_eq!(baked.layout.lenses().len(), 2 * 1889);
     assert_eq!(baked.report.eyes.len(), 2);
     // The bumblebee files interleave their eyes; the layout keeps the file's order.
     let read = read_lenses(&path).unwrap();
@@ -140,7 +140,7 @@ fn directions_land_where_the_normal_equals_them_and_uncovered_ones_are_refused()
         // On the unit sphere the point whose normal is d is d (to the mesh's faceting).
         let c = baked.layout.world_center(i);
         assert!(c.distance(*d) < 2e-3, "lens {i}: {c} for {d}");
-        let a = glam::Vec3::from(baked.layout.lenses[i].axis).as_dvec3();
+        let a = glam::Vec3::from(baked.layout.lenses()[i].axis).as_dvec3();
         assert!(a.distance(*d) < 1e-6, "the axis is the direction");
     }
     let mut down = dirs.clone();
@@ -187,8 +187,9 @@ fn a_micro_ct_eye_keeps_its_outer_side_by_itself() {
         baked.report.packing.open_cells, 0,
         "no lens at the rim's fold"
     );
-    let backward =
-        |layout: &placement::LensLayout| layout.lenses.iter().filter(|l| l.axis[1] < -0.8).count();
+    let backward = |layout: &placement::LensLayout| {
+        layout.lenses().iter().filter(|l| l.axis[1] < -0.8).count()
+    };
     assert_eq!(backward(&baked.layout), 0);
 
     let whole = BakeOptions {
@@ -230,7 +231,7 @@ fn a_map_wider_than_the_eye_is_stretched_over_it_rim_to_rim() {
             "lens {i} off the dome: {c}"
         );
         assert!(polar(c) < 50.0, "lens {i} beyond the rim: {}°", polar(c));
-        let a = glam::Vec3::from(baked.layout.lenses[i].axis).as_dvec3();
+        let a = glam::Vec3::from(baked.layout.lenses()[i].axis).as_dvec3();
         assert!(a.distance(*d) < 1e-6, "the axis is the direction");
         order.push((polar(*d), polar(c)));
     }
@@ -294,7 +295,7 @@ fn buchners_axes_land_on_the_micro_ct_eye() {
     let p = &baked.report.packing;
     assert_eq!(p.lenses, 699);
     assert!(p.nn_cv < 0.3 && p.coverage > 0.9, "{p:?}");
-    assert!(baked.layout.lenses.iter().all(|l| l.axis[1] > -0.8));
+    assert!(baked.layout.lenses().iter().all(|l| l.axis[1] > -0.8));
     let median = baked.report.direction_median_degrees.unwrap();
     assert!(
         median < 20.0,

@@ -33,7 +33,7 @@ fn reference(c: &mut Criterion) {
         ),
     ] {
         group.bench_function(name, |b| {
-            b.iter(|| cpu.render(scene.layout.origin, &scene.camera, &quality, SIZE, SIZE))
+            b.iter(|| cpu.render(scene.layout.origin(), &scene.camera, &quality, SIZE, SIZE))
         });
     }
     group.finish();

@@ -12,14 +12,14 @@ use std::path::Path;
 
 /// The eye's mean axis, centre and long axis.
 fn frame_of(layout: &LensLayout) -> (DVec3, DVec3, DVec3) {
-    let n = layout.lenses.len() as f64;
+    let n = layout.lenses().len() as f64;
     let axis = layout
-        .lenses
+        .lenses()
         .iter()
         .map(|l| Vec3::from(l.axis).as_dvec3())
         .sum::<DVec3>()
         .normalize();
-    let centre = (0..layout.lenses.len())
+    let centre = (0..layout.lenses().len())
         .map(|i| layout.world_center(i))
         .sum::<DVec3>()
         / n;

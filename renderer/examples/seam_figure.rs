@@ -64,9 +64,9 @@ fn main() -> anyhow::Result<()> {
         image_score(&uv, &uv_control),
     ];
     // The scores, as tests/tests/seams.rs takes them.
-    let features = UvFeatures::of(&layout.mesh, layout.origin);
-    let a = layout.bake.spacing;
-    let lenses: Vec<DVec3> = (0..layout.lenses.len())
+    let features = UvFeatures::of(layout.mesh(), layout.origin());
+    let a = layout.bake_params().spacing;
+    let lenses: Vec<DVec3> = (0..layout.lenses().len())
         .map(|i| layout.world_center(i))
         .collect();
     let scores = [
@@ -96,8 +96,8 @@ fn main() -> anyhow::Result<()> {
     .map_err(|_| anyhow::anyhow!("the embedded font does not parse"))?;
     {
         let root = BitMapBackend::with_buffer(&mut canvas, (w, h)).into_drawing_area();
-        let m = &layout.mesh;
-        let world = |i: u32| layout.origin + Vec3::from(m.positions[i as usize]).as_dvec3();
+        let m = layout.mesh();
+        let world = |i: u32| layout.origin() + Vec3::from(m.positions[i as usize]).as_dvec3();
         let green = RGBColor(60, 230, 60).stroke_width(2);
         for (a_i, b_i) in uv_seam_edges(m) {
             let (pa, pb) = (world(a_i), world(b_i));

@@ -41,14 +41,14 @@ fn measure(
     let exact_quality = Preset::Exact.quality();
     let cpu = CpuRenderer::new(&scene.layout, &optics);
     let exact = cpu.render(
-        scene.layout.origin,
+        scene.layout.origin(),
         &scene.camera,
         &exact_quality,
         size,
         size,
     );
     let off_rhabdom = CpuRenderer::new(&scene.layout, &optics.without_rhabdoms()).render(
-        scene.layout.origin,
+        scene.layout.origin(),
         &scene.camera,
         &exact_quality,
         size,

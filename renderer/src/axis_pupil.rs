@@ -62,7 +62,7 @@ pub fn predicted_pupil(
     judged(stats)
         .into_iter()
         .filter(|s| {
-            let lens = &layout.lenses[s.id as usize];
+            let lens = layout.lenses()[s.id as usize];
             let limit = theta_p(optics.rhabdom * lens.spacing as f64 / lens.radius as f64);
             let axis = Vec3::from(lens.axis).as_dvec3();
             let view = camera.direction_from(layout.world_center(s.id as usize));
@@ -90,8 +90,8 @@ impl PupilShape {
 
 /// The first two principal axes of the layout's lens centres (long, then short).
 pub fn eye_axes(layout: &LensLayout) -> (DVec3, DVec3) {
-    let n = layout.lenses.len().max(1) as f64;
-    let centres: Vec<DVec3> = (0..layout.lenses.len())
+    let n = layout.lenses().len().max(1) as f64;
+    let centres: Vec<DVec3> = (0..layout.lenses().len())
         .map(|i| layout.world_center(i))
         .collect();
     let mean = centres.iter().sum::<DVec3>() / n;

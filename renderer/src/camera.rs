@@ -18,23 +18,23 @@ impl Camera {
 
     /// Frames the whole eye from its mean optical axis, so the central pseudopupil faces the viewer.
     pub fn framing(layout: &LensLayout, fov: f64) -> Camera {
-        let n = layout.lenses.len().max(1) as f64;
-        let centroid = (0..layout.lenses.len())
+        let n = layout.lenses().len().max(1) as f64;
+        let centroid = (0..layout.lenses().len())
             .map(|i| layout.world_center(i))
             .sum::<DVec3>()
             / n;
         let axis = layout
-            .lenses
+            .lenses()
             .iter()
             .map(|l| glam::Vec3::from(l.axis).as_dvec3())
             .sum::<DVec3>()
             .normalize_or(DVec3::Z);
         let r_max = layout
-            .lenses
+            .lenses()
             .iter()
             .map(|l| l.radius as f64)
             .fold(0.0, f64::max);
-        let extent = (0..layout.lenses.len())
+        let extent = (0..layout.lenses().len())
             .map(|i| layout.world_center(i).distance(centroid))
             .fold(0.0, f64::max)
             + r_max;

@@ -189,9 +189,9 @@ pub struct LayoutFrame {
 impl LayoutFrame {
     pub fn of(layout: &LensLayout) -> LayoutFrame {
         LayoutFrame {
-            origin: layout.origin,
-            grid: layout.hash.grid,
-            max_radius: layout.lenses.iter().map(|l| l.radius).fold(0.0, f32::max),
+            origin: layout.origin(),
+            grid: layout.hash().grid,
+            max_radius: layout.lenses().iter().map(|l| l.radius).fold(0.0, f32::max),
         }
     }
 }
@@ -212,8 +212,8 @@ impl UploadedLayout {
     /// Uploads `layout`'s sections as they are; refuses a section larger than one storage binding
     /// may hold (`path` names the layout in the error).
     pub fn new(gpu: &Gpu, layout: &LensLayout, path: &str) -> Result<UploadedLayout, RenderError> {
-        check_lens_count(path, layout.lenses.len())?;
-        let count = layout.hash.grid.max_cell_count;
+        check_lens_count(path, layout.lenses().len())?;
+        let count = layout.hash().grid.max_cell_count;
         if count > MAX_CELL_LENSES {
             return Err(RenderError::TooDense {
                 path: path.into(),
@@ -274,8 +274,8 @@ impl UploadedLayout {
             positions: section(Section::Positions, wgpu::BufferUsages::VERTEX),
             normals: section(Section::Normals, wgpu::BufferUsages::VERTEX),
             indices: section(Section::Indices, wgpu::BufferUsages::INDEX),
-            index_count: 3 * layout.mesh.indices.len() as u32,
-            lens_count: layout.lenses.len() as u32,
+            index_count: 3 * layout.mesh().indices.len() as u32,
+            lens_count: layout.lenses().len() as u32,
             frame: LayoutFrame::of(layout),
         })
     }

@@ -8,12 +8,13 @@ use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::HashedRenderer;
 use crate::optics::Optics;
+use crate::output::{write_file, write_png, OutputError};
 use crate::quality::{Backend, Quality};
 use crate::stats::{lens_stats, mean_tests_per_pixel, pupil, side_pupil};
 use crate::uv_grid::UvGridRenderer;
 use glam::DVec3;
 use placement::{LayoutError, LensLayout};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Which renderer draws the eye.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -68,18 +69,8 @@ pub enum JobError {
     /// The CPU tracer asked for the UV-grid method, which only the GPU draws.
     #[error("the CPU tracer traces the baked lenses; the UV-grid method is a GPU baseline only")]
     CpuUvGrid,
-    /// An output image that could not be encoded.
-    #[error("{}: cannot encode: {source}", path.display())]
-    Encode {
-        path: PathBuf,
-        source: image::ImageError,
-    },
-    /// An output file that could not be written.
-    #[error("{}: cannot write: {source}", path.display())]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }
 
 /// What a job measured, for the terminal.
@@ -88,13 +79,6 @@ pub struct JobSummary {
     pub adapter: String,
     pub lenses: usize,
     pub report: serde_json::Value,
-}
-
-fn write(path: &Path, bytes: &[u8]) -> Result<(), JobError> {
-    placement::write_atomically(path, bytes).map_err(|source| JobError::Write {
-        path: path.to_owned(),
-        source,
-    })
 }
 
 /// Median and minimum of a set of seconds.
@@ -161,10 +145,10 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         Ok(match &renderer {
             // The reference tracer binds its optics to its scene.
             Renderer::Cpu(r) if optics == r.optics() => {
-                r.render(layout.origin, &camera, quality, w, h)
+                r.render(layout.origin(), &camera, quality, w, h)
             }
             Renderer::Cpu(_) => {
-                CpuRenderer::new(&layout, optics).render(layout.origin, &camera, quality, w, h)
+                CpuRenderer::new(&layout, optics).render(layout.origin(), &camera, quality, w, h)
             }
             Renderer::Hashed(r, gpu) => {
                 r.render(gpu, &layout, &name, &camera, optics, quality, w, h)?
@@ -204,7 +188,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let elongation = |ids: &[u32]| pupil_shape(&layout, ids).map(|s| s.elongation());
     let report = serde_json::json!({
         "layout": name,
-        "lenses": layout.lenses.len(),
+        "lenses": layout.lenses().len(),
         "method": match job.method { Method::Hashed => "hashed", Method::UvGrid { .. } => "uv-grid" },
         "size": [job.width, job.height],
         "adapter": renderer.describe(),
@@ -254,15 +238,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         },
         "bench": bench,
     });
-    let mut png = Vec::new();
-    frame
-        .to_image()
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .map_err(|source| JobError::Encode {
-            path: job.output.clone(),
-            source,
-        })?;
-    write(&job.output, &png)?;
+    write_png(&job.output, &frame.to_image())?;
     if let Some(path) = &job.lens_stats {
         let mut csv = String::from("id,px,py,pixels,brightness,off_rhabdom_brightness\n");
         for (s, off) in stats.iter().zip(&off_rhabdom) {
@@ -271,19 +247,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
                 s.id, s.px, s.py, s.pixels, s.brightness, off.brightness
             );
         }
-        write(path, csv.as_bytes())?;
+        write_file(path, csv.as_bytes())?;
     }
     if let Some(path) = &job.report {
-        write(
-            path,
-            serde_json::to_string_pretty(&report)
-                .expect("JSON serialises")
-                .as_bytes(),
-        )?;
+        let json = serde_json::to_string_pretty(&report).expect("JSON serialises");
+        write_file(path, json.as_bytes())?;
     }
     Ok(JobSummary {
         adapter: renderer.describe(),
-        lenses: layout.lenses.len(),
+        lenses: layout.lenses().len(),
         report,
     })
 }

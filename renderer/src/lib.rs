@@ -96,6 +96,7 @@ mod hashed;
 mod job;
 mod neighbours;
 pub mod optics;
+mod output;
 pub mod parse;
 mod quality;
 pub mod raw;
@@ -121,6 +122,7 @@ pub use hashed::{
 pub use job::{run, JobError, JobSummary, Method, RenderJob};
 pub use neighbours::{neighbour_lists, NEIGHBOUR_REACH, NEIGHBOUR_SLOTS};
 pub use optics::Optics;
+pub use output::{write_file, write_png, OutputError};
 pub use quality::{Backend, Preset, Quality, Stages};
 pub use sampling::sample_offset;
 pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};

@@ -21,10 +21,10 @@ pub const NEIGHBOUR_REACH: f32 = 1.5;
 /// candidates are the lenses the hash lists in the cells around the lens (a sphere is listed in
 /// every cell it touches, so every centre within reach is found).
 pub fn neighbour_lists(layout: &LensLayout) -> Vec<u32> {
-    let hash = &layout.hash;
+    let hash = layout.hash();
     let g = &hash.grid;
-    let mut lists = vec![NO_LENS; NEIGHBOUR_SLOTS * layout.lenses.len()];
-    if layout.lenses.is_empty() || g.dims.contains(&0) {
+    let mut lists = vec![NO_LENS; NEIGHBOUR_SLOTS * layout.lenses().len()];
+    if layout.lenses().is_empty() || g.dims.contains(&0) {
         return lists;
     }
     let last = UVec3::from(g.dims) - 1;
@@ -36,7 +36,7 @@ pub fn neighbour_lists(layout: &LensLayout) -> Vec<u32> {
             .min(last)
     };
     let mut near: Vec<(f32, u32)> = Vec::new();
-    for (i, lens) in layout.lenses.iter().enumerate() {
+    for (i, lens) in layout.lenses().iter().enumerate() {
         let c = Vec3::from(lens.center);
         let reach = NEIGHBOUR_REACH * lens.spacing;
         let (lo, hi) = (
@@ -56,7 +56,7 @@ pub fn neighbour_lists(layout: &LensLayout) -> Vec<u32> {
                         .unwrap_or(&[]);
                     for &j in ids {
                         let d = layout
-                            .lenses
+                            .lenses()
                             .get(j as usize)
                             .map_or(f32::INFINITY, |l| Vec3::from(l.center).distance(c));
                         if j as usize != i && d < reach {
@@ -84,16 +84,16 @@ mod tests {
         let layout = placement::procedural::hex_patch(4, 1.0);
         let lists = neighbour_lists(&layout);
         let centre = layout
-            .lenses
+            .lenses()
             .iter()
             .position(|l| glam::Vec3::from(l.center).length() < 1e-3)
             .expect("the patch has a lens at its centre");
         let list = &lists[NEIGHBOUR_SLOTS * centre..NEIGHBOUR_SLOTS * (centre + 1)];
-        let c = glam::Vec3::from(layout.lenses[centre].center);
+        let c = glam::Vec3::from(layout.lenses()[centre].center);
         let distances: Vec<f32> = list
             .iter()
             .filter(|&&j| j != NO_LENS)
-            .map(|&j| glam::Vec3::from(layout.lenses[j as usize].center).distance(c))
+            .map(|&j| glam::Vec3::from(layout.lenses()[j as usize].center).distance(c))
             .collect();
         assert_eq!(distances.len(), 6, "{list:?}");
         assert!(
@@ -120,10 +120,10 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/default.lens");
         let layout = LensLayout::read(&path).unwrap();
         let lists = neighbour_lists(&layout);
-        let centre = |i: usize| Vec3::from(layout.lenses[i].center);
-        for (i, lens) in layout.lenses.iter().enumerate() {
+        let centre = |i: usize| Vec3::from(layout.lenses()[i].center);
+        for (i, lens) in layout.lenses().iter().enumerate() {
             let reach = NEIGHBOUR_REACH * lens.spacing;
-            let mut near: Vec<(f32, u32)> = (0..layout.lenses.len())
+            let mut near: Vec<(f32, u32)> = (0..layout.lenses().len())
                 .filter(|&j| j != i)
                 .map(|j| (centre(j).distance(centre(i)), j as u32))
                 .filter(|&(d, _)| d < reach)

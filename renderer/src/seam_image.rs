@@ -80,10 +80,10 @@ pub struct ImageFeatures {
 
 impl ImageFeatures {
     pub fn of(layout: &LensLayout, camera: &Camera, width: u32, height: u32) -> ImageFeatures {
-        let m = &layout.mesh;
+        let m = layout.mesh();
         // A vertex faces the camera when its normal does: the eye is seen from outside.
         let facing = |i: u32| -> Option<DVec2> {
-            let p = layout.origin + Vec3::from(m.positions[i as usize]).as_dvec3();
+            let p = layout.origin() + Vec3::from(m.positions[i as usize]).as_dvec3();
             let normal = Vec3::from(m.normals[i as usize]).as_dvec3();
             if normal.dot(camera.from - p) <= 0.0 {
                 return None;
@@ -360,7 +360,7 @@ fn label_facets(frame: &Frame) -> (Vec<Option<u32>>, Vec<Facet>) {
 pub fn pixels_per_spacing(layout: &LensLayout, camera: &Camera, height: u32) -> f64 {
     let distance = camera.from.distance(camera.at);
     let view_height = 2.0 * distance * (0.5 * camera.fov.to_radians()).tan();
-    layout.bake.spacing * height as f64 / view_height
+    layout.bake_params().spacing * height as f64 / view_height
 }
 
 #[cfg(test)]

@@ -65,7 +65,7 @@ pub const DARK_FRACTION: f64 = 0.5;
 
 /// Statistics of every lens of `layout` in `frame`, rendered from `camera`.
 pub fn lens_stats(frame: &Frame, layout: &LensLayout, camera: &Camera) -> Vec<LensStat> {
-    let mut sums = vec![(0u32, 0.0f64); layout.lenses.len()];
+    let mut sums = vec![(0u32, 0.0f64); layout.lenses().len()];
     for (id, px) in frame.lens_ids.iter().zip(frame.rgba.chunks_exact(4)) {
         if let Some(sum) = (*id != NO_LENS)
             .then(|| sums.get_mut(*id as usize))
@@ -124,7 +124,7 @@ pub fn pupil(
             ..Pupil::default()
         };
     }
-    let axis_of = |id: u32| Vec3::from(layout.lenses[id as usize].axis).as_dvec3();
+    let axis_of = |id: u32| Vec3::from(layout.lenses()[id as usize].axis).as_dvec3();
     let mean_axis = dark_lenses
         .iter()
         .map(|&id| axis_of(id))
@@ -192,17 +192,20 @@ pub fn side_pupil(
     if judged.is_empty() {
         return SidePupil::default();
     }
-    let centres: Vec<DVec3> = (0..layout.lenses.len())
+    let centres: Vec<DVec3> = (0..layout.lenses().len())
         .map(|i| layout.world_center(i))
         .collect();
-    let axis = |i: usize| Vec3::from(layout.lenses[i].axis).as_dvec3();
-    let grid = PointGrid::new(&centres, layout.bake.spacing.max(f64::MIN_POSITIVE));
+    let axis = |i: usize| Vec3::from(layout.lenses()[i].axis).as_dvec3();
+    let grid = PointGrid::new(
+        &centres,
+        layout.bake_params().spacing.max(f64::MIN_POSITIVE),
+    );
     let angle = |a: DVec3, b: DVec3| a.dot(b).clamp(-1.0, 1.0).acos();
     let lenses: Vec<RingLens> = judged
         .iter()
         .filter_map(|s| {
             let i = s.id as usize;
-            let lens = &layout.lenses[i];
+            let lens = layout.lenses()[i];
             let (c, a) = (centres[i], axis(i));
             let view = camera.direction_from(c);
             let lean = (view - a * view.dot(a)).normalize_or_zero();

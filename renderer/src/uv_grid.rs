@@ -45,17 +45,17 @@ fn tangents(p: [Vec3; 3], t: [Vec2; 3]) -> (Vec3, Vec3) {
 /// Grid cells along u and v that give the layout's own mean lens spacing: the area-weighted world
 /// length of one unit of u (and of v), divided by the spacing.
 pub fn default_cells(layout: &LensLayout) -> Option<(u32, u32)> {
-    let uvs = layout.mesh.uvs.as_ref()?;
+    let uvs = layout.mesh().uvs.as_ref()?;
     let (mut area, mut lu, mut lv) = (0.0f64, 0.0f64, 0.0f64);
-    for t in &layout.mesh.indices {
-        let p = t.map(|i| Vec3::from(layout.mesh.positions[i as usize]));
+    for t in &layout.mesh().indices {
+        let p = t.map(|i| Vec3::from(layout.mesh().positions[i as usize]));
         let (tu, tv) = tangents(p, t.map(|i| Vec2::from(uvs[i as usize])));
         let a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length() as f64;
         area += a;
         lu += a * tu.length() as f64;
         lv += a * tv.length() as f64;
     }
-    let spacing = layout.bake.spacing;
+    let spacing = layout.bake_params().spacing;
     (area > 0.0 && spacing > 0.0).then(|| {
         (
             ((lu / area) / spacing).round().max(1.0) as u32,
@@ -70,12 +70,12 @@ pub fn default_cells(layout: &LensLayout) -> Option<(u32, u32)> {
 /// Where neighbouring triangles agree (to a quarter of the spacing) it is one sphere; where they
 /// do not — across a UV seam — each side draws its own. Empty without UVs.
 pub fn uv_grid_centres(layout: &LensLayout, cells: Option<(u32, u32)>) -> Vec<glam::DVec3> {
-    let (Some(uvs), Some((nu, nv))) = (&layout.mesh.uvs, cells.or_else(|| default_cells(layout)))
+    let (Some(uvs), Some((nu, nv))) = (&layout.mesh().uvs, cells.or_else(|| default_cells(layout)))
     else {
         return Vec::new();
     };
-    let m = &layout.mesh;
-    let merge = 0.25 * layout.bake.spacing;
+    let m = layout.mesh();
+    let merge = 0.25 * layout.bake_params().spacing;
     let mut by_cell: std::collections::HashMap<(i64, i64), Vec<glam::DVec3>> = Default::default();
     for t in &m.indices {
         let p = t.map(|i| Vec3::from(m.positions[i as usize]));
@@ -101,7 +101,7 @@ pub fn uv_grid_centres(layout: &LensLayout, cells: Option<(u32, u32)>) -> Vec<gl
                     continue;
                 }
                 let centre = p[0] + tu * (c.x - q[0].x) + tv * (c.y - q[0].y);
-                let world = layout.origin + centre.as_dvec3();
+                let world = layout.origin() + centre.as_dvec3();
                 let list = by_cell.entry((i, j)).or_default();
                 if list.iter().all(|w| w.distance(world) > merge) {
                     list.push(world);
@@ -159,9 +159,9 @@ impl UvGridRenderer {
         check_image_size(gpu, width, height)?;
         gpu.scoped(|| {
             let no_uvs = || RenderError::NoUvs { path: path.into() };
-            let uvs = layout.mesh.uvs.as_ref().ok_or_else(no_uvs)?;
+            let uvs = layout.mesh().uvs.as_ref().ok_or_else(no_uvs)?;
             let (nu, nv) = cells.or_else(|| default_cells(layout)).ok_or_else(no_uvs)?;
-            let m = &layout.mesh;
+            let m = layout.mesh();
             let vertices: Vec<UvVertex> = m
                 .indices
                 .iter()
@@ -181,8 +181,8 @@ impl UvGridRenderer {
                 .collect();
             let grid = UvGridRaw {
                 cells: [nu as f32, nv as f32],
-                radius: (0.5 * layout.bake.spacing) as f32,
-                spacing: layout.bake.spacing as f32,
+                radius: (0.5 * layout.bake_params().spacing) as f32,
+                spacing: layout.bake_params().spacing as f32,
                 steps: UV_GRID_STEPS,
                 _pad0: 0,
                 _pad1: 0,

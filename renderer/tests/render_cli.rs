@@ -141,23 +141,24 @@ fn every_kind_of_bad_layout_is_refused_in_one_line_before_the_gpu_sees_it() {
         ),
     ];
     // Sealed with a valid checksum, as a buggy writer would leave them.
-    let mut out_of_range = layout.clone();
-    out_of_range.hash.lens_ids[0] = layout.lenses.len() as u32 + 7;
+    let parts = || layout.clone().into_parts();
+    let mut out_of_range = parts();
+    out_of_range.hash.lens_ids[0] = layout.lenses().len() as u32 + 7;
     cases.push((
         "out_of_range.lens",
         out_of_range.to_bytes(),
         "is out of range".into(),
     ));
-    let mut moved = layout.clone();
-    moved.lenses[0].center[0] += 10.0 * layout.bake.spacing as f32;
+    let mut moved = parts();
+    moved.lenses[0].center[0] += 10.0 * layout.bake_params().spacing as f32;
     cases.push(("moved.lens", moved.to_bytes(), "not listed in cell".into()));
-    let mut piled = layout.clone();
+    let mut piled = parts();
     for lens in &mut piled.lenses[..2000] {
-        lens.center = layout.lenses[0].center;
+        lens.center = layout.lenses()[0].center;
     }
     piled.hash = placement::LensHash::build(&piled.lenses, &placement::HashOptions::DEFAULT);
     cases.push(("piled.lens", piled.to_bytes(), "a hash cell lists".into()));
-    let mut nan = layout.clone();
+    let mut nan = parts();
     nan.lenses[1].radius = f32::NAN;
     cases.push(("nan.lens", nan.to_bytes(), "invalid".into()));
     let out = dir.path().join("keep.png");
@@ -262,7 +263,7 @@ fn report_lens_stats_and_bench() {
         Some("id,px,py,pixels,brightness,off_rhabdom_brightness")
     );
     let layout = placement::LensLayout::read(Path::new(&default_layout())).unwrap();
-    assert_eq!(text.lines().count(), layout.lenses.len() + 1);
+    assert_eq!(text.lines().count(), layout.lenses().len() + 1);
     let seen: u64 = text
         .lines()
         .skip(1)

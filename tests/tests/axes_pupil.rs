@@ -48,7 +48,7 @@ fn pupils(layout: &LensLayout, camera: &Camera) -> (Vec<u32>, Vec<u32>, DVec3) {
 
 fn mean_axis(layout: &LensLayout) -> DVec3 {
     layout
-        .lenses
+        .lenses()
         .iter()
         .map(|l| Vec3::from(l.axis).as_dvec3())
         .sum::<DVec3>()
@@ -63,7 +63,7 @@ fn a_hemisphere_with_tilted_axes_shows_its_pupil_where_the_axes_face_the_camera(
             .unwrap();
     let tilt = DQuat::from_rotation_y(10f64.to_radians());
     let mut csv = String::from("x,y,z,nx,ny,nz\n");
-    for i in 0..eye.lenses.len() {
+    for i in 0..eye.lenses().len() {
         let c = eye.world_center(i);
         let a = tilt * c.normalize();
         csv += &format!("{},{},{},{},{},{}\n", c.x, c.y, c.z, a.x, a.y, a.z);
@@ -74,7 +74,7 @@ fn a_hemisphere_with_tilted_axes_shows_its_pupil_where_the_axes_face_the_camera(
     let layout = bake_points(&path, &BakeOptions::DEFAULT, &mut |_| {})
         .unwrap()
         .layout;
-    let delta_phi = layout.bake.spacing.to_degrees(); // on the unit hemisphere
+    let delta_phi = layout.bake_params().spacing.to_degrees(); // on the unit hemisphere
     for d in [
         DVec3::Z,
         DVec3::new(0.3, 0.2, 1.0),
@@ -115,10 +115,10 @@ fn a_honeybee_eye_shows_its_pupil_where_its_measured_axes_predict() {
     };
     let layout = bake_points(&path, &options, &mut |_| {}).unwrap().layout;
     let axis = mean_axis(&layout);
-    let centre = (0..layout.lenses.len())
+    let centre = (0..layout.lenses().len())
         .map(|i| layout.world_center(i))
         .sum::<DVec3>()
-        / layout.lenses.len() as f64;
+        / layout.lenses().len() as f64;
     // The mean axis, and three views 15–25° off it toward the eye's ends and edge.
     let (long, short) = renderer::eye_axes(&layout);
     let views = [

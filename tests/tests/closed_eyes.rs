@@ -38,7 +38,7 @@ fn a_closed_eye_shows_no_lens_from_its_far_side_and_matches_the_exact_tracer() {
             .iter()
             .filter(|&&id| id != NO_LENS)
             .filter(|&&id| {
-                let axis = Vec3::from(layout.lenses[id as usize].axis).as_dvec3();
+                let axis = Vec3::from(layout.lenses()[id as usize].axis).as_dvec3();
                 let to_camera = (camera.from - layout.world_center(id as usize)).normalize();
                 axis.dot(to_camera) < -0.3
             })
@@ -48,7 +48,7 @@ fn a_closed_eye_shows_no_lens_from_its_far_side_and_matches_the_exact_tracer() {
             "seen from {toward}: pixels showing lenses on the far side"
         );
         let exact = cpu.render(
-            layout.origin,
+            layout.origin(),
             &camera,
             &Quality::DEFAULT.with_backend(Backend::Cpu),
             SIZE,

@@ -19,7 +19,8 @@ fn same_seed_same_bytes_other_seed_same_statistics() {
             "{placement:?}: same seed, same bytes"
         );
         assert_ne!(
-            a.layout.lenses, other.layout.lenses,
+            a.layout.lenses(),
+            other.layout.lenses(),
             "{placement:?}: another seed, another layout"
         );
         let (p, q) = (a.report.packing, other.report.packing);

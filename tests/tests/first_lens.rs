@@ -15,8 +15,8 @@ const SIZE: u32 = 128;
 /// The first lens each pixel centre's ray enters, or NO_LENS where the pigment layer (or nothing)
 /// comes first: every lens's sphere and pigment disk tested, in f64, with the Rust optics.
 fn brute_force_first_lenses(layout: &LensLayout, camera: &Camera, depth: f64) -> Vec<u32> {
-    let rays = camera.pixel_rays(layout.origin, SIZE, SIZE);
-    let lenses: Vec<LensFrame> = layout.lenses.iter().map(LensFrame::from).collect();
+    let rays = camera.pixel_rays(layout.origin(), SIZE, SIZE);
+    let lenses: Vec<LensFrame> = layout.lenses().iter().map(LensFrame::from).collect();
     let mut ids = Vec::with_capacity((SIZE * SIZE) as usize);
     for py in 0..SIZE {
         for px in 0..SIZE {

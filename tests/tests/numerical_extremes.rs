@@ -44,7 +44,7 @@ fn both(layout: &LensLayout, camera: &Camera, optics: &Optics, size: u32) -> [Fr
         )
         .unwrap();
     let on_cpu = CpuRenderer::new(layout, optics).render(
-        layout.origin,
+        layout.origin(),
         camera,
         &Quality::DEFAULT.with_backend(Backend::Cpu),
         size,
@@ -65,7 +65,7 @@ fn eye_pixels(frame: &Frame) -> usize {
 
 /// `layout` with every length multiplied by `s` (the hash rebuilt for the new size).
 fn scaled(layout: &LensLayout, s: f64) -> LensLayout {
-    let mut out = layout.clone();
+    let mut out = layout.clone().into_parts();
     let sf = s as f32;
     for l in &mut out.lenses {
         l.center = (Vec3::from(l.center) * sf).to_array();
@@ -78,7 +78,7 @@ fn scaled(layout: &LensLayout, s: f64) -> LensLayout {
     out.origin *= s;
     out.bake.spacing *= s;
     out.hash = LensHash::build(&out.lenses, &HashOptions::DEFAULT);
-    out
+    LensLayout::from_parts(out).unwrap()
 }
 
 /// A square `n × n` patch of touching lenses of radius `r` in the plane z = 0, axes +z.
@@ -98,17 +98,19 @@ fn flat_patch(n: usize, r: f32) -> LensLayout {
         uvs: None,
         indices: vec![[0, 1, 2], [0, 2, 3]],
     };
-    LensLayout {
-        origin: DVec3::ZERO,
-        units: Units::Unspecified,
-        bake: BakeParamsRaw {
-            spacing: 2.0 * r as f64,
-            ..Default::default()
-        },
-        hash: LensHash::build(&lenses, &HashOptions::DEFAULT),
+    let bake = BakeParamsRaw {
+        spacing: 2.0 * r as f64,
+        ..Default::default()
+    };
+    LensLayout::new(
+        DVec3::ZERO,
+        Units::Unspecified,
+        bake,
         lenses,
         mesh,
-    }
+        &HashOptions::DEFAULT,
+    )
+    .unwrap()
 }
 
 fn framing(layout: &LensLayout) -> Camera {
@@ -119,7 +121,7 @@ fn framing(layout: &LensLayout) -> Camera {
 fn lens_radius_from_1e_5_to_1e2_renders_the_same_eye() {
     let base = hemisphere();
     let mean_radius =
-        base.lenses.iter().map(|l| l.radius as f64).sum::<f64>() / base.lenses.len() as f64;
+        base.lenses().iter().map(|l| l.radius as f64).sum::<f64>() / base.lenses().len() as f64;
     let reference = both(base, &framing(base), &Optics::DEFAULT, SIZE);
     for radius in [1e-5, 1e-3, 1e-1, 1e1, 1e2] {
         let layout = scaled(base, radius / mean_radius);
@@ -141,8 +143,9 @@ fn lens_radius_from_1e_5_to_1e2_renders_the_same_eye() {
 #[test]
 fn an_eye_1e4_from_the_origin_matches_the_eye_at_the_origin() {
     let base = hemisphere();
-    let mut far = base.clone();
+    let mut far = base.clone().into_parts();
     far.origin += DVec3::new(1e4, -1e4, 1e4);
+    let far = LensLayout::from_parts(far).unwrap();
     let near_frames = both(base, &framing(base), &Optics::DEFAULT, SIZE);
     let far_frames = both(&far, &framing(&far), &Optics::DEFAULT, SIZE);
     for k in 0..2 {
@@ -214,7 +217,7 @@ fn total_internal_reflection_at_high_index_stays_finite() {
 #[test]
 fn degenerate_envelope_triangles_change_nothing() {
     let base = hemisphere();
-    let mut broken = base.clone();
+    let mut broken = base.clone().into_parts();
     let m = &mut broken.mesh;
     let (a, b) = (m.positions[0], m.positions[1]);
     let mid = ((Vec3::from(a) + Vec3::from(b)) * 0.5).to_array();
@@ -229,6 +232,7 @@ fn degenerate_envelope_triangles_change_nothing() {
     m.normals.push(m.normals[2]);
     let s = (m.positions.len() - 1) as u32;
     m.indices.push([2, s, 2]);
+    let broken = LensLayout::from_parts(broken).unwrap();
     let clean = both(base, &framing(base), &Optics::DEFAULT, SIZE);
     let dirty = both(&broken, &framing(&broken), &Optics::DEFAULT, SIZE);
     for k in 0..2 {
@@ -240,7 +244,7 @@ fn degenerate_envelope_triangles_change_nothing() {
 #[test]
 fn a_million_lenses_render_with_bounded_work() {
     let layout = flat_patch(1000, 0.5);
-    assert_eq!(layout.lenses.len(), 1_000_000);
+    assert_eq!(layout.lenses().len(), 1_000_000);
     let c = framing(&layout);
     let camera = Camera {
         from: c.at + DVec3::new(0.3, 0.2, 1.0).normalize() * c.from.distance(c.at),

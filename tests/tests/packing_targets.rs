@@ -8,7 +8,11 @@ fn packing(mesh: &Mesh, placement: Placement) -> Packing {
         .with_count(20_000)
         .with_placement(placement);
     let baked = bake_mesh(mesh, &options, &mut |_| {}).unwrap();
-    assert_eq!(baked.layout.lenses.len(), 20_000, "exactly the count asked");
+    assert_eq!(
+        baked.layout.lenses().len(),
+        20_000,
+        "exactly the count asked"
+    );
     baked.report.packing
 }
 

@@ -164,7 +164,7 @@ fn pupil_toward(d: DVec3) -> (usize, f64) {
 
 #[test]
 fn pupil_follows_the_observer_0_20_and_40_degrees_off_axis() {
-    let delta_phi = layout().bake.spacing.to_degrees();
+    let delta_phi = layout().bake_params().spacing.to_degrees();
     for degrees in [0f64, 20.0, 40.0] {
         let t = degrees.to_radians();
         let (dark, angle) = pupil_toward(DVec3::new(t.sin(), 0.0, t.cos()));
@@ -176,7 +176,7 @@ fn pupil_follows_the_observer_0_20_and_40_degrees_off_axis() {
 fn pupil_axis_is_within_one_interommatidial_angle_of_the_camera_from_8_directions() {
     let layout = layout();
     // Interommatidial angle on the unit hemisphere: the lens spacing over the radius.
-    let delta_phi = (layout.bake.spacing / 1.0).to_degrees();
+    let delta_phi = (layout.bake_params().spacing / 1.0).to_degrees();
     for k in 0..8 {
         let azimuth = k as f64 * std::f64::consts::TAU / 8.0;
         let polar = if k % 2 == 0 { 25f64 } else { 50f64 }.to_radians();
@@ -247,8 +247,9 @@ fn uv_grid_baseline_also_shows_a_pupil_facing_the_camera_and_needs_uvs() {
         count > 50 && error < 0.06 * SIZE as f64,
         "UV-grid pupil at {centroid:?} ({count} px), expected near {expected:?}"
     );
-    let mut bare = layout().clone();
+    let mut bare = layout().clone().into_parts();
     bare.mesh.uvs = None;
+    let bare = LensLayout::from_parts(bare).unwrap();
     let err = renderer
         .render(
             gpu,
@@ -322,7 +323,7 @@ fn goniometer_turning_the_eye_by_k_interommatidial_angles_moves_the_pupil_k_face
     // The entomologist's goniometer: turn the eye (here, the camera about it) by k·Δφ and count the
     // facets the pupil moves. Δφ on a unit sphere is the lens spacing in radians.
     let layout = layout();
-    let delta_phi = layout.bake.spacing;
+    let delta_phi = layout.bake_params().spacing;
     let axis_at = |polar: f64| {
         let d = DVec3::new(polar.sin(), 0.0, polar.cos());
         let camera = camera_toward(d);
@@ -354,9 +355,14 @@ fn pupil_radius_against_optics(optics: &Optics) -> (f64, f64) {
         optics,
         &Quality::DEFAULT.with_fresnel(false),
     );
-    let n = layout.lenses.len() as f64;
-    let r = layout.lenses.iter().map(|l| l.radius as f64).sum::<f64>() / n;
-    let s = layout.lenses.iter().map(|l| l.spacing as f64).sum::<f64>() / n;
+    let n = layout.lenses().len() as f64;
+    let r = layout.lenses().iter().map(|l| l.radius as f64).sum::<f64>() / n;
+    let s = layout
+        .lenses()
+        .iter()
+        .map(|l| l.spacing as f64)
+        .sum::<f64>()
+        / n;
     let theta_p = renderer::theory::pupil_radius(
         optics.ior,
         optics.depth_in_radii(),
@@ -414,7 +420,7 @@ fn a_flat_eye_seen_head_on_is_all_pupil_and_tilted_past_the_pupil_radius_has_non
         pupil_in(&patch, &camera, &Optics::DEFAULT, &Quality::DEFAULT)
     };
     let head_on = pupil_at(0.0);
-    let lenses = patch.lenses.len();
+    let lenses = patch.lenses().len();
     assert!(
         head_on.dark_lenses.len() * 10 >= lenses * 9,
         "head-on, {} of {lenses} lenses dark",

@@ -12,8 +12,8 @@ fn drosophila_eye_bakes_with_its_real_facet_count_and_spacing() {
     options.units = Some(Units::Metre);
     let baked = bake(&path, &options, &mut |_| {}).unwrap();
     let p = baked.report.packing;
-    assert_eq!(baked.layout.lenses.len(), 750);
-    assert_eq!(baked.layout.units, Units::Metre);
+    assert_eq!(baked.layout.lenses().len(), 750);
+    assert_eq!(baked.layout.units(), Units::Metre);
     // Drosophila facets are about 16 µm across; 750 of them on this eye's outer side come out near that.
     assert!(
         (12e-6..25e-6).contains(&p.spacing),
@@ -23,10 +23,11 @@ fn drosophila_eye_bakes_with_its_real_facet_count_and_spacing() {
     assert!(p.rho > 0.8 && p.valence6 > 0.85, "{p:?}");
     // The eye is 0.5 mm across, far from the origin in its units: positions are stored relative to the
     // layout origin, so f32 keeps sub-micrometre precision.
-    let worst = (0..baked.layout.lenses.len())
+    let worst = (0..baked.layout.lenses().len())
         .map(|i| {
             baked.layout.world_center(i).distance(
-                baked.layout.origin + glam::Vec3::from(baked.layout.lenses[i].center).as_dvec3(),
+                baked.layout.origin()
+                    + glam::Vec3::from(baked.layout.lenses()[i].center).as_dvec3(),
             )
         })
         .fold(0.0, f64::max);
@@ -34,7 +35,7 @@ fn drosophila_eye_bakes_with_its_real_facet_count_and_spacing() {
     assert!(
         baked
             .layout
-            .lenses
+            .lenses()
             .iter()
             .all(|l| l.radius > 5e-6 && l.radius < 15e-6),
         "radii are half the facet spacing"

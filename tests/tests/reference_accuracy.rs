@@ -39,7 +39,7 @@ fn exact_pair() -> &'static (Frame, Frame) {
         let s = scene();
         let trace = |optics: &Optics| {
             CpuRenderer::new(&s.layout, optics).render(
-                s.layout.origin,
+                s.layout.origin(),
                 &s.camera,
                 &Preset::Exact.quality(),
                 SIZE,
@@ -106,7 +106,7 @@ fn the_exact_image_shows_a_pupil_facing_the_camera() {
         "{} dark lenses",
         p.dark_lenses.len()
     );
-    let delta_phi = s.layout.bake.spacing.to_degrees();
+    let delta_phi = s.layout.bake_params().spacing.to_degrees();
     assert!(p.angle_to_camera.unwrap() < delta_phi);
 }
 
@@ -170,7 +170,7 @@ fn no_supersampling_of_large_facets_stays_within_the_budget() {
     // Close enough that each lens spans about 50 pixels.
     let s = scene();
     let at = s.layout.world_center(0);
-    let axis = DVec3::from(s.layout.lenses[0].axis.map(f64::from));
+    let axis = DVec3::from(s.layout.lenses()[0].axis.map(f64::from));
     let camera = Camera {
         from: at + axis * 0.8,
         at,

@@ -47,14 +47,14 @@ fn seam_layouts() -> Vec<(&'static str, LensLayout)> {
 
 /// (hashed, uv-grid) spacing scores of one layout, measured alike.
 fn scores(layout: &LensLayout) -> (SeamScore, SeamScore) {
-    let features = UvFeatures::of(&layout.mesh, layout.origin);
+    let features = UvFeatures::of(layout.mesh(), layout.origin());
     assert!(
         !features.seams.is_empty() || !features.distorted.is_empty(),
         "a seam mesh has UV features"
     );
-    let a = layout.bake.spacing;
+    let a = layout.bake_params().spacing;
     let band = 2.0 * a;
-    let lenses: Vec<DVec3> = (0..layout.lenses.len())
+    let lenses: Vec<DVec3> = (0..layout.lenses().len())
         .map(|i| layout.world_center(i))
         .collect();
     let grid = renderer::uv_grid_centres(layout, None);
@@ -107,7 +107,7 @@ fn hashed_images_of_scrambled_uvs_equal_those_of_clean_uvs() {
     let options = BakeOptions::DEFAULT.with_count(800);
     let bake = |m: &placement::Mesh| bake_mesh(m, &options, &mut |_| {}).unwrap().layout;
     let (clean, scrambled) = (bake(&mesh), bake(&noisy));
-    assert_ne!(clean.mesh.uvs, scrambled.mesh.uvs);
+    assert_ne!(clean.mesh().uvs, scrambled.mesh().uvs);
     let (gpu, hashed) = common::gpu();
     let camera = Camera::framing(&clean, 30.0);
     let draw = |layout: &LensLayout| {
@@ -148,7 +148,7 @@ fn turned(camera: &Camera, axis: DVec3, degrees: f64) -> Camera {
 /// The views of each seam mesh: one straight at its seam or pole, and its control, turned about
 /// the eye to where the surface has no seam.
 fn seam_views(name: &str, layout: &LensLayout) -> Vec<(&'static str, Camera, Camera)> {
-    let features = UvFeatures::of(&layout.mesh, layout.origin);
+    let features = UvFeatures::of(layout.mesh(), layout.origin());
     let seam_middle = features
         .seams
         .iter()

@@ -157,7 +157,7 @@ fn a_hex_eye_seen_head_on_has_a_ring_of_side_pupils_where_lenses_face_a_neighbou
         &camera,
         &optics,
     );
-    let spacing = layout.bake.spacing;
+    let spacing = layout.bake_params().spacing;
     let paraxial = paraxial_side_pupil_angle(focal_depth(&optics) * 0.5 * spacing, spacing, 1.0);
     eprintln!(
         "hemisphere head-on, side-pupil ring (paraxial {:.1}°): {ring:?}",

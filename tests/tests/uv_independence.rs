@@ -46,7 +46,7 @@ fn scrambled_and_absent_uvs_bake_identical_lens_sections() {
         assert_eq!(lens_bytes(&clean), lens_bytes(&mixed));
         assert_eq!(lens_bytes(&clean), lens_bytes(&bare));
         assert!(
-            clean.mesh.uvs.is_some() && bare.mesh.uvs.is_none(),
+            clean.mesh().uvs.is_some() && bare.mesh().uvs.is_none(),
             "the stored mesh keeps whatever UVs it had"
         );
     }

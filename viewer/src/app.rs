@@ -389,7 +389,7 @@ impl App {
         self.last = now;
         self.readout.fps = 0.9 * self.readout.fps + 0.1 / dt;
         self.readout.view_size = self.view_size;
-        self.readout.lenses = self.eye.shown().lenses.len();
+        self.readout.lenses = self.eye.shown().lenses().len();
         self.readout.layout = self.eye.path.clone();
         self.readout.command = self.render_command();
 

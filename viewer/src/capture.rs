@@ -1,7 +1,6 @@
 //! `--capture-window`: the whole window's pixels (panel included), copied out of the surface
 //! texture after the frame is drawn and written as a PNG.
 
-use crate::exports::write_png;
 use crate::options::ViewerError;
 use std::path::Path;
 
@@ -85,6 +84,6 @@ impl WindowReadback {
         }
         let image =
             image::RgbaImage::from_raw(self.width, self.height, rgba).expect("sized to the window");
-        write_png(path, &image)
+        Ok(renderer::write_png(path, &image)?)
     }
 }

@@ -3,35 +3,11 @@
 
 use crate::options::ViewerError;
 use crate::orbit::Orbit;
-use renderer::{Camera, Frame, RenderError};
+use renderer::{write_file, write_png, Camera, Frame, OutputError, RenderError};
 use std::path::Path;
 
 /// Delay between a turntable GIF's frames.
 const TURNTABLE_FRAME_MS: u32 = 80;
-
-fn encode_png(path: &Path, image: &image::RgbaImage) -> Result<Vec<u8>, ViewerError> {
-    let mut png = Vec::new();
-    image
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .map_err(|source| ViewerError::Encode {
-            path: path.to_owned(),
-            source,
-        })?;
-    Ok(png)
-}
-
-/// Writes `bytes` to `path` whole or not at all.
-pub fn write(path: &Path, bytes: &[u8]) -> Result<(), ViewerError> {
-    placement::write_atomically(path, bytes).map_err(|source| ViewerError::Write {
-        path: path.to_owned(),
-        source,
-    })
-}
-
-/// Writes `image` as a PNG.
-pub fn write_png(path: &Path, image: &image::RgbaImage) -> Result<(), ViewerError> {
-    write(path, &encode_png(path, image)?)
-}
 
 /// Draws the view from `camera` and writes it to `path`.
 pub fn screenshot(
@@ -39,7 +15,7 @@ pub fn screenshot(
     camera: &Camera,
     draw: impl Fn(&Camera) -> Result<Frame, RenderError>,
 ) -> Result<(), ViewerError> {
-    write_png(path, &draw(camera)?.to_image())
+    Ok(write_png(path, &draw(camera)?.to_image())?)
 }
 
 /// `n` (at least 2) frames orbiting the eye once about `orbit`'s up axis, into `dir`:
@@ -50,7 +26,7 @@ pub fn turntable(
     n: u32,
     draw: impl Fn(&Camera) -> Result<Frame, RenderError>,
 ) -> Result<std::path::PathBuf, ViewerError> {
-    std::fs::create_dir_all(dir).map_err(|source| ViewerError::Write {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Write {
         path: dir.to_owned(),
         source,
     })?;
@@ -75,11 +51,11 @@ pub fn turntable(
         encoder
             .set_repeat(image::codecs::gif::Repeat::Infinite)
             .and_then(|_| encoder.encode_frames(gif_frames))
-            .map_err(|source| ViewerError::Encode {
+            .map_err(|source| OutputError::Encode {
                 path: gif_path.clone(),
                 source,
             })?;
     }
-    write(&gif_path, &bytes)?;
+    write_file(&gif_path, &bytes)?;
     Ok(gif_path)
 }

@@ -117,18 +117,9 @@ pub enum ViewerError {
     /// The background bake ended without a result.
     #[error("{}: the bake stopped without a result", mesh.display())]
     BakeLost { mesh: PathBuf },
-    /// An image (screenshot, turntable frame or GIF) that could not be encoded.
-    #[error("{}: cannot encode: {source}", path.display())]
-    Encode {
-        path: PathBuf,
-        source: image::ImageError,
-    },
-    /// An output file or folder that could not be written.
-    #[error("{}: cannot write: {source}", path.display())]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    /// A screenshot, turntable frame or GIF that could not be made.
+    #[error(transparent)]
+    Output(#[from] renderer::OutputError),
     /// The window's pixels could not be read back for `--capture-window`.
     #[error("{}: cannot read the window back: {source}", path.display())]
     Capture {

@@ -62,19 +62,19 @@ pub fn pixels(frame: &Frame, layout: &LensLayout, view: DebugView) -> (Vec<u8>, 
             (rgba, Some(top))
         }
         DebugView::HashOccupancy => {
-            let top = layout.hash.grid.max_cell_count.max(1) as f64;
+            let top = layout.hash().grid.max_cell_count.max(1) as f64;
             let rgba = frame
                 .lens_ids
                 .iter()
                 .flat_map(|&id| {
-                    if id == NO_LENS || id as usize >= layout.lenses.len() {
+                    if id == NO_LENS || id as usize >= layout.lenses().len() {
                         return [0, 0, 0, 255];
                     }
-                    let centre = glam::Vec3::from(layout.lenses[id as usize].center);
+                    let centre = glam::Vec3::from(layout.lenses()[id as usize].center);
                     let count = layout
-                        .hash
+                        .hash()
                         .cell_of(centre)
-                        .and_then(|c| layout.hash.slot(layout.hash.key(c)))
+                        .and_then(|c| layout.hash().slot(layout.hash().key(c)))
                         .map_or(0, |s| s.count);
                     heat(count as f64 / top)
                 })
@@ -107,9 +107,9 @@ pub fn marks(
             }
         }
         DebugView::UvSeams => {
-            let m = &layout.mesh;
+            let m = layout.mesh();
             let world =
-                |i: u32| layout.origin + glam::Vec3::from(m.positions[i as usize]).as_dvec3();
+                |i: u32| layout.origin() + glam::Vec3::from(m.positions[i as usize]).as_dvec3();
             let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(80, 255, 80));
             for (a, b) in placement::uv_seam_edges(m) {
                 let (pa, pb) = (world(a), world(b));

@@ -11,6 +11,9 @@ use crate::sample::ImportedLens;
 use glam::DVec3;
 use std::path::Path;
 
+/// One eye's triangles, over its own lenses.
+type EyeTriangles = Vec<[u32; 3]>;
+
 /// Which eye of a lens file to bake.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum EyeChoice {
@@ -152,7 +155,7 @@ impl Chosen {
         &self,
         path: &Path,
         options: &ReconstructOptions,
-    ) -> Result<(Mesh, Vec<Vec<[u32; 3]>>), BakeError> {
+    ) -> Result<(Mesh, Vec<EyeTriangles>), BakeError> {
         let mut mesh = Mesh {
             path: path.into(),
             positions: self.lenses.iter().map(|l| l.position).collect(),

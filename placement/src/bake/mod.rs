@@ -218,6 +218,9 @@ pub struct Baked {
     pub imported: Vec<ImportedLens>,
 }
 
+/// What [`drop_coincident`] keeps: the points, their axes and radii where given, and how many went.
+type Kept<A, R> = (Vec<SurfacePoint>, Option<Vec<A>>, Option<Vec<R>>, usize);
+
 /// Drops the points within `tolerance` of an earlier one (with their axes and radii, where given):
 /// relaxation can bring two lenses onto one point of a sharp fold, and a lens of radius zero is
 /// no lens. Returns what is left and how many went.
@@ -226,7 +229,7 @@ fn drop_coincident<A, R>(
     axes: Option<Vec<A>>,
     radii: Option<Vec<R>>,
     tolerance: f64,
-) -> (Vec<SurfacePoint>, Option<Vec<A>>, Option<Vec<R>>, usize) {
+) -> Kept<A, R> {
     let positions: Vec<DVec3> = points.iter().map(|p| p.position).collect();
     let grid = crate::grid::PointGrid::new(&positions, tolerance.max(f64::MIN_POSITIVE) * 1e3);
     let keep: Vec<bool> = (0..positions.len())

@@ -390,7 +390,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
     // Built before anything is written, so a refused export leaves no layout behind.
     let gltf = match &args.export_gltf {
         Some(path) => {
-            if baked.layout.units == Units::Unspecified {
+            if baked.layout.units() == Units::Unspecified {
                 eprintln!(
                     "warning: {}: the layout's unit is unspecified; written as metres, glTF's unit (--units says otherwise)",
                     path.display()
@@ -426,7 +426,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(path) = &args.export_csv {
         let layout = &baked.layout;
         let mut csv = String::from("id,x,y,z,nx,ny,nz,r\n");
-        for (i, l) in layout.lenses.iter().enumerate() {
+        for (i, l) in layout.lenses().iter().enumerate() {
             let c = layout.world_center(i);
             csv += &format!(
                 "{i},{},{},{},{},{},{},{}\n",
@@ -437,7 +437,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
             .map_err(|e| OutputError(format!("{}: {e}", path.display())))?;
     }
     if let Some(path) = &args.export_eye {
-        if baked.layout.units == Units::Unspecified {
+        if baked.layout.units() == Units::Unspecified {
             eprintln!(
                 "warning: {}: the layout's unit is unspecified; written as millimetres (--units says otherwise)",
                 path.display()

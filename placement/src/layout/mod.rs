@@ -195,15 +195,59 @@ pub struct LayoutMesh {
     pub indices: Vec<[u32; 3]>,
 }
 
-/// A lens layout in memory: exactly what the file holds.
+/// A lens layout in memory: exactly what the file holds, and always valid (as
+/// [`LensLayout::validate`] checks): it is read from a file, baked, or built by [`LensLayout::new`]
+/// or [`LensLayout::from_parts`], which check it, and its methods keep it so (the hash rebuilt
+/// whenever the lenses change).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LensLayout {
+    pub(crate) origin: DVec3,
+    pub(crate) units: Units,
+    pub(crate) bake: BakeParamsRaw,
+    pub(crate) lenses: Vec<LensRaw>,
+    pub(crate) hash: LensHash,
+    pub(crate) mesh: LayoutMesh,
+}
+
+/// A layout's parts as plain data, checked by nothing: to take a layout apart, change it and
+/// assemble it again ([`LensLayout::from_parts`] checks it), or to write a file exactly as given,
+/// valid or not ([`LayoutParts::to_bytes`], for hostile-input tests and fuzzers).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LayoutParts {
+    /// World position of the layout's origin; every lens and vertex is stored relative to it.
     pub origin: DVec3,
     pub units: Units,
     pub bake: BakeParamsRaw,
     pub lenses: Vec<LensRaw>,
     pub hash: LensHash,
     pub mesh: LayoutMesh,
+}
+
+impl LayoutParts {
+    /// The file these parts make, as they are.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        self.clone().assemble().to_bytes()
+    }
+
+    /// The layout these parts make, unchecked.
+    fn assemble(self) -> LensLayout {
+        let LayoutParts {
+            origin,
+            units,
+            bake,
+            lenses,
+            hash,
+            mesh,
+        } = self;
+        LensLayout {
+            origin,
+            units,
+            bake,
+            lenses,
+            hash,
+            mesh,
+        }
+    }
 }
 
 impl LensRaw {
@@ -219,6 +263,82 @@ impl LensRaw {
 }
 
 impl LensLayout {
+    /// A layout of `lenses` (relative to `origin`) over `mesh`, its hash built with `hash`; checked
+    /// as a file is when read.
+    pub fn new(
+        origin: DVec3,
+        units: Units,
+        bake: BakeParamsRaw,
+        lenses: Vec<LensRaw>,
+        mesh: LayoutMesh,
+        hash: &HashOptions,
+    ) -> Result<LensLayout, LayoutError> {
+        let hash = LensHash::build(&lenses, hash);
+        LensLayout::from_parts(LayoutParts {
+            origin,
+            units,
+            bake,
+            lenses,
+            hash,
+            mesh,
+        })
+    }
+
+    /// A layout from its parts, hash and all; checked as a file is when read.
+    pub fn from_parts(parts: LayoutParts) -> Result<LensLayout, LayoutError> {
+        let layout = parts.assemble();
+        layout.validate()?;
+        Ok(layout)
+    }
+
+    /// The layout taken apart.
+    pub fn into_parts(self) -> LayoutParts {
+        LayoutParts {
+            origin: self.origin,
+            units: self.units,
+            bake: self.bake,
+            lenses: self.lenses,
+            hash: self.hash,
+            mesh: self.mesh,
+        }
+    }
+
+    /// World position of the origin that every lens and vertex is stored relative to.
+    pub fn origin(&self) -> DVec3 {
+        self.origin
+    }
+
+    /// The unit of the layout's lengths.
+    pub fn units(&self) -> Units {
+        self.units
+    }
+
+    /// How it was baked.
+    pub fn bake_params(&self) -> &BakeParamsRaw {
+        &self.bake
+    }
+
+    /// The lenses, relative to [`Self::origin`].
+    pub fn lenses(&self) -> &[LensRaw] {
+        &self.lenses
+    }
+
+    /// The spatial hash over the lenses.
+    pub fn hash(&self) -> &LensHash {
+        &self.hash
+    }
+
+    /// The eye mesh, relative to [`Self::origin`].
+    pub fn mesh(&self) -> &LayoutMesh {
+        &self.mesh
+    }
+
+    /// The same layout in another unit (the numbers unchanged).
+    pub fn with_units(mut self, units: Units) -> LensLayout {
+        self.units = units;
+        self
+    }
+
     /// The bytes of one section, exactly as stored and uploaded.
     pub fn section_bytes(&self, section: Section) -> &[u8] {
         use bytemuck::{bytes_of, cast_slice};

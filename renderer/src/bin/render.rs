@@ -196,8 +196,7 @@ fn main() -> ExitCode {
                     | JobError::Environment { .. }
                     | JobError::CameraOnTarget { .. }
                     | JobError::CpuUvGrid
-                    | JobError::Encode { .. }
-                    | JobError::Write { .. }
+                    | JobError::Output(_)
                     | JobError::Render(
                         RenderError::TooLarge { .. }
                             | RenderError::TooDense { .. }

@@ -42,7 +42,7 @@ impl Scene {
     pub fn new(layout: &LensLayout, optics: &Optics) -> Scene {
         let depth = optics.depth_in_radii();
         let spheres: Vec<Sphere> = layout
-            .lenses
+            .lenses()
             .iter()
             .map(|l| Sphere {
                 center: dvec(l.center),
@@ -59,14 +59,18 @@ impl Scene {
         // The pigment layer lies D radii below the envelope: each vertex moves inward along its
         // normal by D times the radius of its nearest lens.
         let centers: Vec<DVec3> = spheres.iter().map(|s| s.center).collect();
-        let mean_spacing = layout.lenses.iter().map(|l| l.spacing as f64).sum::<f64>()
-            / layout.lenses.len().max(1) as f64;
+        let mean_spacing = layout
+            .lenses()
+            .iter()
+            .map(|l| l.spacing as f64)
+            .sum::<f64>()
+            / layout.lenses().len().max(1) as f64;
         let grid = PointGrid::new(&centers, mean_spacing.max(f64::MIN_POSITIVE));
         let inward: Vec<DVec3> = layout
-            .mesh
+            .mesh()
             .positions
             .iter()
-            .zip(&layout.mesh.normals)
+            .zip(&layout.mesh().normals)
             .map(|(&p, &n)| {
                 let p = dvec(p);
                 let radius = grid
@@ -76,7 +80,7 @@ impl Scene {
             })
             .collect();
         let pigment: Vec<[DVec3; 3]> = layout
-            .mesh
+            .mesh()
             .indices
             .iter()
             .map(|t| t.map(|i| inward[i as usize]))
@@ -88,7 +92,7 @@ impl Scene {
                 .collect::<Vec<_>>(),
         );
         let rhabdoms: Vec<Rhabdom> = layout
-            .lenses
+            .lenses()
             .iter()
             .map(|l| {
                 let lens = LensFrame::from(l);
