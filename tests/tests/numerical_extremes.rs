@@ -223,6 +223,9 @@ fn degenerate_envelope_triangles_change_nothing() {
     let mid = ((Vec3::from(a) + Vec3::from(b)) * 0.5).to_array();
     m.positions.push(mid);
     m.normals.push(m.normals[0]);
+    if let Some(uvs) = &mut m.uvs {
+        uvs.push(uvs[0]);
+    }
     let mid = (m.positions.len() - 1) as u32;
     // Zero area by repeated corners, by collinear corners, and a sliver of area ~1e-14.
     m.indices.extend([[0, 0, 1], [1, 1, 1], [0, mid, 1]]);
@@ -230,6 +233,9 @@ fn degenerate_envelope_triangles_change_nothing() {
     sliver.x += 1e-7;
     m.positions.push(sliver.to_array());
     m.normals.push(m.normals[2]);
+    if let Some(uvs) = &mut m.uvs {
+        uvs.push(uvs[2]);
+    }
     let s = (m.positions.len() - 1) as u32;
     m.indices.push([2, s, 2]);
     let broken = LensLayout::from_parts(broken).unwrap();
