@@ -3,8 +3,9 @@
 //! the hash from the camera. Each lens draws two quads, its sphere's outline and its disk of
 //! pigment layer; each fragment tests one sphere or disk and writes the hit's exact depth.
 
-use crate::frame::{both_faces, nearest_kept, render_target, Prepass, DEPTH_FORMAT, FACET_FORMAT};
+use crate::draw::{render_target, Prepass, DEPTH_FORMAT, FACET_FORMAT};
 use crate::gpu::Gpu;
+use crate::pipeline::{both_faces, nearest_kept};
 
 /// The facet pass's shader: [`crate::COMMON_WGSL`], then the pass.
 pub static FACETS_WGSL: std::sync::LazyLock<String> =

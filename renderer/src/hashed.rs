@@ -2,14 +2,15 @@
 //! `hashed.wgsl` tracing each pixel through the baked hash.
 
 use crate::camera::Camera;
+use crate::draw::{check_image_size, draw, Draw, Spheres};
 use crate::facets::FacetPass;
-use crate::frame::{
-    bind_group, buffer, check_image_size, draw, environment_entries, storage_entry, uniform_entry,
-    Draw, Frame, Pipelines, Spheres,
-};
+use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
 use crate::neighbours::neighbour_lists;
 use crate::optics::Optics;
+use crate::pipeline::{
+    bind_group, buffer, environment_entries, storage_entry, uniform_entry, Pipelines,
+};
 use crate::quality::{Quality, Stages};
 use crate::raw::GlobalsRaw;
 use crate::wgsl::MAX_LENSES;

@@ -2,6 +2,8 @@
 // camera ray at the lens the facet pass found, refracts through the glass spheres it meets — the
 // neighbours of each lens it leaves, found through the baked hash, never through UVs — and shades
 // the pigment layer behind them. Camera samples off the pixel centre walk the hash itself.
+// (Past 500 lines: WGSL has no modules, and the pass's parts — hash lookup, walk, neighbours,
+// landing, the traced path — call each other; the optics they share are in common.wgsl.)
 
 @group(0) @binding(1) var<storage, read> lenses: array<Lens>;
 @group(0) @binding(2) var<storage, read> slots: array<CellSlot>;

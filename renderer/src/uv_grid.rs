@@ -2,13 +2,12 @@
 //! `uv_grid.wgsl`). It needs the mesh's UVs, and breaks where they do.
 
 use crate::camera::Camera;
-use crate::frame::{
-    bind_group, buffer, check_image_size, draw, environment_entries, uniform_entry, Draw, Frame,
-    Pipelines, Spheres,
-};
+use crate::draw::{check_image_size, draw, Draw, Spheres};
+use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::{globals, LayoutFrame};
 use crate::optics::Optics;
+use crate::pipeline::{bind_group, buffer, environment_entries, uniform_entry, Pipelines};
 use crate::quality::{Quality, Stages};
 use crate::raw::UvGridRaw;
 use glam::{Vec2, Vec3};

@@ -2,7 +2,8 @@
 //! random inputs each and held to its Rust twin (`renderer::optics`, in f64): Fresnel, refraction,
 //! sphere entry, the whole passage through a lens, the pigment plane and floor, the rhabdom disk,
 //! the camera ray and the sample offsets. Grazing, tangent and total-internal-reflection cases are
-//! drawn on purpose, and counted.
+//! drawn on purpose, and counted. (Past 500 lines: a case generator, a reference and an allowance
+//! for each of six functions, around one comparison.)
 //!
 //! How near is near enough: the kernel runs in f32, so it must agree with f64 to within what
 //! rounding its inputs to f32 alone could change. Each case's reference is also evaluated with each

@@ -1,0 +1,401 @@
+//! One draw: its render targets, its passes recorded, and its readback (colour, the info target's
+//! first lens and tests, GPU timestamps) into a [`Frame`].
+
+use crate::frame::{Frame, NO_LENS};
+use crate::gpu::{Gpu, RenderError};
+use crate::wgsl::{NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT, WALK_TESTS_MASK};
+
+pub(crate) const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const INFO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+pub(crate) const FACET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// What one draw needs.
+pub(crate) struct Draw<'a> {
+    pub pipeline: wgpu::RenderPipeline,
+    pub bind_group: &'a wgpu::BindGroup,
+    pub vertex_buffers: Vec<&'a wgpu::Buffer>,
+    /// Indexed: the index buffer; otherwise `count` vertices.
+    pub indices: Option<&'a wgpu::Buffer>,
+    pub count: u32,
+    pub background: [f32; 3],
+    /// What the info target's first channel names.
+    pub spheres: Spheres,
+    /// A pass drawn first (timed with the draw), whose targets the draw's bind group reads.
+    pub prepass: Option<Prepass<'a>>,
+}
+
+/// A pass before the draw: `vertices` vertices for each of `instances` instances, no vertex
+/// buffers, into an integer target cleared to [`NO_LENS`] and a depth target.
+pub(crate) struct Prepass<'a> {
+    pub pipeline: &'a wgpu::RenderPipeline,
+    pub bind_group: &'a wgpu::BindGroup,
+    pub vertices: u32,
+    pub instances: u32,
+    pub target: &'a wgpu::Texture,
+    pub depth: &'a wgpu::Texture,
+}
+
+/// The spheres a shader's info target names per pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Spheres {
+    LayoutLenses,
+    GridCells,
+}
+
+/// A `width × height` texture drawn into (and used as `usage` says).
+pub(crate) fn render_target(
+    gpu: &Gpu,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+    width: u32,
+    height: u32,
+) -> wgpu::Texture {
+    gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: usage | wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    })
+}
+
+/// The render targets of one view size: colour (sRGB), info (first lens and tests per pixel) and
+/// depth.
+pub(crate) struct Targets {
+    width: u32,
+    height: u32,
+    color: wgpu::Texture,
+    info: wgpu::Texture,
+    depth: wgpu::Texture,
+}
+
+impl Targets {
+    fn new(gpu: &Gpu, width: u32, height: u32) -> Targets {
+        let target = |format, usage| render_target(gpu, format, usage, width, height);
+        let readable = wgpu::TextureUsages::COPY_SRC;
+        Targets {
+            width,
+            height,
+            color: target(COLOR_FORMAT, readable),
+            info: target(INFO_FORMAT, readable),
+            depth: target(DEPTH_FORMAT, wgpu::TextureUsages::empty()),
+        }
+    }
+
+    fn extent(&self) -> wgpu::Extent3d {
+        wgpu::Extent3d {
+            width: self.width,
+            height: self.height,
+            depth_or_array_layers: 1,
+        }
+    }
+}
+
+/// Records one draw into `targets` (cleared first).
+fn encode(
+    encoder: &mut wgpu::CommandEncoder,
+    d: &Draw<'_>,
+    targets: &Targets,
+    timestamps: Option<&wgpu::QuerySet>,
+) {
+    let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+    let (color_view, info_view, depth_view) = (
+        view(&targets.color),
+        view(&targets.info),
+        view(&targets.depth),
+    );
+    let prepass_views = d.prepass.as_ref().map(|p| (view(p.target), view(p.depth)));
+    // Integer targets clear to exact values: no lens, no tests.
+    let no_lens = wgpu::Color {
+        r: NO_LENS as f64,
+        g: 0.0,
+        b: 0.0,
+        a: 0.0,
+    };
+    let attachment = |view, clear| {
+        Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(clear),
+                store: wgpu::StoreOp::Store,
+            },
+        })
+    };
+    let depth_attachment = |view| {
+        Some(wgpu::RenderPassDepthStencilAttachment {
+            view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        })
+    };
+    // The timestamps bracket the prepass and the draw together.
+    if let (Some(p), Some((target, depth))) = (&d.prepass, &prepass_views) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: None,
+            color_attachments: &[attachment(target, no_lens)],
+            depth_stencil_attachment: depth_attachment(depth),
+            timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(0),
+                end_of_pass_write_index: None,
+            }),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(p.pipeline);
+        pass.set_bind_group(0, p.bind_group, &[]);
+        pass.draw(0..p.vertices, 0..p.instances);
+    }
+    let [r, g, b] = d.background.map(f64::from);
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: None,
+        color_attachments: &[
+            attachment(&color_view, wgpu::Color { r, g, b, a: 1.0 }),
+            attachment(&info_view, no_lens),
+        ],
+        depth_stencil_attachment: depth_attachment(&depth_view),
+        timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: d.prepass.is_none().then_some(0),
+            end_of_pass_write_index: Some(1),
+        }),
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(&d.pipeline);
+    pass.set_bind_group(0, d.bind_group, &[]);
+    for (slot, vb) in d.vertex_buffers.iter().enumerate() {
+        pass.set_vertex_buffer(slot as u32, vb.slice(..));
+    }
+    match d.indices {
+        Some(ib) => {
+            pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..d.count, 0, 0..1);
+        }
+        None => pass.draw(0..d.count, 0..1),
+    }
+}
+
+/// Refuses an image larger than this GPU draws in one pass: a side over its largest texture, or
+/// more pixels than one buffer reads back (the info target, 16 bytes a pixel) or one storage
+/// binding holds (the facet pass's test counts, 4 bytes a pixel).
+pub(crate) fn check_image_size(gpu: &Gpu, width: u32, height: u32) -> Result<(), RenderError> {
+    let limits = &gpu.limits;
+    let side = limits.max_texture_dimension_2d;
+    let pixels = (limits.max_buffer_size / 16).min(limits.max_storage_buffer_binding_size / 4);
+    let fits = (1..=side).contains(&width) && (1..=side).contains(&height);
+    if !fits || width as u64 * height as u64 > pixels {
+        return Err(RenderError::ImageSize {
+            width,
+            height,
+            side,
+            pixels,
+        });
+    }
+    Ok(())
+}
+
+/// Draws once into fresh `width × height` targets (sized within [`check_image_size`], which the
+/// caller checks before making anything) and reads both back.
+pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
+    let device = &gpu.device;
+    let targets = Targets::new(gpu, width, height);
+    let extent = targets.extent();
+    let mut encoder = device.create_command_encoder(&Default::default());
+    let timer = device
+        .features()
+        .contains(wgpu::Features::TIMESTAMP_QUERY)
+        .then(|| Timer::new(device));
+    encode(
+        &mut encoder,
+        d,
+        &targets,
+        timer.as_ref().map(|t| &t.queries),
+    );
+    let color_rows = Readback::new(device, &mut encoder, &targets.color, 4, extent);
+    let info_rows = Readback::new(device, &mut encoder, &targets.info, 16, extent);
+    if let Some(t) = &timer {
+        t.resolve(&mut encoder);
+    }
+    let start = std::time::Instant::now();
+    gpu.queue.submit([encoder.finish()]);
+    let rgba = color_rows.read(device)?;
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let gpu_seconds = match &timer {
+        Some(t) => t.seconds(gpu)?,
+        None => wall_seconds,
+    };
+    let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
+    let facets: Vec<u32> = info.chunks_exact(4).map(|p| p[0]).collect();
+    let packed: Vec<u32> = info.chunks_exact(4).map(|p| p[1]).collect();
+    let disk_tests: Vec<u32> = info.chunks_exact(4).map(|p| p[2]).collect();
+    let lens_ids = match d.spheres {
+        Spheres::LayoutLenses => facets.clone(),
+        Spheres::GridCells => vec![NO_LENS; facets.len()],
+    };
+    let walk_tests: Vec<u32> = packed.iter().map(|t| t & WALK_TESTS_MASK).collect();
+    let tests = packed
+        .iter()
+        .map(|t| (t & WALK_TESTS_MASK) + ((t >> REFLECTION_TESTS_SHIFT) & REFLECTION_TESTS_MASK))
+        .collect();
+    let non_finite_pixels = packed.iter().filter(|&&t| t & NON_FINITE_BIT != 0).count();
+    Ok(Frame {
+        width,
+        height,
+        rgba,
+        lens_ids,
+        facets,
+        tests,
+        walk_tests,
+        disk_tests,
+        non_finite_pixels,
+        timestamps: timer.is_some(),
+        gpu_seconds,
+    })
+}
+
+/// A readback's failure (mapping, polling, the channel back from the callback).
+fn gpu_error(e: impl std::error::Error + Send + Sync + 'static) -> RenderError {
+    RenderError::Gpu(Box::new(e))
+}
+
+/// Two GPU timestamps around the render pass, resolved into a mappable buffer.
+struct Timer {
+    queries: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+    readable: wgpu::Buffer,
+}
+
+impl Timer {
+    fn new(device: &wgpu::Device) -> Timer {
+        let buffer = |usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps"),
+                size: 16,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Timer {
+            queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("render pass"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            }),
+            resolved: buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            readable: buffer(wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ),
+        }
+    }
+
+    fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.queries, 0..2, &self.resolved, 0);
+        encoder.copy_buffer_to_buffer(&self.resolved, 0, &self.readable, 0, 16);
+    }
+
+    /// The pass's GPU time (call after the submission completed).
+    fn seconds(&self, gpu: &Gpu) -> Result<f64, RenderError> {
+        let slice = self.readable.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        gpu.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(gpu_error)?;
+        let ticks: Vec<u64> =
+            bytemuck::pod_collect_to_vec(&slice.get_mapped_range().map_err(gpu_error)?);
+        let period_ns = gpu.queue.get_timestamp_period() as f64;
+        Ok(ticks[1].saturating_sub(ticks[0]) as f64 * period_ns * 1e-9)
+    }
+}
+
+/// A texture copied into a mappable buffer (rows padded to wgpu's alignment).
+struct Readback {
+    buffer: wgpu::Buffer,
+    row: u32,
+    unpadded: u32,
+    height: u32,
+}
+
+impl Readback {
+    fn new(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        texel: u32,
+        extent: wgpu::Extent3d,
+    ) -> Readback {
+        let unpadded = texel * extent.width;
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let row = unpadded.div_ceil(align) * align;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: row as u64 * extent.height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(extent.height),
+                },
+            },
+            extent,
+        );
+        Readback {
+            buffer,
+            row,
+            unpadded,
+            height: extent.height,
+        }
+    }
+
+    /// Waits for the GPU and returns the rows without their padding.
+    fn read(self, device: &wgpu::Device) -> Result<Vec<u8>, RenderError> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        self.buffer
+            .slice(..)
+            .map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+        let wait = wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: None,
+        };
+        device.poll(wait).map_err(gpu_error)?;
+        rx.recv().map_err(gpu_error)?.map_err(gpu_error)?;
+        let mapped = self
+            .buffer
+            .slice(..)
+            .get_mapped_range()
+            .map_err(gpu_error)?;
+        let mut out = Vec::with_capacity((self.unpadded * self.height) as usize);
+        for y in 0..self.height as usize {
+            let at = y * self.row as usize;
+            out.extend_from_slice(&mapped[at..at + self.unpadded as usize]);
+        }
+        Ok(out)
+    }
+}
