@@ -1,7 +1,7 @@
 //! One draw: its render targets, its passes recorded, and its readback (colour, the info target's
 //! first lens and tests, GPU timestamps) into a [`Frame`].
 
-use crate::frame::{Frame, NO_LENS};
+use crate::frame::{Frame, PassSeconds, NO_LENS};
 use crate::gpu::{Gpu, RenderError};
 use crate::wgsl::{NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT, WALK_TESTS_MASK};
 
@@ -141,7 +141,8 @@ fn encode(
             stencil_ops: None,
         })
     };
-    // The timestamps bracket the prepass and the draw together.
+    // Timestamps 0 and 1 bracket the prepass, then the draw; without a prepass, the draw.
+    let draw_queries = if d.prepass.is_some() { 2 } else { 0 };
     if let (Some(p), Some((target, depth))) = (&d.prepass, &prepass_views) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: None,
@@ -150,7 +151,7 @@ fn encode(
             timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
                 query_set,
                 beginning_of_pass_write_index: Some(0),
-                end_of_pass_write_index: None,
+                end_of_pass_write_index: Some(1),
             }),
             occlusion_query_set: None,
             multiview_mask: None,
@@ -169,8 +170,8 @@ fn encode(
         depth_stencil_attachment: depth_attachment(&depth_view),
         timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
             query_set,
-            beginning_of_pass_write_index: d.prepass.is_none().then_some(0),
-            end_of_pass_write_index: Some(1),
+            beginning_of_pass_write_index: Some(draw_queries),
+            end_of_pass_write_index: Some(draw_queries + 1),
         }),
         occlusion_query_set: None,
         multiview_mask: None,
@@ -218,7 +219,7 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
     let timer = device
         .features()
         .contains(wgpu::Features::TIMESTAMP_QUERY)
-        .then(|| Timer::new(device));
+        .then(|| Timer::new(device, d.prepass.is_some()));
     encode(
         &mut encoder,
         d,
@@ -232,13 +233,19 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
     }
     let start = std::time::Instant::now();
     gpu.queue.submit([encoder.finish()]);
+    gpu.device.poll(WAIT).map_err(gpu_error)?;
+    let idle = std::time::Instant::now();
     let rgba = color_rows.read(device)?;
     let wall_seconds = start.elapsed().as_secs_f64();
-    let gpu_seconds = match &timer {
-        Some(t) => t.seconds(gpu)?,
-        None => wall_seconds,
-    };
     let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
+    let readback_seconds = idle.elapsed().as_secs_f64();
+    let (gpu_seconds, passes) = match &timer {
+        Some(t) => {
+            let (total, passes) = t.seconds(gpu)?;
+            (total, Some(passes))
+        }
+        None => (wall_seconds, None),
+    };
     let facets: Vec<u32> = info.chunks_exact(4).map(|p| p[0]).collect();
     let packed: Vec<u32> = info.chunks_exact(4).map(|p| p[1]).collect();
     let disk_tests: Vec<u32> = info.chunks_exact(4).map(|p| p[2]).collect();
@@ -264,61 +271,88 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         non_finite_pixels,
         timestamps: timer.is_some(),
         gpu_seconds,
+        passes,
+        readback_seconds,
     })
 }
+
+/// Waits for everything submitted.
+const WAIT: wgpu::PollType = wgpu::PollType::Wait {
+    submission_index: None,
+    timeout: None,
+};
 
 /// A readback's failure (mapping, polling, the channel back from the callback).
 fn gpu_error(e: impl std::error::Error + Send + Sync + 'static) -> RenderError {
     RenderError::Gpu(Box::new(e))
 }
 
-/// Two GPU timestamps around the render pass, resolved into a mappable buffer.
+/// GPU timestamps around each pass (the prepass's, then the draw's), resolved into a mappable
+/// buffer.
 struct Timer {
     queries: wgpu::QuerySet,
     resolved: wgpu::Buffer,
     readable: wgpu::Buffer,
+    prepass: bool,
 }
 
 impl Timer {
-    fn new(device: &wgpu::Device) -> Timer {
+    fn new(device: &wgpu::Device, prepass: bool) -> Timer {
+        let count = 2 + 2 * prepass as u32;
         let buffer = |usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("timestamps"),
-                size: 16,
+                size: 8 * count as u64,
                 usage,
                 mapped_at_creation: false,
             })
         };
         Timer {
             queries: device.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("render pass"),
+                label: Some("passes"),
                 ty: wgpu::QueryType::Timestamp,
-                count: 2,
+                count,
             }),
             resolved: buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
             readable: buffer(wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ),
+            prepass,
         }
     }
 
     fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
-        encoder.resolve_query_set(&self.queries, 0..2, &self.resolved, 0);
-        encoder.copy_buffer_to_buffer(&self.resolved, 0, &self.readable, 0, 16);
+        let count = self.count();
+        encoder.resolve_query_set(&self.queries, 0..count, &self.resolved, 0);
+        encoder.copy_buffer_to_buffer(&self.resolved, 0, &self.readable, 0, 8 * count as u64);
     }
 
-    /// The pass's GPU time (call after the submission completed).
-    fn seconds(&self, gpu: &Gpu) -> Result<f64, RenderError> {
+    fn count(&self) -> u32 {
+        2 + 2 * self.prepass as u32
+    }
+
+    /// The GPU time from the first pass's start to the last one's end, and each pass's (call after
+    /// the submission completed).
+    fn seconds(&self, gpu: &Gpu) -> Result<(f64, PassSeconds), RenderError> {
         let slice = self.readable.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
-        gpu.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: None,
-                timeout: None,
-            })
-            .map_err(gpu_error)?;
+        gpu.device.poll(WAIT).map_err(gpu_error)?;
         let ticks: Vec<u64> =
             bytemuck::pod_collect_to_vec(&slice.get_mapped_range().map_err(gpu_error)?);
         let period_ns = gpu.queue.get_timestamp_period() as f64;
-        Ok(ticks[1].saturating_sub(ticks[0]) as f64 * period_ns * 1e-9)
+        let between =
+            |a: usize, b: usize| ticks[b].saturating_sub(ticks[a]) as f64 * period_ns * 1e-9;
+        let last = ticks.len() - 1;
+        let passes = if self.prepass {
+            PassSeconds {
+                facets: Some(between(0, 1)),
+                shading: between(2, 3),
+            }
+        } else {
+            PassSeconds {
+                facets: None,
+                shading: between(0, 1),
+            }
+        };
+        Ok((between(0, last), passes))
     }
 }
 
@@ -380,11 +414,7 @@ impl Readback {
             .map_async(wgpu::MapMode::Read, move |r| {
                 let _ = tx.send(r);
             });
-        let wait = wgpu::PollType::Wait {
-            submission_index: None,
-            timeout: None,
-        };
-        device.poll(wait).map_err(gpu_error)?;
+        device.poll(WAIT).map_err(gpu_error)?;
         rx.recv().map_err(gpu_error)?.map_err(gpu_error)?;
         let mapped = self
             .buffer

@@ -32,6 +32,20 @@ pub struct Frame {
     /// Seconds the frame took: GPU timestamps around the render pass where the adapter has them
     /// (`timestamps`), else wall time from submitting the frame to the GPU going idle.
     pub gpu_seconds: f64,
+    /// Each pass's GPU time, where the adapter has timestamp queries.
+    pub passes: Option<PassSeconds>,
+    /// Wall time from the GPU going idle to the pixels in memory: mapping the colour and info
+    /// targets' copies and taking out their row padding (0 for the CPU tracer).
+    pub readback_seconds: f64,
+}
+
+/// GPU seconds of each pass of a frame, from timestamp queries around each.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PassSeconds {
+    /// The hashed method's facet pass (each pixel centre's first lens), if the method has one.
+    pub facets: Option<f64>,
+    /// The shading pass.
+    pub shading: f64,
 }
 
 impl Frame {

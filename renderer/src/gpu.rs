@@ -184,6 +184,21 @@ impl Gpu {
         }
     }
 
+    /// Wall seconds of one empty submission and the wait for it: the floor under every frame's
+    /// wall time on this driver.
+    pub fn empty_frame_seconds(&self) -> Result<f64, RenderError> {
+        let start = std::time::Instant::now();
+        let encoder = self.device.create_command_encoder(&Default::default());
+        self.queue.submit([encoder.finish()]);
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(|e| RenderError::Gpu(Box::new(e)))?;
+        Ok(start.elapsed().as_secs_f64())
+    }
+
     /// "name (backend, device type)", for reports.
     pub fn describe(&self) -> String {
         format!(

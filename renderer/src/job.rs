@@ -162,10 +162,18 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let frame: Frame = draw()?;
     let mut bench = serde_json::Value::Null;
     if let Some(frames) = job.bench.filter(|&n| n > 0) {
-        let seconds: Vec<f64> = (0..frames)
-            .map(|_| draw().map(|f| f.gpu_seconds))
-            .collect::<Result<_, _>>()?;
-        let (median, min) = median_min(seconds);
+        let drawn: Vec<Frame> = (0..frames).map(|_| draw()).collect::<Result<_, _>>()?;
+        let (median, min) = median_min(drawn.iter().map(|f| f.gpu_seconds).collect());
+        let median_ms = |v: Vec<f64>| (!v.is_empty()).then(|| 1e3 * median_min(v).0);
+        let passes: Vec<_> = drawn.iter().filter_map(|f| f.passes).collect();
+        let empty_frames = match &renderer {
+            Renderer::Cpu(_) => None,
+            Renderer::Hashed(_, gpu) | Renderer::UvGrid(_, _, gpu) => Some(
+                (0..frames)
+                    .map(|_| gpu.empty_frame_seconds())
+                    .collect::<Result<Vec<_>, _>>()?,
+            ),
+        };
         bench = serde_json::json!({
             "frames": frames,
             "median_ms": 1e3 * median,
@@ -176,6 +184,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
                 (Backend::Gpu, true) => "GPU timestamp queries around the render pass",
                 (Backend::Gpu, false) => "submit-to-idle wall time (no timestamp queries)",
             },
+            // Medians of each pass's GPU time (timestamp queries around each; the facet pass is the
+            // hashed method's), of the readback's wall time, and of an empty submission's: the
+            // driver's floor under any frame.
+            "passes_ms": (!passes.is_empty()).then(|| serde_json::json!({
+                "facets": median_ms(passes.iter().filter_map(|p| p.facets).collect()),
+                "shading": median_ms(passes.iter().map(|p| p.shading).collect()),
+            })),
+            "readback_ms": median_ms(drawn.iter().map(|f| f.readback_seconds).collect()),
+            "empty_frame_ms": empty_frames.and_then(median_ms),
         });
     }
     let stats = lens_stats(&frame, &layout, &camera);

@@ -116,7 +116,7 @@ pub use color::{decode_srgb, encode_srgb, linear_luminance, luminance};
 pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
 pub use facets::FACETS_WGSL;
-pub use frame::{Frame, NO_LENS};
+pub use frame::{Frame, PassSeconds, NO_LENS};
 pub use gpu::{Gpu, RenderError};
 pub use hashed::{
     globals, HashedRenderer, LayoutFrame, UploadedLayout, View, HASHED_WGSL, MAX_CELL_LENSES,

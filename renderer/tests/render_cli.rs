@@ -257,6 +257,26 @@ fn report_lens_stats_and_bench() {
         timing.starts_with("GPU timestamp queries") || timing.starts_with("submit-to-idle"),
         "{timing}"
     );
+    // Per pass, where the adapter has timestamps (llvmpipe does): the facet and shading passes
+    // within the frame's own span; the readback and an empty frame's floor beside them.
+    let bench = &json["bench"];
+    let ms = |v: &serde_json::Value| v.as_f64().unwrap_or_else(|| panic!("{bench}"));
+    let readback = ms(&bench["readback_ms"]);
+    let empty = ms(&bench["empty_frame_ms"]);
+    assert!(readback > 0.0 && empty > 0.0, "{bench}");
+    if timing.starts_with("GPU timestamp queries") {
+        let (facets, shading) = (
+            ms(&bench["passes_ms"]["facets"]),
+            ms(&bench["passes_ms"]["shading"]),
+        );
+        assert!(facets > 0.0 && shading > 0.0, "{bench}");
+        assert!(
+            facets + shading <= 1.05 * ms(&bench["median_ms"]) + 0.01,
+            "{bench}"
+        );
+    }
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("an empty frame takes"), "{stderr}");
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(
         text.lines().next(),

@@ -174,8 +174,23 @@ fn main() -> ExitCode {
                 summary.adapter,
                 args.output.display()
             );
-            if let Some(ms) = summary.report["bench"]["median_ms"].as_f64() {
+            let bench = &summary.report["bench"];
+            if let Some(ms) = bench["median_ms"].as_f64() {
                 eprintln!("bench: median {ms:.2} ms a frame ({:.1} fps)", 1e3 / ms);
+            }
+            let ms = |v: &serde_json::Value| v.as_f64().map(|ms| format!("{ms:.2} ms"));
+            if let (Some(shading), Some(readback), Some(empty)) = (
+                ms(&bench["passes_ms"]["shading"]),
+                ms(&bench["readback_ms"]),
+                ms(&bench["empty_frame_ms"]),
+            ) {
+                let facets = ms(&bench["passes_ms"]["facets"])
+                    .map(|f| format!("facet pass {f}, "))
+                    .unwrap_or_default();
+                eprintln!(
+                    "bench: {facets}shading pass {shading}, readback {readback}; an empty frame \
+                     takes {empty} on this driver"
+                );
             }
             ExitCode::SUCCESS
         }

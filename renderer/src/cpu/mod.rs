@@ -104,6 +104,8 @@ impl CpuRenderer {
             non_finite_pixels: 0,
             timestamps: false,
             gpu_seconds: 0.0,
+            passes: None,
+            readback_seconds: 0.0,
         };
         for p in pixels {
             frame.rgba.extend(p.rgba);
