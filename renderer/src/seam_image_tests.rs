@@ -26,6 +26,8 @@ fn frame(size: u32, id_at: impl Fn(u32, u32) -> u32) -> Frame {
         non_finite_pixels: 0,
         timestamps: false,
         gpu_seconds: 0.0,
+        passes: None,
+        readback_seconds: 0.0,
     }
 }
 
