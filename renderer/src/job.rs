@@ -9,7 +9,7 @@ use crate::gpu::{Gpu, RenderError};
 use crate::hashed::HashedRenderer;
 use crate::optics::Optics;
 use crate::output::{write_file, write_png, OutputError};
-use crate::quality::{Backend, Quality};
+use crate::quality::{Backend, Preset, Quality};
 use crate::stats::{lens_stats, mean_tests_per_pixel, pupil, side_pupil};
 use crate::uv_grid::UvGridRenderer;
 use glam::DVec3;
@@ -96,10 +96,7 @@ enum Renderer {
 impl Renderer {
     fn describe(&self) -> String {
         match self {
-            Renderer::Cpu(_) => format!(
-                "CPU reference tracer ({} threads)",
-                rayon::current_num_threads()
-            ),
+            Renderer::Cpu(_) => format!("CPU tracer ({} threads)", rayon::current_num_threads()),
             Renderer::Hashed(_, gpu) | Renderer::UvGrid(_, _, gpu) => gpu.describe(),
         }
     }
@@ -210,6 +207,8 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         "size": [job.width, job.height],
         "adapter": renderer.describe(),
         "backend": match quality.backend { Backend::Gpu => "gpu", Backend::Cpu => "cpu" },
+        // The preset the quality is, knob for knob (null once a knob was changed).
+        "preset": Preset::ALL.iter().find(|p| p.quality() == *quality).map(|p| p.name()),
         "quality": {
             "max_events": quality.max_events,
             "spp": quality.spp,

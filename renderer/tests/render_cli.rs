@@ -330,6 +330,39 @@ fn the_exact_preset_traces_on_the_cpu_and_says_so() {
 }
 
 #[test]
+fn the_cpu_backend_alone_is_the_reference_and_less_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = render_report(dir.path(), &["--size", "24", "--backend", "cpu"]);
+    assert_eq!(r["backend"], "cpu");
+    assert_eq!(r["preset"], "exact");
+    assert_eq!(r["quality"]["spp"], 16);
+    // The CPU tracer at balanced's settings draws, and says it is not the reference.
+    let out = dir.path().join("b.png");
+    let args = [
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "24",
+        "--backend",
+        "cpu",
+    ];
+    let run = render(
+        &[
+            &[default_layout().as_str()][..],
+            &args,
+            &["--preset", "balanced"],
+        ]
+        .concat(),
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.contains("not the exact reference"), "{stderr}");
+    let run = render(&[&[default_layout().as_str()][..], &args].concat());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!stderr.contains("not the exact reference"), "{stderr}");
+}
+
+#[test]
 fn single_knobs_override_the_preset() {
     let dir = tempfile::tempdir().unwrap();
     let r = render_report(
@@ -346,6 +379,11 @@ fn single_knobs_override_the_preset() {
         ],
     );
     assert_eq!(r["backend"], "gpu");
+    assert_eq!(
+        r["preset"],
+        serde_json::Value::Null,
+        "a changed knob is no preset"
+    );
     assert_eq!(r["quality"]["max_events"], 2);
     assert_eq!(r["quality"]["spp"], 8, "high's own samples stay");
     assert_eq!(r["quality"]["fresnel"], false);

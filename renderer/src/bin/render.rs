@@ -57,9 +57,9 @@ struct Args {
     #[arg(long, value_parser = parse::parse_color)]
     env_color: Option<[f32; 3]>,
     /// Quality preset: fast | balanced | high (GPU) | exact (the CPU reference tracer). The
-    /// options below override single knobs of it.
-    #[arg(long, default_value = "balanced", value_parser = ["fast", "balanced", "high", "exact"])]
-    preset: String,
+    /// options below override single knobs of it [default: balanced; with --backend cpu, exact].
+    #[arg(long, value_parser = ["fast", "balanced", "high", "exact"])]
+    preset: Option<String>,
     /// Where to render: gpu, or cpu (the exact reference tracer) [default: the preset's].
     #[arg(long, value_parser = ["gpu", "cpu"])]
     backend: Option<String>,
@@ -118,9 +118,14 @@ fn main() -> ExitCode {
         optics.environment
     };
     optics.environment = args.env_color.unwrap_or(untinted);
-    let mut quality = Preset::from_name(&args.preset)
-        .expect("clap checks the name")
-        .quality();
+    // The CPU backend on its own means the reference.
+    let cpu = args.backend.as_deref() == Some("cpu");
+    let preset = match &args.preset {
+        Some(name) => Preset::from_name(name).expect("clap checks the name"),
+        None if cpu => Preset::Exact,
+        None => Preset::Balanced,
+    };
+    let mut quality = preset.quality();
     if let Some(backend) = &args.backend {
         quality.backend = if backend == "cpu" {
             Backend::Cpu
@@ -133,6 +138,9 @@ fn main() -> ExitCode {
     quality.fresnel = args.fresnel.map_or(quality.fresnel, |f| f == "on");
     quality.path_depth = args.path_depth.unwrap_or(quality.path_depth);
     quality.shortcuts &= !args.no_shortcuts;
+    // Say so when the CPU tracer was asked for something less than the reference.
+    let reference_settings_changed =
+        quality.backend == Backend::Cpu && quality != Preset::Exact.quality();
     let job = RenderJob {
         layout: args.layout,
         output: args.output.clone(),
@@ -174,6 +182,13 @@ fn main() -> ExitCode {
                 summary.adapter,
                 args.output.display()
             );
+            if reference_settings_changed {
+                eprintln!(
+                    "note: the CPU tracer drew {} sample(s) a pixel to path depth {} at these \
+                     settings: not the exact reference, which --preset exact alone draws",
+                    quality.spp, quality.path_depth
+                );
+            }
             let bench = &summary.report["bench"];
             if let Some(ms) = bench["median_ms"].as_f64() {
                 eprintln!("bench: median {ms:.2} ms a frame ({:.1} fps)", 1e3 / ms);
