@@ -7,7 +7,7 @@ use crate::background_bake::{BackgroundBake, Polled};
 use crate::bake_dialog::{BakeDialog, BakeRequest, Outcome};
 use crate::command::vec3_text;
 use crate::exports;
-use crate::eye::{Eye, Reading};
+use crate::eye::{Drawing, Eye, PupilReading, Refreshed};
 use crate::gfx::{Gfx, WindowOptions};
 use crate::options::{ViewerError, ViewerOptions};
 use crate::orbit::Orbit;
@@ -336,14 +336,11 @@ impl App {
         self.sync_camera_text();
     }
 
-    /// Shows a fresh drawing of the eye and what the panel reads off it.
-    fn show_reading(&mut self, reading: Reading, size: [usize; 2]) {
-        self.readout.dark_lenses = reading.dark_lenses;
-        self.readout.pupil_angle = reading.pupil_angle;
-        self.readout.side_pupil = reading.side_pupil;
-        self.readout.scale_top = reading.scale_top;
-        self.readout.frame_ms = reading.frame_ms;
-        let image = egui::ColorImage::from_rgba_unmultiplied(size, &reading.pixels);
+    /// Shows a fresh drawing of the eye.
+    fn show_drawing(&mut self, drawing: Drawing, size: [usize; 2]) {
+        self.readout.scale_top = drawing.scale_top;
+        self.readout.frame_ms = drawing.frame_ms;
+        let image = egui::ColorImage::from_rgba_unmultiplied(size, &drawing.pixels);
         match &mut self.texture {
             Some(t) => t.set(image, egui::TextureOptions::NEAREST),
             None => {
@@ -353,6 +350,12 @@ impl App {
                 self.texture = Some(t);
             }
         }
+    }
+
+    fn show_pupil(&mut self, reading: PupilReading) {
+        self.readout.dark_lenses = reading.dark_lenses;
+        self.readout.pupil_angle = reading.pupil_angle;
+        self.readout.side_pupil = reading.side_pupil;
     }
 
     /// One frame: the eye (drawn again only when it changed), the panels, presentation, and a
@@ -377,10 +380,11 @@ impl App {
             .eye
             .refresh(gpu, renderers, &self.settings, self.view_size, &camera)
         {
-            Some(Ok(reading)) => {
+            Some(Ok(Refreshed::Drawn(drawing))) => {
                 let size = [self.view_size.0 as usize, self.view_size.1 as usize];
-                self.show_reading(reading, size);
+                self.show_drawing(drawing, size);
             }
+            Some(Ok(Refreshed::Pupil(reading))) => self.show_pupil(reading),
             Some(Err(e)) => self.report(Err(e.into())),
             None => {}
         }

@@ -39,15 +39,27 @@ struct EyeKey {
     layout: u64,
 }
 
-/// What a fresh drawing says, for the panel.
-pub struct Reading {
-    pub dark_lenses: usize,
-    pub pupil_angle: Option<f64>,
-    pub side_pupil: SidePupil,
+/// A fresh drawing, for the panel.
+pub struct Drawing {
     pub frame_ms: f64,
     /// The image to show (the eye, or a debug view of it), RGBA8, and the top of its heat scale.
     pub pixels: Vec<u8>,
     pub scale_top: Option<f64>,
+}
+
+/// The pupil read off the drawing, against the same view drawn without rhabdoms.
+pub struct PupilReading {
+    pub dark_lenses: usize,
+    pub pupil_angle: Option<f64>,
+    pub side_pupil: SidePupil,
+}
+
+/// What [`Eye::refresh`] did this frame.
+pub enum Refreshed {
+    /// The view changed: drawn again (its pupil is read once the view holds still).
+    Drawn(Drawing),
+    /// The view held still: its pupil read.
+    Pupil(PupilReading),
 }
 
 pub struct Eye {
@@ -60,6 +72,8 @@ pub struct Eye {
     uploaded: Option<UploadedLayout>,
     generation: u64,
     drawn: Option<EyeKey>,
+    /// Whether the last drawing's pupil is still to be read.
+    pupil_due: bool,
     /// The last drawing.
     pub frame: Option<Frame>,
 }
@@ -73,6 +87,7 @@ impl Eye {
             uploaded: None,
             generation: 0,
             drawn: None,
+            pupil_due: false,
             frame: None,
         }
     }
@@ -145,9 +160,10 @@ impl Eye {
         renderers.hashed.render_uploaded(gpu, uploaded, &view)
     }
 
-    /// Draws the eye again if anything it depends on changed since the last drawing, and reads it:
-    /// `None` when nothing changed. The pupil is judged against the same view drawn without
-    /// rhabdoms (a second frame), as `render` judges it.
+    /// Draws the eye again if anything it depends on changed since the last drawing; once the view
+    /// holds still for a frame, reads its pupil against the same view drawn without rhabdoms (as
+    /// `render` judges it), so that moving the view costs one drawing a frame, not two. `None`:
+    /// nothing to do.
     pub fn refresh(
         &mut self,
         gpu: &Gpu,
@@ -155,7 +171,7 @@ impl Eye {
         settings: &Settings,
         size: (u32, u32),
         camera: &Camera,
-    ) -> Option<Result<Reading, RenderError>> {
+    ) -> Option<Result<Refreshed, RenderError>> {
         let key = EyeKey {
             camera: *camera,
             view_size: size,
@@ -165,31 +181,78 @@ impl Eye {
             debug: settings.debug,
             layout: self.generation,
         };
-        if self.drawn.as_ref() == Some(&key) {
+        if self.drawn.as_ref() != Some(&key) {
+            self.drawn = Some(key);
+            let frame = match self.draw(gpu, renderers, settings, size, camera, &settings.optics) {
+                Ok(frame) => frame,
+                Err(e) => return Some(Err(e)),
+            };
+            let (pixels, scale_top) = overlay::pixels(&frame, &self.shown, settings.debug);
+            let drawing = Drawing {
+                frame_ms: 1e3 * frame.gpu_seconds,
+                pixels,
+                scale_top,
+            };
+            self.frame = Some(frame);
+            self.pupil_due = true;
+            return Some(Ok(Refreshed::Drawn(drawing)));
+        }
+        if !self.pupil_due {
             return None;
         }
-        self.drawn = Some(key);
-        let draw = |optics: &Optics| self.draw(gpu, renderers, settings, size, camera, optics);
-        let frame = match draw(&settings.optics) {
-            Ok(frame) => frame,
+        self.pupil_due = false;
+        let frame = self.frame.as_ref()?;
+        let without = settings.optics.without_rhabdoms();
+        let off_rhabdom = match self.draw(gpu, renderers, settings, size, camera, &without) {
+            Ok(off) => lens_stats(&off, &self.shown, camera),
             Err(e) => return Some(Err(e)),
         };
-        let off_rhabdom = match draw(&settings.optics.without_rhabdoms()) {
-            Ok(frame) => lens_stats(&frame, &self.shown, camera),
-            Err(e) => return Some(Err(e)),
-        };
-        let stats = lens_stats(&frame, &self.shown, camera);
+        let stats = lens_stats(frame, &self.shown, camera);
         let p = pupil(&stats, &off_rhabdom, &self.shown, camera);
-        let (pixels, scale_top) = overlay::pixels(&frame, &self.shown, settings.debug);
-        let reading = Reading {
+        Some(Ok(Refreshed::Pupil(PupilReading {
             dark_lenses: p.dark_lenses.len(),
             pupil_angle: p.angle_to_camera,
             side_pupil: side_pupil(&stats, &self.shown, camera, &settings.optics),
-            frame_ms: 1e3 * frame.gpu_seconds,
-            pixels,
-            scale_top,
+        })))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_moved_view_is_drawn_at_once_and_its_pupil_read_when_it_holds_still() {
+        let gpu = Gpu::new().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
+        let renderers = Renderers::new(&gpu);
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/default.lens");
+        let layout = LensLayout::read(std::path::Path::new(path)).unwrap();
+        let camera = Camera::framing(&layout, Camera::DEFAULT_FOV);
+        let mut eye = Eye::new(layout, path.into());
+        eye.rescale(1.0, Some(&gpu)).unwrap();
+        let settings = Settings::new(renderer::Preset::Fast, false);
+        let mut refresh = |camera: &Camera| {
+            eye.refresh(&gpu, &renderers, &settings, (96, 96), camera)
+                .map(|r| r.unwrap())
         };
-        self.frame = Some(frame);
-        Some(Ok(reading))
+        assert!(
+            matches!(refresh(&camera), Some(Refreshed::Drawn(d)) if d.pixels.len() == 4 * 96 * 96)
+        );
+        // Framed from its mean axis, the default eye shows its central pupil facing the camera.
+        match refresh(&camera) {
+            Some(Refreshed::Pupil(p)) => {
+                assert!(p.dark_lenses > 3, "{} dark lenses", p.dark_lenses);
+                assert!(p.pupil_angle.unwrap() < 5.0);
+            }
+            _ => panic!("the pupil is read once the view holds still"),
+        }
+        assert!(refresh(&camera).is_none(), "then nothing is drawn");
+        let moved = Camera::toward(
+            camera.at,
+            camera.from - camera.at + camera.up * 0.3,
+            3.0,
+            30.0,
+        );
+        assert!(matches!(refresh(&moved), Some(Refreshed::Drawn(_))));
     }
 }
