@@ -47,7 +47,7 @@ fn measure(
         size,
         size,
     );
-    let off_rhabdom = CpuRenderer::new(&scene.layout, &optics.without_rhabdoms()).render(
+    let off_rhabdom = cpu.without_rhabdoms().render(
         scene.layout.origin(),
         &scene.camera,
         &exact_quality,

@@ -2,7 +2,7 @@
 //! first lens and tests, GPU timestamps) into a [`Frame`].
 
 use crate::frame::{Frame, PassSeconds, NO_LENS};
-use crate::gpu::{Gpu, RenderError};
+use crate::gpu::{gpu_error, Gpu, RenderError, WAIT};
 use crate::wgsl::{NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT, WALK_TESTS_MASK};
 
 pub(crate) const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -276,17 +276,6 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
     })
 }
 
-/// Waits for everything submitted.
-const WAIT: wgpu::PollType = wgpu::PollType::Wait {
-    submission_index: None,
-    timeout: None,
-};
-
-/// A readback's failure (mapping, polling, the channel back from the callback).
-fn gpu_error(e: impl std::error::Error + Send + Sync + 'static) -> RenderError {
-    RenderError::Gpu(Box::new(e))
-}
-
 /// GPU timestamps around each pass (the prepass's, then the draw's), resolved into a mappable
 /// buffer.
 struct Timer {
@@ -298,7 +287,7 @@ struct Timer {
 
 impl Timer {
     fn new(device: &wgpu::Device, prepass: bool) -> Timer {
-        let count = 2 + 2 * prepass as u32;
+        let count = Self::count(prepass);
         let buffer = |usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("timestamps"),
@@ -320,13 +309,14 @@ impl Timer {
     }
 
     fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
-        let count = self.count();
+        let count = Self::count(self.prepass);
         encoder.resolve_query_set(&self.queries, 0..count, &self.resolved, 0);
         encoder.copy_buffer_to_buffer(&self.resolved, 0, &self.readable, 0, 8 * count as u64);
     }
 
-    fn count(&self) -> u32 {
-        2 + 2 * self.prepass as u32
+    /// Two timestamps a pass.
+    fn count(prepass: bool) -> u32 {
+        2 + 2 * prepass as u32
     }
 
     /// The GPU time from the first pass's start to the last one's end, and each pass's (call after

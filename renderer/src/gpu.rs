@@ -61,6 +61,18 @@ pub enum RenderError {
     Gpu(#[source] Box<dyn std::error::Error + Send + Sync>),
 }
 
+/// Waits for everything submitted.
+pub(crate) const WAIT: wgpu::PollType = wgpu::PollType::Wait {
+    submission_index: None,
+    timeout: None,
+};
+
+/// A failure while waiting for the GPU or reading from it (polling, mapping, the callback's
+/// channel).
+pub(crate) fn gpu_error(e: impl std::error::Error + Send + Sync + 'static) -> RenderError {
+    RenderError::Gpu(Box::new(e))
+}
+
 /// An adapter, device and queue.
 pub struct Gpu {
     pub device: wgpu::Device,
@@ -190,12 +202,7 @@ impl Gpu {
         let start = std::time::Instant::now();
         let encoder = self.device.create_command_encoder(&Default::default());
         self.queue.submit([encoder.finish()]);
-        self.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: None,
-                timeout: None,
-            })
-            .map_err(|e| RenderError::Gpu(Box::new(e)))?;
+        self.device.poll(WAIT).map_err(gpu_error)?;
         Ok(start.elapsed().as_secs_f64())
     }
 

@@ -4,7 +4,7 @@ use crate::axis_pupil::{predicted_pupil, pupil_shape};
 use crate::camera::Camera;
 use crate::compare::jaccard;
 use crate::cpu::CpuRenderer;
-use crate::frame::Frame;
+use crate::frame::{Frame, PassSeconds};
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::HashedRenderer;
 use crate::optics::Optics;
@@ -138,14 +138,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             Renderer::UvGrid(UvGridRenderer::new(&gpu), cells, gpu)
         }
     };
-    let draw_with = |optics: &Optics| -> Result<Frame, JobError> {
+    // The pupil's dark lenses are judged against the same view without rhabdoms: a second frame.
+    let without_rhabdoms = optics.without_rhabdoms();
+    let draw_with = |rhabdoms: bool| -> Result<Frame, JobError> {
+        let optics = if rhabdoms { optics } else { &without_rhabdoms };
         Ok(match &renderer {
-            // The reference tracer binds its optics to its scene.
-            Renderer::Cpu(r) if optics == r.optics() => {
-                r.render(layout.origin(), &camera, quality, w, h)
-            }
-            Renderer::Cpu(_) => {
-                CpuRenderer::new(&layout, optics).render(layout.origin(), &camera, quality, w, h)
+            Renderer::Cpu(r) if rhabdoms => r.render(layout.origin(), &camera, quality, w, h),
+            Renderer::Cpu(r) => {
+                r.without_rhabdoms()
+                    .render(layout.origin(), &camera, quality, w, h)
             }
             Renderer::Hashed(r, gpu) => {
                 r.render(gpu, &layout, &name, &camera, optics, quality, w, h)?
@@ -155,14 +156,17 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             }
         })
     };
-    let draw = || draw_with(optics);
+    let draw = || draw_with(true);
     let frame: Frame = draw()?;
     let mut bench = serde_json::Value::Null;
     if let Some(frames) = job.bench.filter(|&n| n > 0) {
-        let drawn: Vec<Frame> = (0..frames).map(|_| draw()).collect::<Result<_, _>>()?;
-        let (median, min) = median_min(drawn.iter().map(|f| f.gpu_seconds).collect());
+        // Each frame's timings, not the frame: a thousand 4K frames would not fit in memory.
+        let timed: Vec<(f64, Option<PassSeconds>, f64)> = (0..frames)
+            .map(|_| draw().map(|f| (f.gpu_seconds, f.passes, f.readback_seconds)))
+            .collect::<Result<_, _>>()?;
+        let (median, min) = median_min(timed.iter().map(|t| t.0).collect());
         let median_ms = |v: Vec<f64>| (!v.is_empty()).then(|| 1e3 * median_min(v).0);
-        let passes: Vec<_> = drawn.iter().filter_map(|f| f.passes).collect();
+        let passes: Vec<PassSeconds> = timed.iter().filter_map(|t| t.1).collect();
         let empty_frames = match &renderer {
             Renderer::Cpu(_) => None,
             Renderer::Hashed(_, gpu) | Renderer::UvGrid(_, _, gpu) => Some(
@@ -188,14 +192,13 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
                 "facets": median_ms(passes.iter().filter_map(|p| p.facets).collect()),
                 "shading": median_ms(passes.iter().map(|p| p.shading).collect()),
             })),
-            "readback_ms": median_ms(drawn.iter().map(|f| f.readback_seconds).collect()),
+            "readback_ms": median_ms(timed.iter().map(|t| t.2).collect()),
             "empty_frame_ms": empty_frames.and_then(median_ms),
         });
     }
     let stats = lens_stats(&frame, &layout, &camera);
     let tests = mean_tests_per_pixel(&frame);
-    // The pupil's dark lenses are judged against the same view without rhabdoms: a second frame.
-    let off_rhabdom = lens_stats(&draw_with(&optics.without_rhabdoms())?, &layout, &camera);
+    let off_rhabdom = lens_stats(&draw_with(false)?, &layout, &camera);
     let pupil = pupil(&stats, &off_rhabdom, &layout, &camera);
     let side = side_pupil(&stats, &layout, &camera, optics);
     let predicted = predicted_pupil(&stats, &layout, &camera, optics);

@@ -37,8 +37,9 @@ fn exact_pair() -> &'static (Frame, Frame) {
     static EXACT: OnceLock<(Frame, Frame)> = OnceLock::new();
     EXACT.get_or_init(|| {
         let s = scene();
-        let trace = |optics: &Optics| {
-            CpuRenderer::new(&s.layout, optics).render(
+        let cpu = CpuRenderer::new(&s.layout, &Optics::DEFAULT);
+        let trace = |cpu: &CpuRenderer| {
+            cpu.render(
                 s.layout.origin(),
                 &s.camera,
                 &Preset::Exact.quality(),
@@ -46,10 +47,7 @@ fn exact_pair() -> &'static (Frame, Frame) {
                 SIZE,
             )
         };
-        (
-            trace(&Optics::DEFAULT),
-            trace(&Optics::DEFAULT.without_rhabdoms()),
-        )
+        (trace(&cpu), trace(&cpu.without_rhabdoms()))
     })
 }
 

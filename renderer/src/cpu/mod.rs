@@ -30,7 +30,7 @@ use scene::Scene;
 
 /// The reference tracer's scene for one layout and optics; build once, render many views.
 pub struct CpuRenderer {
-    scene: Scene,
+    scene: std::sync::Arc<Scene>,
     optics: Optics,
 }
 
@@ -61,14 +61,18 @@ pub(crate) fn environment(optics: &Optics, dir: DVec3) -> DVec3 {
 impl CpuRenderer {
     pub fn new(layout: &LensLayout, optics: &Optics) -> CpuRenderer {
         CpuRenderer {
-            scene: Scene::new(layout, optics),
+            scene: std::sync::Arc::new(Scene::new(layout, optics)),
             optics: optics.clone(),
         }
     }
 
-    /// The optics its scene was built for.
-    pub fn optics(&self) -> &Optics {
-        &self.optics
+    /// The same scene with the rhabdoms coloured as the pigment ([`Optics::without_rhabdoms`]):
+    /// only a colour changes, so the scene is shared, not built again.
+    pub fn without_rhabdoms(&self) -> CpuRenderer {
+        CpuRenderer {
+            scene: self.scene.clone(),
+            optics: self.optics.without_rhabdoms(),
+        }
     }
 
     /// Renders from `camera` (world coordinates; `origin` is the layout's) into a frame whose
