@@ -28,6 +28,7 @@ fn main() -> anyhow::Result<()> {
             at: DVec3::new(0.0, 0.0, 0.3),
             up: DVec3::Z,
             fov: 28.0,
+            thin_lens: None,
         };
         let frame = renderer.render(
             &gpu,

@@ -1,5 +1,16 @@
-//! A pinhole camera in world coordinates, as `render --look-from --look-at --up --fov` sets it.
+//! The camera in world coordinates, as `render --look-from --look-at --up --fov` sets it: a pinhole
+//! by default, or a thin lens focused on a plane (`--focus`, `--na`), as a microscope sees the eye.
+//!
+//! The thin lens: an aperture disk of radius `a` in the plane through `from` perpendicular to the
+//! view, and a plane in focus at distance `F` along the view. The ray of a pinhole camera through
+//! a pixel meets the focus plane at a point P; the thin lens's rays for that pixel start at points
+//! of the aperture and all pass through P, so the focus plane is sharp and a point at another depth
+//! spreads into a disk of radius `a |z − F| / F` on it. The cone of rays converging on P has half-angle
+//! `atan(a / F)`, so the numerical aperture in air is `NA = sin(atan(a / F))` and the working f-number
+//! `N = F / (2 a)`.
 
+use crate::optics::sphere_entry;
+use crate::sampling::{aperture_offset, sample_offset};
 use glam::DVec3;
 use placement::LensLayout;
 
@@ -11,6 +22,55 @@ pub struct Camera {
     pub up: DVec3,
     /// Default value: `30`.
     pub fov: f64,
+    /// A thin lens focused on a plane; `None` is a pinhole, everything sharp.
+    ///
+    /// Default value: `None`.
+    pub thin_lens: Option<ThinLens>,
+}
+
+/// A focusing camera's lens: where it focuses and how wide its aperture is (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThinLens {
+    /// Distance of the plane in focus along the view from the camera, in world units.
+    pub focus: f64,
+    /// Radius of the aperture disk, in world units.
+    pub radius: f64,
+}
+
+impl ThinLens {
+    /// A focusing camera's numerical aperture unless one is given: a low-power microscope
+    /// objective's (a 10× objective's is about 0.25).
+    pub const DEFAULT_NA: f64 = 0.2;
+    /// Samples a pixel a focusing camera takes unless told: one sample is the pinhole ray, so the
+    /// aperture needs many (the CPU tracer and the GPU take the same ones).
+    pub const DEFAULT_SPP: u32 = 32;
+
+    /// Focused at `focus` with numerical aperture `na` (in air, 0 < NA < 1).
+    pub fn from_na(focus: f64, na: f64) -> ThinLens {
+        ThinLens {
+            focus,
+            radius: focus * na.asin().tan(),
+        }
+    }
+
+    /// Focused at `focus` with working f-number `n` (the focus distance over the aperture's
+    /// diameter).
+    pub fn from_f_number(focus: f64, n: f64) -> ThinLens {
+        ThinLens {
+            focus,
+            radius: focus / (2.0 * n),
+        }
+    }
+
+    /// The numerical aperture of the cone converging on a point in focus.
+    pub fn na(&self) -> f64 {
+        (self.radius / self.focus).atan().sin()
+    }
+
+    /// Radius, on the focus plane, of the disk a point at view depth `z` spreads into.
+    pub fn blur_radius(&self, z: f64) -> f64 {
+        self.radius * (z - self.focus).abs() / self.focus
+    }
 }
 
 impl Camera {
@@ -55,6 +115,7 @@ impl Camera {
                 DVec3::Y
             },
             fov,
+            thin_lens: None,
         }
     }
 
@@ -102,11 +163,29 @@ impl Camera {
             aspect: width as f64 / height as f64,
             width: width as f64,
             height: height as f64,
+            thin_lens: self.thin_lens,
         }
+    }
+
+    /// Distance along the view to where its central ray first enters a lens of `layout` (the
+    /// cornea at the image centre), if it meets one.
+    pub fn cornea_distance(&self, layout: &LensLayout) -> Option<f64> {
+        let (_, _, forward) = self.basis();
+        (0..layout.lenses().len())
+            .filter_map(|i| {
+                let radius = layout.lenses()[i].radius as f64;
+                sphere_entry(self.from, forward, layout.world_center(i), radius, 0.0)
+            })
+            .min_by(f64::total_cmp)
+    }
+
+    /// This camera with a thin lens (or a pinhole, with `None`).
+    pub fn with_thin_lens(self, thin_lens: Option<ThinLens>) -> Camera {
+        Camera { thin_lens, ..self }
     }
 }
 
-/// Camera rays through pixel positions, as the shaders' `camera_ray` makes them.
+/// Camera rays through pixel positions, as the shaders' `camera_ray` and `camera_sample` make them.
 #[derive(Clone, Copy, Debug)]
 pub struct PixelRays {
     eye: DVec3,
@@ -117,10 +196,11 @@ pub struct PixelRays {
     aspect: f64,
     width: f64,
     height: f64,
+    thin_lens: Option<ThinLens>,
 }
 
 impl PixelRays {
-    /// Where every ray starts: the camera, relative to the origin the rays were made for.
+    /// Where the pinhole rays start: the camera, relative to the origin the rays were made for.
     pub fn eye(&self) -> DVec3 {
         self.eye
     }
@@ -133,5 +213,26 @@ impl PixelRays {
             + self.right * (ndc_x * self.tan * self.aspect)
             + self.up * (ndc_y * self.tan))
             .normalize()
+    }
+
+    /// Sample `i` of `spp` of pixel (x, y) (its corner), as origin and unit direction: through the
+    /// pixel at [`sample_offset`], and with a thin lens from the aperture at [`aperture_offset`]
+    /// toward where the pinhole ray meets the focus plane.
+    pub fn sample(&self, x: u32, y: u32, i: u32, spp: u32) -> (DVec3, DVec3) {
+        let (ox, oy) = sample_offset(i, spp);
+        self.sample_at(x as f64 + ox, y as f64 + oy, i)
+    }
+
+    /// Sample `i`'s ray through pixel position (x, y): the pinhole ray, or with a thin lens the
+    /// ray from aperture point `i` through where the pinhole ray meets the focus plane.
+    pub fn sample_at(&self, x: f64, y: f64, i: u32) -> (DVec3, DVec3) {
+        let dir = self.dir(x, y);
+        let Some(lens) = self.thin_lens else {
+            return (self.eye, dir);
+        };
+        let (u, v) = aperture_offset(i);
+        let start = (self.right * u + self.up * v) * lens.radius;
+        let focused = dir * (lens.focus / dir.dot(self.forward));
+        (self.eye + start, (focused - start).normalize())
     }
 }

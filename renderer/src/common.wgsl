@@ -54,8 +54,14 @@ struct Globals {
     far: f32,
     // Colour of camera samples that miss the eye.
     background: vec3<f32>,
-    pad0: u32,
+    // A focusing camera: its aperture radius (0 for a pinhole) and the distance of the plane in
+    // focus along `forward` (`camera.rs` has the model).
+    aperture: f32,
     grid: Grid,
+    focus: f32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 // The quality knobs that decide which stages run are pipeline constants (`quality::Stages`), not
@@ -75,6 +81,8 @@ override REFLECTIONS: bool = true;
 override NEIGHBOUR_RHABDOMS: bool = true;
 // How many of the first lens's reflections are traced as second paths (0, 1: internal, 2: both).
 override TRACED_REFLECTIONS: u32 = 1u;
+// Whether the camera is a thin lens (`globals.aperture`, `globals.focus`) rather than a pinhole.
+override APERTURE: bool = false;
 
 // NO_LENS, FLOOR_FACET, FLOOR_REACH and the other constants shared with Rust come before this
 // file, generated from `wgsl.rs`.
@@ -234,6 +242,56 @@ fn camera_ray(pixel: vec2<f32>) -> vec3<f32> {
 // Hammersley points shifted so that sample 0 is the pixel centre.
 fn sample_offset(i: u32, spp: u32) -> vec2<f32> {
     return fract(vec2<f32>(f32(i) / f32(max(spp, 1u)), f32(reverseBits(i)) / 4294967296.0) + 0.5);
+}
+
+// The radical inverse of i in `base`, as `sampling::radical_inverse`.
+fn radical_inverse(index: u32, base: u32) -> f32 {
+    var i = index;
+    var inverse = 0.0;
+    var scale = 1.0 / f32(base);
+    while (i > 0u) {
+        inverse = inverse + f32(i % base) * scale;
+        i = i / base;
+        scale = scale / f32(base);
+    }
+    return inverse;
+}
+
+// Position of sample i on the unit aperture disk, as `sampling::aperture_offset`: the sample
+// sequence's dimensions 3 and 4 (radical inverses in bases 3 and 5), shifted so that sample 0 is
+// the centre, through Shirley and Chiu's concentric map.
+fn aperture_offset(i: u32) -> vec2<f32> {
+    let a = 2.0 * fract(radical_inverse(i, 3u) + 0.5) - 1.0;
+    let b = 2.0 * fract(radical_inverse(i, 5u) + 0.5) - 1.0;
+    if (a == 0.0 && b == 0.0) {
+        return vec2<f32>(0.0);
+    }
+    let quarter = 0.78539816;
+    var r = b;
+    var phi = 2.0 * quarter - quarter * (a / b);
+    if (abs(a) > abs(b)) {
+        r = a;
+        phi = quarter * (b / a);
+    }
+    return r * vec2<f32>(cos(phi), sin(phi));
+}
+
+// A camera ray: its start, relative to the layout origin, and unit direction.
+struct Ray {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+}
+
+// Sample i of the pixel whose pinhole ray is `dir`: with a thin lens, from the aperture at
+// `aperture_offset(i)` toward where that ray meets the focus plane (`PixelRays::sample`).
+fn camera_sample(dir: vec3<f32>, i: u32) -> Ray {
+    if (!APERTURE) {
+        return Ray(globals.eye, dir);
+    }
+    let disk = aperture_offset(i) * globals.aperture;
+    let start = globals.right * disk.x + globals.up * disk.y;
+    let focused = dir * (globals.focus / dot(dir, globals.forward));
+    return Ray(globals.eye + start, normalize(focused - start));
 }
 
 struct FragmentOut {

@@ -140,13 +140,37 @@ impl HashedRenderer {
                 &[&facet_view],
                 v.optics,
             );
-            let pipeline = self.pipelines.get(gpu, &Stages::of(v.quality, v.optics));
+            let pipeline = self
+                .pipelines
+                .get(gpu, &Stages::of(v.quality, v.optics, v.camera));
+            // A focusing camera's samples spread the eye's image past the proxy's outline (out of
+            // focus, each point is a disk): it shades every pixel.
+            let screen = v.camera.thin_lens.map(|_| {
+                let [a, b, c] = screen_triangle(&uploaded.frame, v.camera, v.width, v.height);
+                let bytes: Vec<u8> = [a, b, c, [0.0; 3], [0.0; 3], [0.0; 3]]
+                    .iter()
+                    .flat_map(|p| bytemuck::cast_slice::<f32, u8>(p).to_vec())
+                    .collect();
+                let usage = wgpu::BufferUsages::VERTEX;
+                (
+                    buffer(gpu, "screen positions", &bytes[..36], usage),
+                    buffer(gpu, "screen normals", &bytes[36..], usage),
+                )
+            });
+            let (vertex_buffers, indices, count) = match &screen {
+                Some((positions, normals)) => (vec![positions, normals], None, 3),
+                None => (
+                    vec![&u.positions, &u.normals],
+                    Some(&u.indices),
+                    u.index_count,
+                ),
+            };
             let d = Draw {
                 pipeline,
                 bind_group: &bind_group,
-                vertex_buffers: vec![&u.positions, &u.normals],
-                indices: Some(&u.indices),
-                count: u.index_count,
+                vertex_buffers,
+                indices,
+                count,
                 background: v.optics.background,
                 spheres: Spheres::LayoutLenses,
                 prepass: Some(facets.prepass(&self.facets)),
@@ -282,6 +306,36 @@ impl UploadedLayout {
     }
 }
 
+/// A triangle covering the whole image just beyond the near end of the view's depth range (as
+/// [`globals`] sets it), relative to the layout origin.
+fn screen_triangle(
+    layout: &LayoutFrame,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> [[f32; 3]; 3] {
+    let g = globals(
+        layout,
+        camera,
+        &Optics::DEFAULT,
+        &Quality::DEFAULT,
+        width,
+        height,
+    );
+    let (right, up, forward) = camera.basis();
+    let z = g.near as f64 * (1.0 + 1e-3);
+    let (x, y) = (
+        z * g.tan_half_fov as f64 * g.aspect as f64,
+        z * g.tan_half_fov as f64,
+    );
+    let eye = camera.from - layout.origin;
+    [(-1.0, -1.0), (3.0, -1.0), (-1.0, 3.0)].map(|(u, v)| {
+        (eye + forward * z + right * (u * x) + up * (v * y))
+            .as_vec3()
+            .to_array()
+    })
+}
+
 /// The uniform block for one view, with the camera relative to the layout origin for f32 precision.
 pub fn globals(
     layout: &LayoutFrame,
@@ -321,8 +375,10 @@ pub fn globals(
         near: near as f32,
         far: far as f32,
         background: optics.background,
-        _pad0: 0,
+        aperture: camera.thin_lens.map_or(0.0, |l| l.radius) as f32,
         grid: layout.grid,
+        focus: camera.thin_lens.map_or(0.0, |l| l.focus) as f32,
+        ..Default::default()
     }
 }
 

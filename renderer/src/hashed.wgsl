@@ -505,14 +505,15 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         if (i >= spp) {
             break;
         }
-        var origin = globals.eye;
-        var dir = camera_ray(corner + sample_offset(i, spp));
+        let ray = camera_sample(camera_ray(corner + sample_offset(i, spp)), i);
+        var origin = ray.origin;
+        var dir = ray.dir;
         var weight = 1.0;
         var skip = NO_LENS;
         var camera = true;
         var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
         for (var k = 0u; k <= TRACED_REFLECTIONS; k = k + 1u) {
-            let path = trace_path(origin, dir, select(0.0, t_start, camera), skip, camera, i == 0u, facet, centre_tests & WALK_TESTS_MASK);
+            let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, i == 0u, facet, centre_tests & WALK_TESTS_MASK);
             color = color + weight * path.color;
             if (TRACED_REFLECTIONS > 0u && !camera) {
                 reflection_tests = reflection_tests + path.tests;
@@ -529,7 +530,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             on_eye = on_eye || path.on_eye;
             if (i == 0u) {
                 first = path.first;
-                if (SPP > 1u && SHORTCUTS && first != NO_LENS) {
+                if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
                     // A facet many pixels wide is smooth inside; sampling it more only sharpens
                     // its rim.
                     let pixel = 2.0 * globals.tan_half_fov / globals.height * path.t_first;

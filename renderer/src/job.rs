@@ -1,7 +1,7 @@
 //! One `render` run: read a layout, draw it, write the PNG and whatever else was asked for.
 
 use crate::axis_pupil::{predicted_pupil, pupil_shape};
-use crate::camera::Camera;
+use crate::camera::{Camera, ThinLens};
 use crate::compare::jaccard;
 use crate::cpu::CpuRenderer;
 use crate::frame::{Frame, PassSeconds};
@@ -48,6 +48,49 @@ pub struct RenderJob {
     pub bench: Option<usize>,
     /// An equirectangular environment image (PNG, z up), instead of the constant colour.
     pub environment: Option<PathBuf>,
+    /// A focusing camera: where it focuses and its aperture; `None` is a pinhole.
+    pub focus: Option<Focus>,
+}
+
+/// Where a focusing camera focuses, and how wide it opens.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Focus {
+    pub at: FocusAt,
+    pub aperture: Aperture,
+}
+
+/// The plane in focus.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FocusAt {
+    /// This far along the view from the camera (world units).
+    Distance(f64),
+    /// This far below the cornea at the image centre, along the view (world units; 0 is the
+    /// cornea, the lens surface the central ray enters first).
+    Depth(f64),
+}
+
+/// The aperture of a focusing camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Aperture {
+    /// Numerical aperture in air, in (0, 1).
+    Na(f64),
+    /// Working f-number: the focus distance over the aperture's diameter.
+    FNumber(f64),
+}
+
+impl Focus {
+    /// The thin lens for `camera` over `layout`, or `None` where a depth is asked for and the
+    /// image centre is off the eye.
+    pub fn thin_lens(&self, camera: &Camera, layout: &LensLayout) -> Option<ThinLens> {
+        let focus = match self.at {
+            FocusAt::Distance(d) => d,
+            FocusAt::Depth(d) => camera.cornea_distance(layout)? + d,
+        };
+        Some(match self.aperture {
+            Aperture::Na(na) => ThinLens::from_na(focus, na),
+            Aperture::FNumber(n) => ThinLens::from_f_number(focus, n),
+        })
+    }
 }
 
 /// Why a render job failed; input errors name the file.
@@ -66,6 +109,15 @@ pub enum JobError {
     /// The camera looks from the point it looks at.
     #[error("{}: the camera's position and target are the same point", layout.display())]
     CameraOnTarget { layout: PathBuf },
+    /// A focus depth below the cornea was asked for, but the image centre is off the eye.
+    #[error("{}: --focus-depth needs the image centre on the eye: its central ray meets no lens", layout.display())]
+    FocusOffEye { layout: PathBuf },
+    /// A focus distance at or behind the camera, or an aperture outside its range.
+    #[error("the focusing camera needs a focus distance > 0 (it was {focus}) and 0 < NA < 1 (it was {na})")]
+    BadFocus { focus: f64, na: f64 },
+    /// A focusing camera with the UV-grid baseline, which draws pinhole views only.
+    #[error("the UV-grid baseline draws pinhole views only; focusing needs the hashed method")]
+    UvGridFocus,
     /// The CPU tracer asked for the UV-grid method, which only the GPU draws.
     #[error("the CPU tracer traces the baked lenses; the UV-grid method is a GPU baseline only")]
     CpuUvGrid,
@@ -118,12 +170,35 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         at: job.look_at.unwrap_or(framing.at),
         up: job.up.unwrap_or(framing.up),
         fov: job.fov,
+        thin_lens: None,
     };
     if camera.from.distance(camera.at) == 0.0 {
         return Err(JobError::CameraOnTarget {
             layout: job.layout.clone(),
         });
     }
+    let camera = match &job.focus {
+        None => camera,
+        Some(focus) => {
+            if matches!(job.method, Method::UvGrid { .. }) {
+                return Err(JobError::UvGridFocus);
+            }
+            let lens = focus
+                .thin_lens(&camera, &layout)
+                .ok_or_else(|| JobError::FocusOffEye {
+                    layout: job.layout.clone(),
+                })?;
+            if !(lens.focus > 0.0 && lens.radius > 0.0 && lens.na() < 1.0)
+                || !lens.radius.is_finite()
+            {
+                return Err(JobError::BadFocus {
+                    focus: lens.focus,
+                    na: lens.na(),
+                });
+            }
+            camera.with_thin_lens(Some(lens))
+        }
+    };
     let name = job.layout.display().to_string();
     let (w, h, optics, quality) = (job.width, job.height, &optics, &job.quality);
     let renderer = match (quality.backend, job.method) {
@@ -223,7 +298,13 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "traced_reflections": quality.traced_reflections,
             "facet_pixels": quality.facet_pixels,
         },
-        "camera": { "from": camera.from.to_array(), "at": camera.at.to_array(), "up": camera.up.to_array(), "fov": camera.fov },
+        "camera": {
+            "from": camera.from.to_array(), "at": camera.at.to_array(), "up": camera.up.to_array(), "fov": camera.fov,
+            // A focusing camera's lens (null for a pinhole).
+            "thin_lens": camera.thin_lens.map(|l| serde_json::json!({
+                "focus": l.focus, "aperture_radius": l.radius, "na": l.na(),
+            })),
+        },
         "mean_sphere_tests_per_pixel": tests.spheres,
         // Of those, the tests on the camera rays' paths (the first lens found and neighbouring
         // lenses followed), without the first lens's traced reflections.

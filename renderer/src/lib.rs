@@ -111,7 +111,7 @@ mod uv_grid;
 mod wgsl;
 
 pub use axis_pupil::{dark_threshold, eye_axes, predicted_pupil, pupil_shape, PupilShape};
-pub use camera::{Camera, PixelRays};
+pub use camera::{Camera, PixelRays, ThinLens};
 pub use color::{decode_srgb, encode_srgb, linear_luminance, luminance};
 pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
@@ -121,12 +121,12 @@ pub use gpu::{Gpu, RenderError};
 pub use hashed::{
     globals, HashedRenderer, LayoutFrame, UploadedLayout, View, HASHED_WGSL, MAX_CELL_LENSES,
 };
-pub use job::{run, JobError, JobSummary, Method, RenderJob};
+pub use job::{run, Aperture, Focus, FocusAt, JobError, JobSummary, Method, RenderJob};
 pub use neighbours::{neighbour_lists, NEIGHBOUR_REACH, NEIGHBOUR_SLOTS};
 pub use optics::Optics;
 pub use output::{write_file, write_png, OutputError};
 pub use quality::{Backend, Preset, Quality, Stages};
-pub use sampling::sample_offset;
+pub use sampling::{aperture_offset, sample_offset};
 pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};
 pub use seam_image::{
     image_seam_score, pixels_per_spacing, FacetJumps, ImageFeatures, ImageSeamOptions, SeamView,

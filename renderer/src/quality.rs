@@ -179,10 +179,12 @@ pub struct Stages {
     pub neighbour_rhabdoms: bool,
     /// 0 without Fresnel; at most 2.
     pub traced_reflections: u32,
+    /// Whether the camera is a thin lens: its samples start across the aperture.
+    pub aperture: bool,
 }
 
 impl Stages {
-    pub fn of(quality: &Quality, optics: &crate::Optics) -> Stages {
+    pub fn of(quality: &Quality, optics: &crate::Optics, camera: &crate::Camera) -> Stages {
         let black = optics.environment == [0.0; 3];
         Stages {
             max_events: quality.max_events.max(1),
@@ -196,11 +198,12 @@ impl Stages {
             } else {
                 0
             },
+            aperture: camera.thin_lens.is_some(),
         }
     }
 
     /// The shaders' override constants (declared in `common.wgsl`).
-    pub fn constants(&self) -> [(&'static str, f64); 7] {
+    pub fn constants(&self) -> [(&'static str, f64); 8] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("MAX_EVENTS", self.max_events as f64),
@@ -210,6 +213,7 @@ impl Stages {
             ("REFLECTIONS", flag(self.reflections)),
             ("NEIGHBOUR_RHABDOMS", flag(self.neighbour_rhabdoms)),
             ("TRACED_REFLECTIONS", self.traced_reflections as f64),
+            ("APERTURE", flag(self.aperture)),
         ]
     }
 }

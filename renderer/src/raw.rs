@@ -28,8 +28,14 @@ pub struct GlobalsRaw {
     pub near: f32,
     pub far: f32,
     pub background: [f32; 3],
-    pub _pad0: u32,
+    /// A focusing camera's aperture radius (0: a pinhole), relative units as `eye`.
+    pub aperture: f32,
     pub grid: GridRaw,
+    /// A focusing camera's focus distance along `forward`.
+    pub focus: f32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// `UvGrid` in WGSL: the baseline method's grid.

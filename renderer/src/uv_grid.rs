@@ -222,7 +222,9 @@ impl UvGridRenderer {
                 optics,
             );
             let d = Draw {
-                pipeline: self.pipelines.get(gpu, &Stages::of(quality, optics)),
+                pipeline: self
+                    .pipelines
+                    .get(gpu, &Stages::of(quality, optics, camera)),
                 bind_group: &bind_group,
                 vertex_buffers: vec![&vertex_buffer],
                 indices: None,

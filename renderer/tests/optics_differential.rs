@@ -19,7 +19,7 @@ use glam::DVec3;
 use kernel::Kernel;
 use renderer::optics::{self, LensFrame};
 use renderer::raw::GlobalsRaw;
-use renderer::{Camera, LayoutFrame, Optics, Quality};
+use renderer::{Camera, LayoutFrame, Optics, Quality, ThinLens};
 
 const CASES: usize = 16_384;
 const _: () = assert!(CASES >= 10_000);
@@ -109,7 +109,10 @@ fn camera_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     let c = cases[id.x];
     var o: Out;
     o.a = vec4<f32>(camera_ray(c.a.xy), 0.0);
-    o.b = vec4<f32>(sample_offset(u32(c.a.z), u32(c.a.w)), 0.0, 0.0);
+    o.b = vec4<f32>(sample_offset(u32(c.a.z), u32(c.a.w)), aperture_offset(u32(c.a.z)));
+    let ray = camera_sample(camera_ray(c.a.xy), u32(c.a.z));
+    o.c = vec4<f32>(ray.origin, 0.0);
+    o.d = vec4<f32>(ray.dir, 0.0);
     outs[id.x] = o;
 }
 "#;
@@ -638,11 +641,21 @@ fn camera_rays_and_sample_offsets_are_the_rust_ones() {
     let mut rng = Rng(6);
     for view in 0..4 {
         let (width, height) = [(640, 480), (97, 1013), (4096, 4096), (1, 1)][view];
+        let from = rng.unit() * rng.range(1.0, 1e3);
+        let at = rng.unit();
+        // Three of the views focus, at the target and nearer or farther, NA 0.01 to 0.9.
+        let thin_lens = (view > 0).then(|| {
+            ThinLens::from_na(
+                from.distance(at) * rng.range(0.3, 3.0),
+                rng.range(0.01, 0.9),
+            )
+        });
         let camera = Camera {
-            from: rng.unit() * rng.range(1.0, 1e3),
-            at: rng.unit(),
+            from,
+            at,
             up: rng.unit(),
             fov: rng.range(1.0, 120.0),
+            thin_lens,
         };
         let frame = LayoutFrame {
             origin: DVec3::ZERO,
@@ -669,26 +682,38 @@ fn camera_rays_and_sample_offsets_are_the_rust_ones() {
                 case
             })
             .collect();
-        let outs = Kernel::new(KERNEL, "camera_kernel").run(&globals, &cases);
+        let aperture = [("APERTURE", thin_lens.is_some() as u32 as f64)];
+        let outs = Kernel::with_constants(KERNEL, "camera_kernel", &aperture).run(&globals, &cases);
+        let scale = from.length();
         compare(
-            &format!("camera_ray {width}x{height}, sample_offset"),
+            &format!("camera_ray {width}x{height}, sample_offset, aperture_offset, camera_sample"),
             &cases,
             &outs,
             |o| {
                 o[..3]
                     .iter()
-                    .chain(&o[4..6])
+                    .chain(&o[4..8])
+                    .chain(&o[8..11])
+                    .chain(&o[12..15])
                     .map(|&x| Value::Num(x as f64))
                     .collect()
             },
             |c| {
                 let mut v = nums(rays.dir(c[0], c[1])).to_vec();
                 // Sample numbers are integers: the moved copies round back to them.
-                let (x, y) = renderer::sample_offset(c[2].round() as u32, c[3].round() as u32);
-                v.extend([Value::Num(x), Value::Num(y)]);
+                let (i, spp) = (c[2].round() as u32, c[3].round() as u32);
+                let (x, y) = renderer::sample_offset(i, spp);
+                let (u, w) = renderer::aperture_offset(i);
+                v.extend([x, y, u, w].map(Value::Num));
+                // The sample through the pixel position the case names (the Rust call takes
+                // the pixel's corner and adds the offset itself).
+                let (origin, dir) = rays.sample_at(c[0], c[1], i);
+                v.extend(nums(origin));
+                v.extend(nums(dir));
                 v
             },
-            |_| vec![2e-6; 5],
+            // The origin is the camera's position, up to `scale` from the layout origin.
+            move |_| [vec![2e-6; 7], vec![2e-6 * scale.max(1.0); 3], vec![2e-6; 3]].concat(),
         );
     }
 }

@@ -115,8 +115,12 @@ fn globals_uniform_mirrors_its_rust_struct() {
             ("near", near),
             ("far", far),
             ("background", background),
-            ("pad0", _pad0),
+            ("aperture", aperture),
             ("grid", grid),
+            ("focus", focus),
+            ("pad0", _pad0),
+            ("pad1", _pad1),
+            ("pad2", _pad2),
         ]
     );
 }
@@ -178,7 +182,11 @@ fn every_presets_stage_constants_are_overrides_of_both_shaders() {
             .filter_map(|(_, o)| o.name.clone())
             .collect();
         for preset in Preset::ALL {
-            let stages = Stages::of(&preset.quality(), &Optics::DEFAULT);
+            let stages = Stages::of(
+                &preset.quality(),
+                &Optics::DEFAULT,
+                &renderer::Camera::toward(glam::DVec3::ZERO, glam::DVec3::Z, 3.0, 30.0),
+            );
             let constants = stages.constants();
             let names: Vec<&str> = constants.iter().map(|(name, _)| *name).collect();
             assert_eq!(

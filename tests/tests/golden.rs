@@ -21,6 +21,7 @@ fn camera() -> Camera {
         at: DVec3::new(0.0, 0.0, 0.3),
         up: DVec3::Z,
         fov: 32.0,
+        thin_lens: None,
     }
 }
 

@@ -187,6 +187,7 @@ fn a_single_lens_shows_its_rhabdom_head_on_and_grazes_cleanly() {
         at: DVec3::ZERO,
         up: DVec3::Y,
         fov: 12.0,
+        thin_lens: None,
     };
     for frame in both(&layout, &camera, &Optics::DEFAULT, SIZE) {
         let centre = ((SIZE / 2) * SIZE + SIZE / 2) as usize;

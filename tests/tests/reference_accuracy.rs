@@ -174,6 +174,7 @@ fn no_supersampling_of_large_facets_stays_within_the_budget() {
         at,
         up: DVec3::Y,
         fov: 30.0,
+        thin_lens: None,
     };
     let effect = shortcut_effect(&camera, &Optics::DEFAULT, Preset::High);
     assert!(effect <= 0.02, "{effect}");

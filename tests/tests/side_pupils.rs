@@ -137,6 +137,7 @@ fn a_hex_eye_seen_head_on_has_a_ring_of_side_pupils_where_lenses_face_a_neighbou
         at: DVec3::ZERO,
         up: DVec3::Y,
         fov: 24.0,
+        thin_lens: None,
     };
     let (gpu, hashed) = common::gpu();
     let frame = hashed

@@ -133,6 +133,7 @@ impl App {
             at: options.look_at.unwrap_or(framing.at),
             up: options.up.unwrap_or(framing.up),
             fov: options.fov,
+            thin_lens: None,
         }
     }
 

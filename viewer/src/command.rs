@@ -101,7 +101,13 @@ pub fn camera_from_text(text: &[String; 4]) -> Option<Camera> {
         .ok()
         .filter(|f| (1.0..179.0).contains(f))?;
     let (from, at, up) = (vec(&text[0])?, vec(&text[1])?, vec(&text[2])?);
-    (from != at).then_some(Camera { from, at, up, fov })
+    (from != at).then_some(Camera {
+        from,
+        at,
+        up,
+        fov,
+        thin_lens: None,
+    })
 }
 
 #[cfg(test)]
@@ -141,6 +147,7 @@ mod tests {
             at: DVec3::ZERO,
             up: DVec3::Z,
             fov: 30.0,
+            thin_lens: None,
         };
         let cmd = render_command(&camera, (64, 48), &settings, "my eye.lens", None);
         assert!(

@@ -47,6 +47,7 @@ impl Orbit {
             at: self.target,
             up: self.up,
             fov: self.fov,
+            thin_lens: None,
         }
     }
 
@@ -87,6 +88,7 @@ mod tests {
             at: DVec3::new(0.0, 0.1, 0.3),
             up: DVec3::Z,
             fov: 32.0,
+            thin_lens: None,
         };
         let back = Orbit::from_camera(&camera).camera();
         assert!(back.from.abs_diff_eq(camera.from, 1e-12), "{back:?}");
@@ -103,6 +105,7 @@ mod tests {
             at: DVec3::ZERO,
             up: DVec3::Z,
             fov: 30.0,
+            thin_lens: None,
         });
         orbit.rotate(0.7, 10.0);
         let c = orbit.camera();
@@ -117,6 +120,7 @@ mod tests {
             at: DVec3::ZERO,
             up: DVec3::Y,
             fov: 90.0,
+            thin_lens: None,
         });
         orbit.pan(0.5, 0.0);
         // The view is 10 units high at distance 5 with a 90° field: half a height is 5 units.

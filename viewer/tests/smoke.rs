@@ -21,6 +21,7 @@ fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
         at: DVec3::new(0.0, 0.0, 0.4),
         up: DVec3::Z,
         fov: 35.0,
+        thin_lens: None,
     };
     let v = |p: DVec3| format!("{},{},{}", p.x, p.y, p.z);
     let args = [

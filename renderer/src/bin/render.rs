@@ -3,7 +3,10 @@
 
 use clap::Parser;
 use glam::DVec3;
-use renderer::{parse, Backend, Camera, JobError, Method, Optics, Preset, RenderError, RenderJob};
+use renderer::{
+    parse, Aperture, Backend, Camera, Focus, FocusAt, JobError, Method, Optics, Preset,
+    RenderError, RenderJob, ThinLens,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -15,6 +18,7 @@ use std::process::ExitCode;
 ///   render eye.lens -o side.png --look-from 2,0,1 --look-at 0,0,0.5 --size 800x600
 ///   render eye.lens -o eye.png --report eye.json --lens-stats lenses.csv --bench 20
 ///   render eye.lens -o exact.png --preset exact     (the CPU reference tracer)
+///   render eye.lens -o deep.png --focus-depth 1 --na 0.2   (a microscope focused 1 unit deep)
 #[derive(Parser, Debug)]
 #[command(name = "render", version, verbatim_doc_comment)]
 struct Args {
@@ -94,6 +98,24 @@ struct Args {
     /// Time this many frames after a warm-up frame (median and minimum in the report).
     #[arg(long, value_name = "FRAMES")]
     bench: Option<usize>,
+    /// Focus a thin-lens camera (a microscope) this far along the view from the camera, in world
+    /// units. Any of --focus, --focus-depth, --na, --f-number makes the camera focus; without
+    /// them it is a pinhole, everything sharp.
+    #[arg(long, value_name = "DIST", conflicts_with = "focus_depth")]
+    focus: Option<f64>,
+    /// Focus this far below the cornea at the image centre, along the view, in the layout's units
+    /// (0: on the cornea; the eye's radius of curvature: its centre, where the deep pseudopupil
+    /// forms) [default with a focusing camera: 0].
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
+    focus_depth: Option<f64>,
+    /// The focusing camera's numerical aperture, sin of the half-angle of the cone converging on a
+    /// point in focus [default: 0.2].
+    #[arg(long, value_name = "NA", conflicts_with = "f_number")]
+    na: Option<f64>,
+    /// The focusing camera's working f-number, focus distance over aperture diameter
+    /// (NA = sin(atan(1 / 2N))).
+    #[arg(long, value_name = "N")]
+    f_number: Option<f64>,
 }
 
 /// What to do without a GPU adapter, after the error.
@@ -134,7 +156,27 @@ fn main() -> ExitCode {
         };
     }
     quality.max_events = args.max_events.unwrap_or(quality.max_events);
-    quality.spp = args.spp.unwrap_or(quality.spp);
+    let focusing = args.focus.is_some()
+        || args.focus_depth.is_some()
+        || args.na.is_some()
+        || args.f_number.is_some();
+    let focus = focusing.then(|| Focus {
+        at: match args.focus {
+            Some(d) => FocusAt::Distance(d),
+            None => FocusAt::Depth(args.focus_depth.unwrap_or(0.0)),
+        },
+        aperture: match args.f_number {
+            Some(n) => Aperture::FNumber(n),
+            None => Aperture::Na(args.na.unwrap_or(ThinLens::DEFAULT_NA)),
+        },
+    });
+    // One sample is the pinhole ray: a focusing camera samples its aperture.
+    let preset_spp = if focusing {
+        quality.spp.max(ThinLens::DEFAULT_SPP)
+    } else {
+        quality.spp
+    };
+    quality.spp = args.spp.unwrap_or(preset_spp);
     quality.fresnel = args.fresnel.map_or(quality.fresnel, |f| f == "on");
     quality.path_depth = args.path_depth.unwrap_or(quality.path_depth);
     quality.shortcuts &= !args.no_shortcuts;
@@ -162,6 +204,7 @@ fn main() -> ExitCode {
         report: args.report,
         bench: args.bench,
         environment: args.env,
+        focus,
     };
     match renderer::run(&job) {
         Ok(summary) => {
@@ -215,6 +258,11 @@ fn main() -> ExitCode {
                 JobError::Render(RenderError::NoAdapter(_)) => NO_ADAPTER_HINT,
                 JobError::CameraOnTarget { .. } => " (--look-from, --look-at)",
                 JobError::CpuUvGrid => " (--backend cpu, --method uv-grid)",
+                JobError::UvGridFocus => " (--method uv-grid, --focus)",
+                JobError::FocusOffEye { .. } => {
+                    " (--focus-depth; --focus DIST focuses by distance)"
+                }
+                JobError::BadFocus { .. } => " (--focus, --focus-depth, --na, --f-number)",
                 JobError::Render(RenderError::NoUvs { .. }) => " (--method uv-grid)",
                 _ => "",
             };
@@ -226,6 +274,9 @@ fn main() -> ExitCode {
                     | JobError::Environment { .. }
                     | JobError::CameraOnTarget { .. }
                     | JobError::CpuUvGrid
+                    | JobError::UvGridFocus
+                    | JobError::FocusOffEye { .. }
+                    | JobError::BadFocus { .. }
                     | JobError::Output(_)
                     | JobError::Render(
                         RenderError::TooLarge { .. }

@@ -11,7 +11,8 @@
 //! - Fresnel splitting is followed on both branches, reflected and transmitted, at every interface,
 //!   to [`Quality::path_depth`] events or until a branch's weight falls below
 //!   [`Quality::min_weight`];
-//! - every camera sample of [`Quality::spp`] is traced, with the GPU's stratified pattern.
+//! - every camera sample of [`Quality::spp`] is traced, with the GPU's stratified pattern (and, with
+//!   a thin lens, the GPU's aperture samples).
 
 mod bvh;
 mod scene;
@@ -22,7 +23,6 @@ use crate::color::{decode_srgb, encode_srgb};
 use crate::frame::{Frame, NO_LENS};
 use crate::optics::Optics;
 use crate::quality::Quality;
-use crate::sampling::sample_offset;
 use glam::DVec3;
 use placement::LensLayout;
 use rayon::prelude::*;
@@ -136,8 +136,8 @@ impl CpuRenderer {
         let spp = quality.spp.max(1);
         let (mut sum, mut first, mut tests) = (DVec3::ZERO, NO_LENS, 0);
         for i in 0..spp {
-            let (ox, oy) = sample_offset(i, spp);
-            let s = tracer.camera(rays.eye(), rays.dir(x as f64 + ox, y as f64 + oy));
+            let (origin, dir) = rays.sample(x, y, i, spp);
+            let s = tracer.camera(origin, dir);
             sum += if s.on_eye { s.color } else { background };
             tests += s.tests;
             if i == 0 {

@@ -28,6 +28,11 @@ pub const WORKGROUP: usize = 64;
 impl Kernel {
     /// Compiles `entry` of `kernel` (WGSL appended to `COMMON_WGSL`).
     pub fn new(kernel: &str, entry: &str) -> Kernel {
+        Kernel::with_constants(kernel, entry, &[])
+    }
+
+    /// As [`Kernel::new`], with these override constants set (the others keep their defaults).
+    pub fn with_constants(kernel: &str, entry: &str, constants: &[(&str, f64)]) -> Kernel {
         let device = &gpu().device;
         let source = format!("{}{kernel}", *renderer::COMMON_WGSL);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -63,7 +68,10 @@ impl Kernel {
             layout: Some(&pipeline_layout),
             module: &module,
             entry_point: Some(entry),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants,
+                ..Default::default()
+            },
             cache: None,
         });
         Kernel { pipeline, layout }
