@@ -39,6 +39,7 @@ mod lens;
 mod mesh;
 mod metrics;
 pub mod optics;
+mod orient;
 pub mod procedural;
 mod reconstruct;
 mod sample;
@@ -60,12 +61,13 @@ pub use hash::{
 };
 pub use layout::{
     write_atomically, BakeParamsRaw, HeaderRaw, LayoutError, LayoutMesh, LayoutParts, LensLayout,
-    LensRaw, Method, Section, SectionRaw, FLAG_HAS_UVS, FORMAT_VERSION, MAGIC, SECTION_ALIGN,
+    LensRaw, Method, OrientationRaw, Section, SectionRaw, FLAG_HAS_UVS, FORMAT_VERSION, MAGIC, SECTION_ALIGN,
     SECTION_COUNT,
 };
 pub use lens::{build_lenses, Lens, RadiusMode};
 pub use mesh::{Mesh, MeshError, Part, Units};
 pub use metrics::{lens_valences, measure_packing, Packing};
+pub use orient::{default_equator, orientations, orientations_of_raw};
 pub use reconstruct::{
     eye_stats, median_spacing, split_eyes, topology, triangulate_eye, EyeStats, ReconstructError,
     ReconstructOptions, Topology,

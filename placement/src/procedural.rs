@@ -243,6 +243,7 @@ pub fn hex_patch(n: i32, spacing: f32) -> LensLayout {
             ..Default::default()
         },
         hash: LensHash::build(&lenses, &HashOptions::DEFAULT),
+        orientations: crate::orientations_of_raw(&lenses, None),
         lenses,
         mesh: LayoutMesh {
             positions: vec![[-e, -e, 0.0], [e, -e, 0.0], [e, e, 0.0], [-e, e, 0.0]],

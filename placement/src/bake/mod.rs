@@ -457,6 +457,9 @@ fn bake_with(
             (lo.min(l.center), hi.max(l.center))
         });
     let origin = (lo + hi) * 0.5;
+    let equator = options
+        .equator
+        .unwrap_or_else(|| crate::default_equator(&lenses));
     let raw: Vec<LensRaw> = lenses
         .iter()
         .map(|l| LensRaw::from_lens(l, origin))
@@ -501,6 +504,7 @@ fn bake_with(
             _pad: 0,
         },
         lenses: raw,
+        orientations: crate::orientations(&lenses, equator),
         mesh: LayoutMesh {
             positions: render.positions.iter().map(to_local).collect(),
             normals: render

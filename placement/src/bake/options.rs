@@ -79,6 +79,10 @@ pub struct BakeOptions {
     pub hash: HashOptions,
     /// How imported lenses are split into eyes and, without a mesh, rebuilt into a surface.
     pub reconstruct: ReconstructOptions,
+    /// The normal of the eye's equator, the plane through its centre across which each lens's
+    /// rhabdomere pattern is mirrored ([`crate::orientations`]). Default value: `None`: +z, or +y
+    /// where the eye looks within about 25° of ±z ([`crate::default_equator`]).
+    pub equator: Option<DVec3>,
 }
 
 impl BakeOptions {
@@ -100,6 +104,7 @@ impl BakeOptions {
         surface: SurfaceOptions::DEFAULT,
         hash: HashOptions::DEFAULT,
         reconstruct: ReconstructOptions::DEFAULT,
+        equator: None,
     };
 
     pub fn with_placement(mut self, placement: Placement) -> Self {

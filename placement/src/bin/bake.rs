@@ -57,6 +57,11 @@ struct Args {
     /// Example: --facing 0,1,0
     #[arg(long, value_name = "X,Y,Z[,COS]", value_parser = parse_facing)]
     facing: Option<(glam::DVec3, f64)>,
+    /// The normal of the eye's equator: the plane through the lenses' centroid across which each
+    /// lens's rhabdomere pattern (render --rhabdom fly) is mirrored, pointing to the dorsal half
+    /// [default: +z, or +y where the eye looks within about 25 degrees of z].
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_direction)]
+    equator: Option<glam::DVec3>,
     /// Bake every face of a closed mesh, both sides, instead of its outer side.
     #[arg(long, conflicts_with = "facing")]
     whole_mesh: bool,
@@ -184,6 +189,18 @@ fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
     }
 }
 
+fn parse_direction(text: &str) -> Result<glam::DVec3, String> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("'{text}': {e}"))?;
+    match v[..] {
+        [x, y, z] if glam::DVec3::new(x, y, z).length() > 0.0 => Ok(glam::DVec3::new(x, y, z)),
+        _ => Err(format!("'{text}': expected a nonzero direction X,Y,Z")),
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum EyeArg {
     Left,
@@ -258,6 +275,7 @@ fn options(args: &Args) -> BakeOptions {
         );
     options.poisson = PoissonOptions::DEFAULT.with_oversampling(args.oversampling);
     options.facing = args.facing;
+    options.equator = args.equator;
     if args.whole_mesh {
         options.outer_side = None;
     }

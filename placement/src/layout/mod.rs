@@ -15,6 +15,7 @@
 //! | `Normals` | `[f32; 3]` | vertex |
 //! | `Uvs` | `[f32; 2]` (empty when the mesh has none) | vertex |
 //! | `Indices` | `[u32; 3]` | index |
+//! | `Orientations` | [`OrientationRaw`] (16 B), one a lens | storage |
 //!
 //! All positions are relative to `origin` (f64, world units), so an eye far from the world origin
 //! keeps full f32 precision. Files are written atomically (temporary file, then rename) and read
@@ -34,7 +35,8 @@ use glam::DVec3;
 /// First eight bytes of every layout file.
 pub const MAGIC: [u8; 8] = *b"CEYELENS";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version 2 added each lens's orientation (the `Orientations` section).
+pub const FORMAT_VERSION: u32 = 2;
 /// Sections start on multiples of this.
 pub const SECTION_ALIGN: u64 = 16;
 
@@ -56,6 +58,17 @@ pub struct LensRaw {
     pub spacing: f32,
 }
 
+/// How a lens's rhabdomere pattern lies on its pigment layer (mirrored by WGSL's `orientations`):
+/// the pattern's x axis, a unit vector perpendicular to the lens axis, and whether it is mirrored
+/// (+1 above the eye's equator, −1 below); its y axis is `mirror × (axis × x)`. Baked by
+/// [`crate::orientations`].
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct OrientationRaw {
+    pub x: [f32; 3],
+    pub mirror: f32,
+}
+
 /// The sections of a layout, in file order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Section {
@@ -67,6 +80,7 @@ pub enum Section {
     Normals = 5,
     Uvs = 6,
     Indices = 7,
+    Orientations = 8,
 }
 
 impl Section {
@@ -79,6 +93,7 @@ impl Section {
         Section::Normals,
         Section::Uvs,
         Section::Indices,
+        Section::Orientations,
     ];
 
     /// Bytes per element.
@@ -90,6 +105,7 @@ impl Section {
             Section::HashIds => 4,
             Section::Positions | Section::Normals | Section::Indices => 12,
             Section::Uvs => 8,
+            Section::Orientations => size_of::<OrientationRaw>(),
         }
     }
 
@@ -103,11 +119,12 @@ impl Section {
             "normals",
             "uvs",
             "indices",
+            "orientations",
         ][self as usize]
     }
 }
 
-pub const SECTION_COUNT: usize = 8;
+pub const SECTION_COUNT: usize = 9;
 
 /// Where a section lies in the file.
 #[repr(C)]
@@ -205,6 +222,7 @@ pub struct LensLayout {
     pub(crate) units: Units,
     pub(crate) bake: BakeParamsRaw,
     pub(crate) lenses: Vec<LensRaw>,
+    pub(crate) orientations: Vec<OrientationRaw>,
     pub(crate) hash: LensHash,
     pub(crate) mesh: LayoutMesh,
 }
@@ -219,6 +237,8 @@ pub struct LayoutParts {
     pub units: Units,
     pub bake: BakeParamsRaw,
     pub lenses: Vec<LensRaw>,
+    /// One a lens.
+    pub orientations: Vec<OrientationRaw>,
     pub hash: LensHash,
     pub mesh: LayoutMesh,
 }
@@ -236,6 +256,7 @@ impl LayoutParts {
             units,
             bake,
             lenses,
+            orientations,
             hash,
             mesh,
         } = self;
@@ -244,6 +265,7 @@ impl LayoutParts {
             units,
             bake,
             lenses,
+            orientations,
             hash,
             mesh,
         }
@@ -263,8 +285,9 @@ impl LensRaw {
 }
 
 impl LensLayout {
-    /// A layout of `lenses` (relative to `origin`) over `mesh`, its hash built with `hash`; checked
-    /// as a file is when read.
+    /// A layout of `lenses` (relative to `origin`) over `mesh`, its hash built with `hash` and its
+    /// orientations against the default equator ([`crate::orientations_of_raw`]); checked as a file
+    /// is when read.
     pub fn new(
         origin: DVec3,
         units: Units,
@@ -274,11 +297,13 @@ impl LensLayout {
         hash: &HashOptions,
     ) -> Result<LensLayout, LayoutError> {
         let hash = LensHash::build(&lenses, hash);
+        let orientations = crate::orientations_of_raw(&lenses, None);
         LensLayout::from_parts(LayoutParts {
             origin,
             units,
             bake,
             lenses,
+            orientations,
             hash,
             mesh,
         })
@@ -298,6 +323,7 @@ impl LensLayout {
             units: self.units,
             bake: self.bake,
             lenses: self.lenses,
+            orientations: self.orientations,
             hash: self.hash,
             mesh: self.mesh,
         }
@@ -321,6 +347,11 @@ impl LensLayout {
     /// The lenses, relative to [`Self::origin`].
     pub fn lenses(&self) -> &[LensRaw] {
         &self.lenses
+    }
+
+    /// Each lens's orientation, in lens order.
+    pub fn orientations(&self) -> &[OrientationRaw] {
+        &self.orientations
     }
 
     /// The spatial hash over the lenses.
@@ -351,6 +382,7 @@ impl LensLayout {
             Section::Normals => cast_slice(&self.mesh.normals),
             Section::Uvs => self.mesh.uvs.as_deref().map(cast_slice).unwrap_or(&[]),
             Section::Indices => cast_slice(&self.mesh.indices),
+            Section::Orientations => cast_slice(&self.orientations),
         }
     }
 

@@ -154,6 +154,7 @@ impl LensLayout {
                     }
                 }
                 Section::Indices => header.triangle_count as u64,
+                Section::Orientations => header.lens_count as u64,
             }
         };
         let mut previous_end = header_size as u64;
@@ -255,6 +256,7 @@ impl LensLayout {
             units,
             bake: header.bake,
             lenses,
+            orientations: cast(section(Section::Orientations), path)?,
             hash: LensHash {
                 grid,
                 slots,
@@ -287,6 +289,30 @@ impl LensLayout {
                     path,
                     "lens",
                     format!("lens {i} has an axis of length {len}"),
+                ));
+            }
+        }
+        if self.orientations.len() != self.lenses.len() {
+            return Err(invalid(
+                path,
+                "orientations",
+                format!(
+                    "{} orientations for {} lenses",
+                    self.orientations.len(),
+                    self.lenses.len()
+                ),
+            ));
+        }
+        for (i, (o, l)) in self.orientations.iter().zip(&self.lenses).enumerate() {
+            let x = glam::Vec3::from(o.x);
+            let across = x.dot(glam::Vec3::from(l.axis)).abs();
+            if !x.is_finite() || (x.length() - 1.0).abs() > 1e-3 || across > 1e-3 || o.mirror.abs() != 1.0 {
+                return Err(invalid(
+                    path,
+                    "orientations",
+                    format!(
+                        "lens {i}'s pattern axis is not a unit vector across its axis, or its mirror is not ±1"
+                    ),
                 ));
             }
         }

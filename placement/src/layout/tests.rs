@@ -22,6 +22,7 @@ fn small_layout(n: usize, uvs: bool) -> LensLayout {
             method: Method::Hex as u32,
             ..BakeParamsRaw::default()
         },
+        orientations: crate::orientations_of_raw(&lenses, None),
         lenses,
         hash,
         mesh: LayoutMesh {
@@ -35,8 +36,9 @@ fn small_layout(n: usize, uvs: bool) -> LensLayout {
 
 #[test]
 fn header_is_the_documented_size_and_sections_are_aligned() {
-    assert_eq!(size_of::<HeaderRaw>(), 280);
+    assert_eq!(size_of::<HeaderRaw>(), 296);
     assert_eq!(size_of::<LensRaw>(), 32);
+    assert_eq!(size_of::<OrientationRaw>(), 16);
     assert_eq!(size_of::<GridRaw>(), 48);
     assert_eq!(size_of::<CellSlot>(), 12);
     let bytes = small_layout(5, true).to_bytes();
@@ -151,6 +153,7 @@ proptest! {
         let mut layout = small_layout(1, uvs);
         layout.lenses = centers.iter().map(|&c| LensRaw { center: c, radius, axis: [0.0, 1.0, 0.0], spacing: radius }).collect();
         layout.hash = LensHash::build(&layout.lenses, &HashOptions::DEFAULT);
+        layout.orientations = crate::orientations_of_raw(&layout.lenses, None);
         layout.origin = DVec3::from_array(origin);
         layout.bake.seed = seed;
         let bytes = layout.to_bytes();
@@ -251,4 +254,37 @@ fn resealed_files_with_sections_out_of_place_or_zeros_after_them_are_rejected() 
     moved[file_size..file_size + 8].copy_from_slice(&n.to_le_bytes());
     let error = LensLayout::from_bytes(&resealed(moved), Path::new("moved.lens")).unwrap_err();
     assert!(error.to_string().contains("misplaced"), "{error}");
+}
+
+#[test]
+fn orientations_must_be_one_a_lens_across_its_axis_and_mirrored_by_plus_or_minus_one() {
+    let check = |f: &dyn Fn(&mut LensLayout)| {
+        let mut layout = small_layout(6, false);
+        f(&mut layout);
+        let err = LensLayout::from_bytes(&layout.to_bytes(), Path::new("o.lens")).unwrap_err();
+        assert!(
+            err.to_string().starts_with("o.lens: invalid orientations: "),
+            "{err}"
+        );
+    };
+    check(&|l| l.orientations[2].mirror = 0.5);
+    check(&|l| l.orientations[3].x = [0.0, 0.0, 1.0]);
+    check(&|l| l.orientations[0].x = [f32::NAN, 0.0, 0.0]);
+    // One short: the section's size then disagrees with the lens count, and the file says so.
+    let mut layout = small_layout(6, false);
+    layout.orientations.pop();
+    assert!(layout.validate().is_err());
+    let err = LensLayout::from_bytes(&layout.to_bytes(), Path::new("o.lens")).unwrap_err();
+    assert!(err.to_string().contains("orientations section"), "{err}");
+}
+
+#[test]
+fn a_version_1_layout_without_orientations_is_refused_with_the_version_message() {
+    let mut bytes = small_layout(4, false).to_bytes();
+    bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
+    let err = LensLayout::from_bytes(&bytes, Path::new("old.lens")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        format!("old.lens: written by a build using layout format version 1; this build reads version {FORMAT_VERSION}")
+    );
 }
