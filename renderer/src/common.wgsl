@@ -83,6 +83,9 @@ override NEIGHBOUR_RHABDOMS: bool = true;
 override TRACED_REFLECTIONS: u32 = 1u;
 // Whether the camera is a thin lens (`globals.aperture`, `globals.focus`) rather than a pinhole.
 override APERTURE: bool = false;
+// The rhabdom: 0, one disk of `globals.rhabdom` spacings; 1, the fly's rhabdomere tips
+// (FLY_RHABDOMERES, generated from `optics::rhabdom`).
+override RHABDOM_PATTERN: u32 = 0u;
 
 // NO_LENS, FLOOR_FACET, FLOOR_REACH and the other constants shared with Rust come before this
 // file, generated from `wgsl.rs`.
@@ -137,23 +140,35 @@ fn floor_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
     return select(INFINITY, t, t < INFINITY && distance(origin + dir * t, pigment_foot(lens)) < FLOOR_REACH * lens.spacing);
 }
 
-// Whether point `q` of a pigment layer lies on the rhabdom disk of `lens`: within the disk's radius
-// of the lens axis, and within a lens radius of the axis's foot on the layer.
-fn on_rhabdom(q: vec3<f32>, lens: Lens) -> bool {
+// Whether point `q` of a pigment layer lies on the rhabdom of `lens`: within a lens radius of the
+// axis's foot along the axis, and on its pattern there: the disk, or the fly's tips turned to
+// `orientation.xyz` (the pattern's x axis) and mirrored by `orientation.w`.
+fn on_rhabdom(q: vec3<f32>, lens: Lens, orientation: vec4<f32>) -> bool {
     let v = q - pigment_foot(lens);
     let along = dot(v, lens.axis);
-    return abs(along) <= lens.radius && length(v - lens.axis * along) < globals.rhabdom * lens.spacing;
+    let lateral = v - lens.axis * along;
+    if (RHABDOM_PATTERN == 0u) {
+        return abs(along) <= lens.radius && length(lateral) < globals.rhabdom * lens.spacing;
+    }
+    let y = cross(lens.axis, orientation.xyz) * orientation.w;
+    let p = vec2<f32>(dot(lateral, orientation.xyz), dot(lateral, y)) / lens.spacing;
+    var on = false;
+    for (var k = 0u; k < 7u; k = k + 1u) {
+        let tip = FLY_RHABDOMERES[k];
+        on = on || distance(p, tip.xy) < tip.z;
+    }
+    return abs(along) <= lens.radius && on;
 }
 
 // Colour of the pigment layer of `lens` where the ray (origin, dir) meets it: the rhabdom disk on
 // the axis is dark, the rest has the pigment colour. A ray that never reaches the layer (it leaves
 // the eye) sees the environment.
-fn pigment_at(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> vec3<f32> {
+fn pigment_at(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, orientation: vec4<f32>) -> vec3<f32> {
     let t = plane_t(origin, dir, lens);
     if (t == INFINITY) {
         return environment(dir);
     }
-    return select(globals.pigment, globals.rhabdom_color, on_rhabdom(origin + dir * t, lens));
+    return select(globals.pigment, globals.rhabdom_color, on_rhabdom(origin + dir * t, lens, orientation));
 }
 
 // A ray's passage through one lens it entered at `p`: refraction in (Snell), then out through the

@@ -58,6 +58,7 @@ impl HashedRenderer {
                 },
                 count: None,
             },
+            storage_entry(7),
             environment_entries()[0],
             environment_entries()[1],
         ];
@@ -138,6 +139,7 @@ impl HashedRenderer {
                     &u.neighbours,
                 ],
                 &[&facet_view],
+                &[&u.orientations],
                 v.optics,
             );
             let pipeline = self
@@ -193,6 +195,7 @@ pub struct View<'a> {
 pub struct UploadedLayout {
     lenses: wgpu::Buffer,
     neighbours: wgpu::Buffer,
+    orientations: wgpu::Buffer,
     slots: wgpu::Buffer,
     ids: wgpu::Buffer,
     positions: wgpu::Buffer,
@@ -252,6 +255,7 @@ impl UploadedLayout {
             .min(limits.max_buffer_size);
         let checks = [
             (Section::Lenses, "storage binding limit", storage_limit),
+            (Section::Orientations, "storage binding limit", storage_limit),
             (Section::HashSlots, "storage binding limit", storage_limit),
             (Section::HashIds, "storage binding limit", storage_limit),
             (
@@ -288,6 +292,7 @@ impl UploadedLayout {
         let neighbours = neighbour_lists(layout);
         Ok(UploadedLayout {
             lenses: section(Section::Lenses, storage),
+            orientations: section(Section::Orientations, storage),
             neighbours: buffer(
                 gpu,
                 "neighbours",

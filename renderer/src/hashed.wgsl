@@ -12,6 +12,8 @@
 // finding it.
 @group(0) @binding(4) var<storage, read> facet_tests: array<u32>;
 @group(0) @binding(6) var facets: texture_2d<u32>;
+// Per lens, its rhabdomere pattern's x axis and mirror (the layout's orientations section).
+@group(0) @binding(7) var<storage, read> orientations: array<vec4<f32>>;
 // Per lens, NEIGHBOUR_SLOTS neighbours within NEIGHBOUR_REACH of its spacing, nearest first,
 // padded with NO_LENS (`neighbours.rs`).
 @group(0) @binding(5) var<storage, read> neighbours: array<u32>;
@@ -474,7 +476,7 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
     if (lands_on != NO_LENS) {
         let at = landing(origin, dir, lands_on);
         sees_environment = at.t == INFINITY || at.off_eye;
-        if (!sees_environment && on_rhabdom(origin + dir * at.t, lenses[at.lens])) {
+        if (!sees_environment && on_rhabdom(origin + dir * at.t, lenses[at.lens], orientations[at.lens])) {
             layer = globals.rhabdom_color;
         }
     }

@@ -7,7 +7,7 @@ use crate::cpu::CpuRenderer;
 use crate::frame::{Frame, PassSeconds};
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::HashedRenderer;
-use crate::optics::Optics;
+use crate::optics::{Optics, RhabdomPattern};
 use crate::output::{write_file, write_png, OutputError};
 use crate::quality::{Backend, Preset, Quality};
 use crate::stats::{lens_stats, mean_tests_per_pixel, pupil, side_pupil};
@@ -115,9 +115,10 @@ pub enum JobError {
     /// A focus distance at or behind the camera, or an aperture outside its range.
     #[error("the focusing camera needs a focus distance > 0 (it was {focus}) and 0 < NA < 1 (it was {na})")]
     BadFocus { focus: f64, na: f64 },
-    /// A focusing camera with the UV-grid baseline, which draws pinhole views only.
-    #[error("the UV-grid baseline draws pinhole views only; focusing needs the hashed method")]
-    UvGridFocus,
+    /// A focusing camera or a rhabdomere pattern with the UV-grid baseline, which draws the paper's
+    /// model only (a pinhole camera, one rhabdom disk a lens).
+    #[error("the UV-grid baseline draws the paper's model only (a pinhole camera, disk rhabdoms); {what} needs the hashed method")]
+    UvGridModel { what: &'static str },
     /// The CPU tracer asked for the UV-grid method, which only the GPU draws.
     #[error("the CPU tracer traces the baked lenses; the UV-grid method is a GPU baseline only")]
     CpuUvGrid,
@@ -177,11 +178,16 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             layout: job.layout.clone(),
         });
     }
+    if matches!(job.method, Method::UvGrid { .. }) && optics.rhabdom_pattern != RhabdomPattern::Disk {
+        return Err(JobError::UvGridModel {
+            what: "a rhabdomere pattern",
+        });
+    }
     let camera = match &job.focus {
         None => camera,
         Some(focus) => {
             if matches!(job.method, Method::UvGrid { .. }) {
-                return Err(JobError::UvGridFocus);
+                return Err(JobError::UvGridModel { what: "focusing" });
             }
             let lens = focus
                 .thin_lens(&camera, &layout)

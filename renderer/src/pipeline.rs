@@ -94,14 +94,16 @@ pub(crate) fn environment(
     (texture.create_view(&Default::default()), sampler)
 }
 
-/// A bind group of `buffers` at bindings 0, 1, ..., then `textures` at the next bindings, and the
-/// environment map of `optics` at 8 and 9, as every method's layout has them.
+/// A bind group of `buffers` at bindings 0, 1, ..., then `textures` at the next bindings, then
+/// `more` buffers after them, and the environment map of `optics` at 8 and 9, as every method's
+/// layout has them.
 pub(crate) fn bind_group(
     gpu: &Gpu,
     layout: &wgpu::BindGroupLayout,
     label: &str,
     buffers: &[&wgpu::Buffer],
     textures: &[&wgpu::TextureView],
+    more: &[&wgpu::Buffer],
     optics: &crate::Optics,
 ) -> wgpu::BindGroup {
     let (view, sampler) = environment(gpu, optics.environment_map.as_deref());
@@ -122,6 +124,10 @@ pub(crate) fn bind_group(
                 resource: wgpu::BindingResource::TextureView(view),
             }),
     );
+    entries.extend(more.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry {
+        binding: (buffers.len() + textures.len() + i) as u32,
+        resource: b.as_entire_binding(),
+    }));
     entries.push(wgpu::BindGroupEntry {
         binding: 8,
         resource: wgpu::BindingResource::TextureView(&view),

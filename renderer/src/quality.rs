@@ -181,6 +181,8 @@ pub struct Stages {
     pub traced_reflections: u32,
     /// Whether the camera is a thin lens: its samples start across the aperture.
     pub aperture: bool,
+    /// [`crate::optics::RhabdomPattern::code`].
+    pub rhabdom_pattern: u32,
 }
 
 impl Stages {
@@ -199,11 +201,12 @@ impl Stages {
                 0
             },
             aperture: camera.thin_lens.is_some(),
+            rhabdom_pattern: optics.rhabdom_pattern.code(),
         }
     }
 
     /// The shaders' override constants (declared in `common.wgsl`).
-    pub fn constants(&self) -> [(&'static str, f64); 8] {
+    pub fn constants(&self) -> [(&'static str, f64); 9] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("MAX_EVENTS", self.max_events as f64),
@@ -214,6 +217,7 @@ impl Stages {
             ("NEIGHBOUR_RHABDOMS", flag(self.neighbour_rhabdoms)),
             ("TRACED_REFLECTIONS", self.traced_reflections as f64),
             ("APERTURE", flag(self.aperture)),
+            ("RHABDOM_PATTERN", self.rhabdom_pattern as f64),
         ]
     }
 }

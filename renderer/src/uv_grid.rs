@@ -219,6 +219,7 @@ impl UvGridRenderer {
                 "uv-grid",
                 &[&uniform, &grid_buffer],
                 &[],
+                &[],
                 optics,
             );
             let d = Draw {

@@ -92,7 +92,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             let passage = through_lens(lens, globals.eye + dir * (-b - sqrt(disc)), dir);
             color = passage.reflected * environment(passage.reflected_dir);
             if (passage.escaped) {
-                color = color + passage.transmitted * pigment_at(passage.origin, passage.dir, lens);
+                color = color + passage.transmitted * pigment_at(passage.origin, passage.dir, lens, vec4<f32>(0.0));
             }
             break;
         }

@@ -102,6 +102,7 @@ pub static COMMON_WGSL: LazyLock<String> = LazyLock::new(|| {
             ShaderValue::F32(v) => format!("const {name}: f32 = {v:?};\n"),
         };
     }
+    source += &crate::optics::fly_wgsl();
     source + "\n" + include_str!("common.wgsl")
 });
 

@@ -17,7 +17,7 @@ mod kernel;
 
 use glam::DVec3;
 use kernel::Kernel;
-use renderer::optics::{self, LensFrame};
+use renderer::optics::{self, LensFrame, RhabdomPattern};
 use renderer::raw::GlobalsRaw;
 use renderer::{Camera, LayoutFrame, Optics, Quality, ThinLens};
 
@@ -98,7 +98,9 @@ fn pigment_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     let c = cases[id.x];
     let lens = case_lens(c);
     var o: Out;
-    o.a = vec4<f32>(pigment_foot(lens), f32(on_rhabdom(c.a.xyz, lens)));
+    // The pattern turned across the axis by the case's ray, mirrored by a.w.
+    let orientation = vec4<f32>(normalize(cross(lens.axis, c.b.xyz)), c.a.w);
+    o.a = vec4<f32>(pigment_foot(lens), f32(on_rhabdom(c.a.xyz, lens, orientation)));
     o.b = vec4<f32>(plane_t(c.a.xyz, c.b.xyz, lens), floor_t(c.a.xyz, c.b.xyz, lens), 0.0, 0.0);
     outs[id.x] = o;
 }
@@ -198,6 +200,11 @@ fn lens_of(case: &[f64; 16]) -> LensFrame {
         radius: case[11],
         axis: get(case, 12),
         spacing: case[15],
+        // The pigment kernel's orientation, which only it reads.
+        pattern_x: DVec3::new(case[12], case[13], case[14])
+            .cross(DVec3::new(case[4], case[5], case[6]))
+            .normalize_or_zero(),
+        mirror: case[3],
     }
 }
 
@@ -208,6 +215,8 @@ fn random_lens(rng: &mut Rng, case: &mut Case) -> LensFrame {
         radius: rng.range(0.01, 2.0),
         axis: rng.unit(),
         spacing: 0.0,
+        pattern_x: DVec3::X,
+        mirror: 1.0,
     };
     put(case, 8, lens.center);
     case[11] = lens.radius as f32;
@@ -583,57 +592,62 @@ fn the_pigment_plane_floor_and_rhabdom_are_the_rust_ones() {
     let mut rng = Rng(5);
     let optics_model = Optics::DEFAULT;
     let (depth, rhabdom) = (optics_model.depth_in_radii(), optics_model.rhabdom);
-    let cases: Vec<Case> = (0..CASES)
-        .map(|_| {
-            let mut case = [0.0; 16];
-            let lens = random_lens(&mut rng, &mut case);
-            let foot = optics::pigment_foot(&lens, depth);
-            // Points from just below the layer to a few radii above the lens, up to a spacing off
-            // the axis, so that some sit on the rhabdom; rays in every direction.
-            let lateral =
-                lens.axis.cross(rng.unit()).normalize() * rng.range(0.0, 1.0) * lens.spacing;
-            let up = lens.axis * rng.range(-1.5, 5.0) * lens.radius;
-            let origin = foot + lateral + up;
-            put(&mut case, 0, origin);
-            put(&mut case, 4, rng.unit());
-            case
-        })
-        .collect();
-    let outs: Vec<Out> =
-        Kernel::new(KERNEL, "pigment_kernel").run(&globals(Optics::DEFAULT.ior), &cases);
-    let on = outs.iter().filter(|o| o[3] == 1.0).count();
-    let floors = outs.iter().filter(|o| o[5] < 1e38).count();
-    assert!(
-        on > CASES / 20 && floors > CASES / 20,
-        "{on} on rhabdoms, {floors} on floors"
-    );
-    compare(
-        "pigment_foot, on_rhabdom, plane_t, floor_t",
-        &cases,
-        &outs,
-        |o| {
-            let mut v: Vec<Value> = o[..3].iter().map(|&x| Value::Num(x as f64)).collect();
-            v.push(Value::Flag(o[3] == 1.0));
-            v.push(num_or_none(o[4]));
-            v.push(num_or_none(o[5]));
-            v
-        },
-        |c| {
-            let (origin, dir, lens) = (get(c, 0), get(c, 4).normalize(), lens_of(c));
-            let lens = LensFrame {
-                axis: lens.axis.normalize(),
-                ..lens
-            };
-            let mut v = nums(optics::pigment_foot(&lens, depth)).to_vec();
-            v.push(Value::Flag(optics::on_rhabdom(
-                origin, &lens, depth, rhabdom,
-            )));
-            v.push(some_or_none(optics::plane_t(origin, dir, &lens, depth)));
-            v.push(some_or_none(optics::floor_t(origin, dir, &lens, depth)));
-            v
-        },
-        |c| vec![4e-6 * (get(c, 0).length() + get(c, 8).length() + c[11]).max(1.0); 6],
-    );
+    // The fly's tips lie within 0.3 spacings of the axis: points are drawn nearer for it.
+    for (pattern, reach) in [(RhabdomPattern::Disk, 1.0), (RhabdomPattern::Fly, 0.3)] {
+        let cases: Vec<Case> = (0..CASES)
+            .map(|_| {
+                let mut case = [0.0; 16];
+                let lens = random_lens(&mut rng, &mut case);
+                let foot = optics::pigment_foot(&lens, depth);
+                // Points from just below the layer to a few radii above the lens, up to `reach`
+                // spacings off the axis, so that some sit on the rhabdom; rays in every direction.
+                let lateral =
+                    lens.axis.cross(rng.unit()).normalize() * rng.range(0.0, reach) * lens.spacing;
+                let up = lens.axis * rng.range(-1.5, 5.0) * lens.radius;
+                let origin = foot + lateral + up;
+                put(&mut case, 0, origin);
+                put(&mut case, 4, rng.unit());
+                case[3] = if rng.next() < 0.5 { 1.0 } else { -1.0 };
+                case
+            })
+            .collect();
+        let constants = [("RHABDOM_PATTERN", pattern.code() as f64)];
+        let outs: Vec<Out> = Kernel::with_constants(KERNEL, "pigment_kernel", &constants)
+            .run(&globals(Optics::DEFAULT.ior), &cases);
+        let on = outs.iter().filter(|o| o[3] == 1.0).count();
+        let floors = outs.iter().filter(|o| o[5] < 1e38).count();
+        assert!(
+            on > CASES / 20 && floors > CASES / 20,
+            "{on} on rhabdoms, {floors} on floors"
+        );
+        compare(
+            &format!("pigment_foot, on_rhabdom ({}), plane_t, floor_t", pattern.name()),
+            &cases,
+            &outs,
+            |o| {
+                let mut v: Vec<Value> = o[..3].iter().map(|&x| Value::Num(x as f64)).collect();
+                v.push(Value::Flag(o[3] == 1.0));
+                v.push(num_or_none(o[4]));
+                v.push(num_or_none(o[5]));
+                v
+            },
+            |c| {
+                let (origin, dir, lens) = (get(c, 0), get(c, 4).normalize(), lens_of(c));
+                let lens = LensFrame {
+                    axis: lens.axis.normalize(),
+                    ..lens
+                };
+                let mut v = nums(optics::pigment_foot(&lens, depth)).to_vec();
+                v.push(Value::Flag(optics::on_rhabdom(
+                    origin, &lens, depth, rhabdom, pattern,
+                )));
+                v.push(some_or_none(optics::plane_t(origin, dir, &lens, depth)));
+                v.push(some_or_none(optics::floor_t(origin, dir, &lens, depth)));
+                v
+            },
+            |c| vec![4e-6 * (get(c, 0).length() + get(c, 8).length() + c[11]).max(1.0); 6],
+        );
+    }
 }
 
 #[test]

@@ -4,6 +4,7 @@
 use clap::Parser;
 use glam::DVec3;
 use renderer::{
+    optics::{Light, RhabdomPattern},
     parse, Aperture, Backend, Camera, Focus, FocusAt, JobError, Method, Optics, Preset,
     RenderError, RenderJob, ThinLens,
 };
@@ -48,9 +49,15 @@ struct Args {
     /// Pigment depth behind each lens centre in lens radii [default: the focal distance n/(2(n-1))].
     #[arg(long)]
     depth: Option<f64>,
-    /// Rhabdom radius as a fraction of the local lens spacing.
-    #[arg(long, default_value_t = Optics::DEFAULT.rhabdom)]
-    rhabdom: f64,
+    /// The rhabdom behind each lens: `disk` (one disk, 0.25 of the local lens spacing in radius),
+    /// a number (a disk of that radius, in lens spacings), or `fly` (the seven rhabdomere tips of a
+    /// fly's open rhabdom, turned and mirrored as the layout's orientations say: see bake --equator).
+    #[arg(long, default_value = "disk", value_parser = parse_rhabdom)]
+    rhabdom: (RhabdomPattern, f64),
+    /// The light: `ortho` (from outside; the pupil is dark) or `antidromic` (from inside the head:
+    /// the rhabdomere tips glow, nothing outside gives light; the deep pseudopupil is bright).
+    #[arg(long, default_value = "ortho", value_parser = ["ortho", "antidromic"])]
+    light: String,
     /// Pigment colour, linear R,G,B in [0, 1].
     #[arg(long, value_parser = parse::parse_color)]
     pigment: Option<[f32; 3]>,
@@ -118,6 +125,19 @@ struct Args {
     f_number: Option<f64>,
 }
 
+fn parse_rhabdom(text: &str) -> Result<(RhabdomPattern, f64), String> {
+    let disk = Optics::DEFAULT.rhabdom;
+    match RhabdomPattern::from_name(text) {
+        Some(pattern) => Ok((pattern, disk)),
+        None => match text.parse::<f64>() {
+            Ok(r) if r > 0.0 && r.is_finite() => Ok((RhabdomPattern::Disk, r)),
+            _ => Err(format!(
+                "'{text}': expected disk, fly or a disk radius > 0 in lens spacings"
+            )),
+        },
+    }
+}
+
 /// What to do without a GPU adapter, after the error.
 const NO_ADAPTER_HINT: &str = "; install a Vulkan driver (on Linux without a GPU: \
     apt-get install mesa-vulkan-drivers libvulkan1) or set WGPU_BACKEND";
@@ -128,10 +148,14 @@ fn main() -> ExitCode {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
     }
-    let mut optics = Optics::DEFAULT
-        .with_ior(args.ior)
-        .with_depth(args.depth)
-        .with_rhabdom(args.rhabdom);
+    let light = Light::from_name(&args.light).expect("clap checks the name");
+    let mut optics = light.apply(
+        Optics::DEFAULT
+            .with_ior(args.ior)
+            .with_depth(args.depth)
+            .with_rhabdom(args.rhabdom.1)
+            .with_rhabdom_pattern(args.rhabdom.0),
+    );
     optics.pigment = args.pigment.unwrap_or(optics.pigment);
     // An image is seen as it is unless a colour is given to tint it.
     let untinted = if args.env.is_some() {
@@ -258,7 +282,7 @@ fn main() -> ExitCode {
                 JobError::Render(RenderError::NoAdapter(_)) => NO_ADAPTER_HINT,
                 JobError::CameraOnTarget { .. } => " (--look-from, --look-at)",
                 JobError::CpuUvGrid => " (--backend cpu, --method uv-grid)",
-                JobError::UvGridFocus => " (--method uv-grid, --focus)",
+                JobError::UvGridModel { .. } => " (--method uv-grid)",
                 JobError::FocusOffEye { .. } => {
                     " (--focus-depth; --focus DIST focuses by distance)"
                 }
@@ -274,7 +298,7 @@ fn main() -> ExitCode {
                     | JobError::Environment { .. }
                     | JobError::CameraOnTarget { .. }
                     | JobError::CpuUvGrid
-                    | JobError::UvGridFocus
+                    | JobError::UvGridModel { .. }
                     | JobError::FocusOffEye { .. }
                     | JobError::BadFocus { .. }
                     | JobError::Output(_)

@@ -3,7 +3,7 @@
 //! it. All in f64, relative to the layout origin.
 
 use super::bvh::BoxBvh;
-use crate::optics::{pigment_foot, LensFrame, Optics};
+use crate::optics::{on_pattern, pattern_reach, pigment_foot, LensFrame, Optics, RhabdomPattern};
 use glam::{DVec3, Vec3};
 use placement::{LensLayout, PointGrid};
 
@@ -12,14 +12,18 @@ pub(crate) struct Sphere {
     pub radius: f64,
 }
 
-/// A rhabdom disk: the points of the pigment layer within `radius` of a lens's axis line, near
-/// where the axis meets the layer.
+/// A rhabdom: the points of the pigment layer on a lens's rhabdom pattern about its axis line
+/// (within `radius` of it at most), near where the axis meets the layer.
 struct Rhabdom {
     center: DVec3,
     axis: DVec3,
+    spacing: f64,
     radius: f64,
-    /// How far along the axis from `center` the layer may lie and still count as this disk.
+    /// How far along the axis from `center` the layer may lie and still count as this rhabdom.
     reach: f64,
+    /// The pattern's x axis and mirror.
+    pattern_x: DVec3,
+    mirror: f64,
 }
 
 pub(crate) struct Scene {
@@ -30,6 +34,8 @@ pub(crate) struct Scene {
     pub pigment_bvh: BoxBvh,
     rhabdoms: Vec<Rhabdom>,
     rhabdom_bvh: BoxBvh,
+    pattern: RhabdomPattern,
+    disk: f64,
     /// Scale of the scene, for distance tolerances: the largest lens radius.
     pub scale: f64,
 }
@@ -91,16 +97,18 @@ impl Scene {
                 .map(|[a, b, c]| (a.min(*b).min(*c), a.max(*b).max(*c)))
                 .collect::<Vec<_>>(),
         );
-        let rhabdoms: Vec<Rhabdom> = layout
-            .lenses()
-            .iter()
-            .map(|l| {
-                let lens = LensFrame::from(l);
+        let reach = pattern_reach(optics.rhabdom_pattern, optics.rhabdom);
+        let rhabdoms: Vec<Rhabdom> = (0..layout.lenses().len())
+            .map(|i| {
+                let lens = LensFrame::of(layout, i);
                 Rhabdom {
                     center: pigment_foot(&lens, depth),
                     axis: lens.axis,
-                    radius: optics.rhabdom * lens.spacing,
+                    spacing: lens.spacing,
+                    radius: reach * lens.spacing,
                     reach: lens.radius,
+                    pattern_x: lens.pattern_x,
+                    mirror: lens.mirror,
                 }
             })
             .collect();
@@ -120,23 +128,36 @@ impl Scene {
             pigment_bvh,
             rhabdoms,
             rhabdom_bvh,
+            pattern: optics.rhabdom_pattern,
+            disk: optics.rhabdom,
             scale,
         }
     }
 
-    /// Whether pigment-layer point `q` lies on a rhabdom disk.
+    /// Whether pigment-layer point `q` lies on a rhabdom.
     pub fn in_rhabdom(&self, q: DVec3) -> bool {
-        let mut dark = false;
+        let mut on = false;
         self.rhabdom_bvh.containing(q, |i| {
             let r = &self.rhabdoms[i as usize];
             let d = q - r.center;
             let along = d.dot(r.axis);
-            if along.abs() <= r.reach && (d - r.axis * along).length_squared() < r.radius * r.radius
+            let lateral = d - r.axis * along;
+            if along.abs() <= r.reach
+                && lateral.length_squared() < r.radius * r.radius
+                && on_pattern(
+                    lateral,
+                    r.axis,
+                    r.spacing,
+                    self.pattern,
+                    self.disk,
+                    r.pattern_x,
+                    r.mirror,
+                )
             {
-                dark = true;
+                on = true;
             }
         });
-        dark
+        on
     }
 
     /// A sphere other than `except` that holds `p` strictly inside (overlapping spheres form one

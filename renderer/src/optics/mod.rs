@@ -11,17 +11,25 @@
 //! | [`sphere_entry`] | `sphere_hit` |
 //! | [`through_lens`] | `through_lens` |
 //! | [`pigment_foot`], [`plane_t`], [`floor_t`], [`on_rhabdom`] | the same names |
+//! | [`FLY_RHABDOMERES`] | `FLY_RHABDOMERES` (generated) |
 //! | [`crate::PixelRays::dir`] | `camera_ray` |
 //! | [`crate::sample_offset`] | `sample_offset` |
 
 mod interface;
+mod light;
 mod params;
 mod pigment;
+mod rhabdom;
 mod sphere;
 
 pub use interface::{fresnel, reflect, refract};
+pub use light::{Light, ANTIDROMIC_PIGMENT, ANTIDROMIC_RHABDOM};
 pub use params::Optics;
 pub use pigment::{floor_t, on_rhabdom, pigment_foot, plane_t, LensFrame};
+pub use rhabdom::{
+    on_pattern, pattern_reach, Rhabdomere, RhabdomPattern, FLY_RHABDOMERES, FLY_TIP_STEP,
+};
+pub(crate) use rhabdom::fly_wgsl;
 pub use sphere::{sphere_entry, sphere_exit, through_lens, Passage, LENS_BOUNCES};
 
 #[cfg(test)]

@@ -1,6 +1,8 @@
 //! The optical model's parameters (see the crate docs for the model itself); how much of it a
 //! render computes is [`crate::Quality`].
 
+use super::rhabdom::RhabdomPattern;
+
 /// Optical parameters of a render; colours are linear RGB.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Optics {
@@ -17,6 +19,10 @@ pub struct Optics {
     ///
     /// Default value: `0.25` ([`placement::optics::RHABDOM_FRACTION`]).
     pub rhabdom: f64,
+    /// The rhabdom's shape: one disk, or a fly's rhabdomere tips.
+    ///
+    /// Default value: [`RhabdomPattern::Disk`].
+    pub rhabdom_pattern: RhabdomPattern,
     /// Pigment colour around the rhabdoms.
     ///
     /// Default value: `[0.55, 0.20, 0.08]` ([`placement::optics::PIGMENT_COLOR`], a reddish screening
@@ -46,6 +52,7 @@ impl Optics {
         ior: placement::optics::BALL_IOR,
         depth: None,
         rhabdom: placement::optics::RHABDOM_FRACTION,
+        rhabdom_pattern: RhabdomPattern::Disk,
         pigment: placement::optics::PIGMENT_COLOR,
         rhabdom_color: placement::optics::RHABDOM_COLOR,
         environment: placement::optics::ENVIRONMENT_COLOR,
@@ -78,6 +85,10 @@ impl Optics {
     }
     pub fn with_rhabdom(mut self, rhabdom: f64) -> Self {
         self.rhabdom = rhabdom;
+        self
+    }
+    pub fn with_rhabdom_pattern(mut self, pattern: RhabdomPattern) -> Self {
+        self.rhabdom_pattern = pattern;
         self
     }
 }

@@ -1,7 +1,9 @@
 //! Where a ray meets the pigment layer behind a lens, and whether it lands on the rhabdom there.
 //! Each lens's layer is the plane perpendicular to its axis at `depth` lens radii behind its
-//! centre; its rhabdom is the disk of `rhabdom` lens spacings about the axis's foot on the plane.
+//! centre; its rhabdom is the disk of `rhabdom` lens spacings about the axis's foot on the plane,
+//! or a pattern of rhabdomere tips there ([`super::rhabdom`]).
 
+use super::rhabdom::{on_pattern, RhabdomPattern};
 use crate::wgsl::FLOOR_REACH;
 use glam::DVec3;
 
@@ -14,16 +16,22 @@ pub struct LensFrame {
     pub axis: DVec3,
     /// The local lens spacing, which scales the rhabdom and the reaches.
     pub spacing: f64,
+    /// The rhabdomere pattern's x axis (unit, across the axis) and its mirror (±1).
+    pub pattern_x: DVec3,
+    pub mirror: f64,
 }
 
-impl From<&placement::LensRaw> for LensFrame {
-    /// A layout's lens, relative to the layout's origin (as the GPU holds it).
-    fn from(lens: &placement::LensRaw) -> LensFrame {
+impl LensFrame {
+    /// Lens `i` of `layout`, relative to the layout's origin (as the GPU holds it).
+    pub fn of(layout: &placement::LensLayout, i: usize) -> LensFrame {
+        let (lens, o) = (&layout.lenses()[i], &layout.orientations()[i]);
         LensFrame {
             center: DVec3::from(lens.center.map(f64::from)),
             radius: lens.radius as f64,
             axis: DVec3::from(lens.axis.map(f64::from)).normalize_or_zero(),
             spacing: lens.spacing as f64,
+            pattern_x: DVec3::from(o.x.map(f64::from)),
+            mirror: o.mirror as f64,
         }
     }
 }
@@ -50,10 +58,27 @@ pub fn floor_t(origin: DVec3, dir: DVec3, lens: &LensFrame, depth: f64) -> Optio
     })
 }
 
-/// Whether point `q` of a pigment layer lies on the lens's rhabdom disk (radius `rhabdom`
-/// spacings): within the disk's radius of the axis, and within a lens radius of the axis's foot.
-pub fn on_rhabdom(q: DVec3, lens: &LensFrame, depth: f64, rhabdom: f64) -> bool {
+/// Whether point `q` of a pigment layer lies on the lens's rhabdom: within a lens radius of the
+/// axis's foot along the axis, and on the `pattern` there (a disk of `rhabdom` spacings, or the
+/// lens's turned and mirrored rhabdomere tips).
+pub fn on_rhabdom(
+    q: DVec3,
+    lens: &LensFrame,
+    depth: f64,
+    rhabdom: f64,
+    pattern: RhabdomPattern,
+) -> bool {
     let v = q - pigment_foot(lens, depth);
     let along = v.dot(lens.axis);
-    along.abs() <= lens.radius && (v - lens.axis * along).length() < rhabdom * lens.spacing
+    let lateral = v - lens.axis * along;
+    along.abs() <= lens.radius
+        && on_pattern(
+            lateral,
+            lens.axis,
+            lens.spacing,
+            pattern,
+            rhabdom,
+            lens.pattern_x,
+            lens.mirror,
+        )
 }
