@@ -61,8 +61,8 @@ pub use hash::{
 };
 pub use layout::{
     write_atomically, BakeParamsRaw, HeaderRaw, LayoutError, LayoutMesh, LayoutParts, LensLayout,
-    LensRaw, Method, OrientationRaw, Section, SectionRaw, FLAG_HAS_UVS, FORMAT_VERSION, MAGIC, SECTION_ALIGN,
-    SECTION_COUNT,
+    LensRaw, Method, OrientationRaw, Section, SectionRaw, FLAG_HAS_UVS, FORMAT_VERSION, MAGIC,
+    SECTION_ALIGN, SECTION_COUNT,
 };
 pub use lens::{build_lenses, Lens, RadiusMode};
 pub use mesh::{Mesh, MeshError, Part, Units};

@@ -3,15 +3,24 @@
 //! fly's dorsal and ventral halves are).
 //!
 //! For lens `i` with axis `a`: `u` is the equator's normal projected onto the lens's tangent plane
-//! (toward dorsal), `h = u × a`. The lattice's direction is the circular mean of `6 θ` over the
-//! lens's six nearest neighbours, `θ` each one's angle from `h` in the tangent plane, divided by 6
-//! (a hexagonal lattice repeats every 60°): the pattern's x axis is `h` turned by that angle toward
-//! `u`, its y axis `a × x`, flipped below the equator (the plane through the lenses' centroid).
+//! (toward dorsal), `h = u × a`. The lattice's direction at a lens is the circular mean of `6 θ`
+//! over its six nearest neighbours, `θ` each one's angle from `h` in the tangent plane (a hexagonal
+//! lattice repeats every 60°); that is averaged again over [`SMOOTHING`] spacings (Gaussian
+//! weights, each neighbour's carried into this lens's frame) and divided by 6, taking of the
+//! angles 60° apart the one nearest the whole eye's mean direction: the pattern's x axis is `h`
+//! turned by that angle toward `u`, its y axis `a × x`, flipped below the equator (the
+//! plane through the lenses' centroid). Without the second average, the lattice's lens-to-lens
+//! jitter turns neighbouring patterns by tens of degrees, and their superposed images (the deep
+//! pseudopupil) smear into arcs.
 
 use crate::grid::PointGrid;
 use crate::lens::Lens;
 use crate::{LensRaw, OrientationRaw};
-use glam::DVec3;
+use glam::{DVec2, DVec3};
+
+/// How far the lattice's direction is averaged, in lens spacings: over about two rings of
+/// neighbours, so the pattern turns with the lattice but not with each lens's jitter.
+pub const SMOOTHING: f64 = 3.0;
 
 /// The equator's normal when none is given: +z, or +y where the eye looks within about 25° of
 /// ±z (its mean axis), so that it never lies along the eye's own view.
@@ -53,33 +62,83 @@ pub fn orientations(lenses: &[Lens], equator: DVec3) -> Vec<OrientationRaw> {
     let spacing = spacings.get(spacings.len() / 2).copied().unwrap_or(1.0);
     let cell = if spacing > 0.0 { spacing } else { 1.0 };
     let grid = PointGrid::new(&centres, cell);
-    lenses
+    // Each lens's tangent frame (u toward the equator's normal, h = u × a) and its lattice's
+    // direction there, as the unit vector of 6θ (a hexagonal lattice repeats every 60°).
+    let frames: Vec<(DVec3, DVec3, DVec3)> = lenses
         .iter()
-        .enumerate()
-        .map(|(i, lens)| {
+        .map(|lens| {
             let a = lens.axis.normalize_or(DVec3::Z);
             let u = (equator - a * a.dot(equator))
                 .try_normalize()
                 .unwrap_or_else(|| a.any_orthonormal_vector());
-            let h = u.cross(a);
-            // The six nearest neighbours within two spacings.
+            (a, u, u.cross(a))
+        })
+        .collect();
+    let angle_in = |(_, u, h): &(DVec3, DVec3, DVec3), d: DVec3| d.dot(*u).atan2(d.dot(*h));
+    let lattice: Vec<DVec2> = (0..lenses.len())
+        .map(|i| {
+            let lens = &lenses[i];
             let mut near: Vec<(f64, DVec3)> = Vec::new();
-            grid.for_each_within(&centres, lens.center, 2.0 * lens.spacing.max(spacing), |j, _| {
-                if j as usize != i {
-                    let d = centres[j as usize] - lens.center;
-                    near.push((d.length_squared(), d));
-                }
-            });
+            grid.for_each_within(
+                &centres,
+                lens.center,
+                2.0 * lens.spacing.max(spacing),
+                |j, _| {
+                    if j as usize != i {
+                        let d = centres[j as usize] - lens.center;
+                        near.push((d.length_squared(), d));
+                    }
+                },
+            );
             near.sort_by(|x, y| x.0.total_cmp(&y.0));
-            let (s, c) = near.iter().take(6).fold((0.0, 0.0), |(s, c), (_, d)| {
-                let theta = d.dot(u).atan2(d.dot(h));
-                (s + (6.0 * theta).sin(), c + (6.0 * theta).cos())
+            near.iter().take(6).fold(DVec2::ZERO, |sum, (_, d)| {
+                let theta = 6.0 * angle_in(&frames[i], *d);
+                sum + DVec2::new(theta.cos(), theta.sin())
+            })
+        })
+        .collect();
+    let smoothed: Vec<DVec2> = (0..lenses.len())
+        .map(|i| {
+            let lens = &lenses[i];
+            let (_, u, h) = frames[i];
+            // The lattice's direction smoothed over SMOOTHING spacings, each neighbour's carried
+            // into this lens's frame (their frames turn with the surface): the pattern follows the
+            // lattice's mean direction, not each lens's own jitter.
+            let reach = SMOOTHING * lens.spacing.max(spacing);
+            let mut sum = DVec2::ZERO;
+            grid.for_each_within(&centres, lens.center, reach, |j, d| {
+                let (_, _, hj) = frames[j as usize];
+                let v = lattice[j as usize];
+                // Neighbour j's lattice angle is measured from its own h; its h lies at this
+                // angle in this lens's frame.
+                let shift = 6.0 * hj.dot(u).atan2(hj.dot(h));
+                let (s, c) = shift.sin_cos();
+                let turned = DVec2::new(c * v.x - s * v.y, s * v.x + c * v.y);
+                sum += turned * (-(d / (0.5 * reach)).powi(2)).exp();
             });
-            let turn = if s * s + c * c > 1e-12 {
-                s.atan2(c) / 6.0
+            sum
+        })
+        .collect();
+    // A lattice direction is known only modulo 60°, and the pattern is not symmetric under a 60°
+    // turn: each lens takes the representative nearest the eye's mean, so that where the lattice
+    // lies near 30° from h its lenses do not split between +30° and −30°.
+    let mean = smoothed
+        .iter()
+        .map(|v| v.normalize_or_zero())
+        .sum::<DVec2>();
+    let reference = mean.y.atan2(mean.x) / 6.0;
+    let sixty = std::f64::consts::FRAC_PI_3;
+    (0..lenses.len())
+        .map(|i| {
+            let lens = &lenses[i];
+            let (_, u, h) = frames[i];
+            let v = smoothed[i];
+            let own = if v.length_squared() > 1e-12 {
+                v.y.atan2(v.x) / 6.0
             } else {
-                0.0
+                reference
             };
+            let turn = own + ((reference - own) / sixty).round() * sixty;
             let x = h * turn.cos() + u * turn.sin();
             let mirror = if (lens.center - centroid).dot(equator) >= 0.0 {
                 1.0
@@ -103,7 +162,11 @@ mod tests {
         let mut lenses = Vec::new();
         for row in -4i32..=4 {
             for col in -4i32..=4 {
-                let p = DVec3::new(col as f64 + 0.5 * row as f64, row as f64 * 0.75f64.sqrt(), 0.0);
+                let p = DVec3::new(
+                    col as f64 + 0.5 * row as f64,
+                    row as f64 * 0.75f64.sqrt(),
+                    0.0,
+                );
                 let (s, c) = turn.sin_cos();
                 lenses.push(Lens {
                     center: DVec3::new(c * p.x - s * p.y, s * p.x + c * p.y, 0.0),
@@ -121,13 +184,19 @@ mod tests {
         for turn in [0.0, 0.2, -0.4] {
             let lenses = patch(turn);
             let o = orientations(&lenses, DVec3::Y);
-            let centre = lenses.iter().position(|l| l.center.length() < 1e-9).unwrap();
+            let centre = lenses
+                .iter()
+                .position(|l| l.center.length() < 1e-9)
+                .unwrap();
             // u = +y, h = u × a = +y × +z = +x: the x axis is +x turned by the lattice's angle
             // (modulo 60°).
             let x = DVec3::from(o[centre].x.map(f64::from));
             let angle = x.y.atan2(x.x);
             let off = (angle - turn).rem_euclid(std::f64::consts::FRAC_PI_3);
-            assert!(off.min(std::f64::consts::FRAC_PI_3 - off) < 1e-5, "{turn}: {angle}");
+            assert!(
+                off.min(std::f64::consts::FRAC_PI_3 - off) < 1e-5,
+                "{turn}: {angle}"
+            );
             for (l, o) in lenses.iter().zip(&o) {
                 // (Lenses on the equator go either way, by rounding of the centroid.)
                 if l.center.y.abs() > 1e-9 {

@@ -167,16 +167,28 @@ impl Camera {
         }
     }
 
-    /// Distance along the view to where its central ray first enters a lens of `layout` (the
-    /// cornea at the image centre), if it meets one.
+    /// Distance along the view to the cornea at the image centre: where its central ray first
+    /// enters a lens of `layout`, or where it passes between lenses, the near side of the lens
+    /// whose centre it passes within a spacing of first; `None` off the eye.
     pub fn cornea_distance(&self, layout: &LensLayout) -> Option<f64> {
         let (_, _, forward) = self.basis();
-        (0..layout.lenses().len())
+        let lenses = layout.lenses();
+        let entered = (0..lenses.len())
             .filter_map(|i| {
-                let radius = layout.lenses()[i].radius as f64;
+                let radius = lenses[i].radius as f64;
                 sphere_entry(self.from, forward, layout.world_center(i), radius, 0.0)
             })
-            .min_by(f64::total_cmp)
+            .min_by(f64::total_cmp);
+        entered.or_else(|| {
+            (0..lenses.len())
+                .filter_map(|i| {
+                    let to = layout.world_center(i) - self.from;
+                    let along = to.dot(forward);
+                    let near = (to - forward * along).length() < lenses[i].spacing as f64;
+                    (near && along > 0.0).then(|| along - lenses[i].radius as f64)
+                })
+                .min_by(f64::total_cmp)
+        })
     }
 
     /// This camera with a thin lens (or a pinhole, with `None`).

@@ -255,7 +255,11 @@ impl UploadedLayout {
             .min(limits.max_buffer_size);
         let checks = [
             (Section::Lenses, "storage binding limit", storage_limit),
-            (Section::Orientations, "storage binding limit", storage_limit),
+            (
+                Section::Orientations,
+                "storage binding limit",
+                storage_limit,
+            ),
             (Section::HashSlots, "storage binding limit", storage_limit),
             (Section::HashIds, "storage binding limit", storage_limit),
             (

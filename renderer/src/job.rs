@@ -178,7 +178,8 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             layout: job.layout.clone(),
         });
     }
-    if matches!(job.method, Method::UvGrid { .. }) && optics.rhabdom_pattern != RhabdomPattern::Disk {
+    if matches!(job.method, Method::UvGrid { .. }) && optics.rhabdom_pattern != RhabdomPattern::Disk
+    {
         return Err(JobError::UvGridModel {
             what: "a rhabdomere pattern",
         });

@@ -44,6 +44,42 @@
 //! where the lattice is regular. Between lattice directions the next rhabdom is `√3 a` away, beyond
 //! where the ball lens still images cleanly, so there is little to see. [`lattice_dark_fraction`]
 //! traces this on the flat lattice, and [`side_pupil_angle`] is where it peaks.
+//!
+//! ## The deep pseudopupil
+//!
+//! A microscope focused at a point `P` below the cornea collects, through each facet its aperture
+//! cone covers, the rays heading for `P`. Take a spherical eye with centre of curvature `C`, a lens
+//! centre `L` at distance `R_L` from `C`, axis `a = (L − C) / R_L`, and its pigment layer `D` lens
+//! radii behind `L`. The ball's nodal point is its centre, so the ray through `L` toward `P` keeps
+//! its direction `w = (P − L) / |P − L|` and lands on the layer where `L + t w` meets it: for `P`
+//! near `C`, at `P − C = δ` across the axis, `w ≈ −a + δ / R_L` and the landing point lies
+//! `(D r) δ / R_L` from the axis's foot. A rhabdomere tip at offset `p` from the foot is therefore
+//! seen at
+//!
+//! ```text
+//!     δ = p R_L / (D r)        (an upright image, magnified M = R_L / (D r))
+//! ```
+//!
+//! and the same `δ` holds for every facet whose axis passes through `C`: the virtual images of all
+//! their rhabdom patterns superimpose on the plane through `C` ([`deep_pseudopupil_magnification`]).
+//! Focused elsewhere, each facet's image lands at a different place and the superposition blurs,
+//! so the sharpest deep pseudopupil is at the centre of curvature. A point `δ` on that plane stands
+//! for the view direction `δ / R_L` away from the axis toward the camera, so an error `e` there is
+//! an angle `e / R_L`: one interommatidial angle `Δφ` is `R_L Δφ`, one lens spacing on a sphere.
+//!
+//! That is the chief ray of a lens facing straight up the view. A point `δ` off the view line
+//! through `C` is shown mostly by the lenses on the view line through `δ` itself, whose axes lie
+//! `β = asin(|δ| / R_L)` off the view; tilted so, the chief ray from a tip crosses the plane at
+//!
+//! ```text
+//!     |δ| = q R_L / (cos β + q sin β),        q = |p| / (D r)
+//! ```
+//!
+//! (its direction is `−a + q x` in the lens's tilted frame), so the outer tips are seen a few per
+//! cent nearer the centre than `M` says: 3.7% for the fly's R1 on the default eye. The spot is the
+//! fixed point of that, which `tests/tests/deep_pseudopupil.rs` solves on the layout's own lenses.
+//! The ball's spherical aberration adds little: traced through the whole aperture, a tip's spot
+//! lies within about 1% of its chief ray's.
 
 use crate::optics::through_lens;
 use glam::DVec3;
@@ -253,4 +289,12 @@ mod tests {
             );
         }
     }
+}
+
+/// The deep pseudopupil's magnification: a rhabdomere tip `p` from its lens's axis foot is seen at
+/// `p × M` across the axis on the plane through the eye's centre of curvature, for a lens whose
+/// centre lies `lens_distance` from that centre with its pigment layer `depth` (a length, `D r`)
+/// behind it (see the module docs).
+pub fn deep_pseudopupil_magnification(lens_distance: f64, depth: f64) -> f64 {
+    lens_distance / depth
 }

@@ -621,7 +621,10 @@ fn the_pigment_plane_floor_and_rhabdom_are_the_rust_ones() {
             "{on} on rhabdoms, {floors} on floors"
         );
         compare(
-            &format!("pigment_foot, on_rhabdom ({}), plane_t, floor_t", pattern.name()),
+            &format!(
+                "pigment_foot, on_rhabdom ({}), plane_t, floor_t",
+                pattern.name()
+            ),
             &cases,
             &outs,
             |o| {

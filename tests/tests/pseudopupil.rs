@@ -434,3 +434,46 @@ fn a_flat_eye_seen_head_on_is_all_pupil_and_tilted_past_the_pupil_radius_has_non
         tilted.dark_lenses.len()
     );
 }
+
+/// The pinhole `camera` as a microscope focused on the cornea at the image centre with a small
+/// aperture (NA 0.02: everything within a few lens radii of the cornea in focus).
+fn focused_on_the_cornea(camera: Camera) -> Camera {
+    let focus = camera
+        .cornea_distance(layout())
+        .expect("the image centre is on the eye");
+    camera.with_thin_lens(Some(renderer::ThinLens::from_na(focus, 0.02)))
+}
+
+#[test]
+fn through_a_microscope_focused_on_the_cornea_the_pupil_tests_still_hold() {
+    let layout = layout();
+    let delta_phi = layout.bake_params().spacing.to_degrees();
+    let quality = Quality::DEFAULT.with_spp(16);
+    for d in [
+        DVec3::Z,
+        DVec3::new(0.5, 0.0, 1.0),
+        DVec3::new(-0.3, 0.6, 1.0),
+        DVec3::new(0.0, -0.8, 1.0),
+    ] {
+        let pinhole = camera_toward(d);
+        let camera = focused_on_the_cornea(pinhole);
+        // Where the axes face the camera, as the pinhole test has it.
+        let (centroid, count) = dark_pixels(&render_with(&camera, &optics(), &quality));
+        let expected = camera.project(d.normalize(), SIZE, SIZE).unwrap();
+        let error = ((centroid.0 - expected.0).powi(2) + (centroid.1 - expected.1).powi(2)).sqrt();
+        assert!(
+            count > 50 && error < 0.04 * SIZE as f64,
+            "toward {d}: {count} dark pixels at {centroid:?}, axes face the camera at {expected:?}"
+        );
+        // Its lenses face the camera within one interommatidial angle, and are the pinhole's.
+        let pupil = pupil_in(layout, &camera, &Optics::DEFAULT, &quality);
+        let seen = pupil_in(layout, &pinhole, &Optics::DEFAULT, &quality);
+        let angle = pupil.angle_to_camera.expect("a pupil");
+        let same = renderer::jaccard(&pupil.dark_lenses, &seen.dark_lenses);
+        assert!(
+            pupil.dark_lenses.len() >= 7 && angle < delta_phi && same >= 0.8,
+            "toward {d}: {} dark lenses, axis {angle:.2} deg from the camera (one facet {delta_phi:.2}), Jaccard {same:.2} with the pinhole's",
+            pupil.dark_lenses.len()
+        );
+    }
+}

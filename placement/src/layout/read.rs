@@ -306,7 +306,11 @@ impl LensLayout {
         for (i, (o, l)) in self.orientations.iter().zip(&self.lenses).enumerate() {
             let x = glam::Vec3::from(o.x);
             let across = x.dot(glam::Vec3::from(l.axis)).abs();
-            if !x.is_finite() || (x.length() - 1.0).abs() > 1e-3 || across > 1e-3 || o.mirror.abs() != 1.0 {
+            if !x.is_finite()
+                || (x.length() - 1.0).abs() > 1e-3
+                || across > 1e-3
+                || o.mirror.abs() != 1.0
+            {
                 return Err(invalid(
                     path,
                     "orientations",

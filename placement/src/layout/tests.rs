@@ -263,7 +263,8 @@ fn orientations_must_be_one_a_lens_across_its_axis_and_mirrored_by_plus_or_minus
         f(&mut layout);
         let err = LensLayout::from_bytes(&layout.to_bytes(), Path::new("o.lens")).unwrap_err();
         assert!(
-            err.to_string().starts_with("o.lens: invalid orientations: "),
+            err.to_string()
+                .starts_with("o.lens: invalid orientations: "),
             "{err}"
         );
     };

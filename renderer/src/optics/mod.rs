@@ -26,10 +26,10 @@ pub use interface::{fresnel, reflect, refract};
 pub use light::{Light, ANTIDROMIC_PIGMENT, ANTIDROMIC_RHABDOM};
 pub use params::Optics;
 pub use pigment::{floor_t, on_rhabdom, pigment_foot, plane_t, LensFrame};
-pub use rhabdom::{
-    on_pattern, pattern_reach, Rhabdomere, RhabdomPattern, FLY_RHABDOMERES, FLY_TIP_STEP,
-};
 pub(crate) use rhabdom::fly_wgsl;
+pub use rhabdom::{
+    on_pattern, pattern_reach, RhabdomPattern, Rhabdomere, FLY_RHABDOMERES, FLY_TIP_STEP,
+};
 pub use sphere::{sphere_entry, sphere_exit, through_lens, Passage, LENS_BOUNCES};
 
 #[cfg(test)]

@@ -69,13 +69,48 @@ const ROW: f64 = 0.866_025_403_784_438_6 * FLY_TIP_STEP;
 
 /// The fly's rhabdomere tips R1–R7 (see the module docs).
 pub const FLY_RHABDOMERES: [Rhabdomere; 7] = [
-    Rhabdomere { name: "R1", x: -1.5 * FLY_TIP_STEP, y: -ROW, radius: OUTER },
-    Rhabdomere { name: "R2", x: -1.0 * FLY_TIP_STEP, y: 0.0, radius: OUTER },
-    Rhabdomere { name: "R3", x: -0.5 * FLY_TIP_STEP, y: ROW, radius: OUTER },
-    Rhabdomere { name: "R4", x: 0.5 * FLY_TIP_STEP, y: ROW, radius: OUTER },
-    Rhabdomere { name: "R5", x: 1.0 * FLY_TIP_STEP, y: 0.0, radius: OUTER },
-    Rhabdomere { name: "R6", x: 0.5 * FLY_TIP_STEP, y: -ROW, radius: OUTER },
-    Rhabdomere { name: "R7", x: 0.0, y: 0.0, radius: INNER },
+    Rhabdomere {
+        name: "R1",
+        x: -1.5 * FLY_TIP_STEP,
+        y: -ROW,
+        radius: OUTER,
+    },
+    Rhabdomere {
+        name: "R2",
+        x: -1.0 * FLY_TIP_STEP,
+        y: 0.0,
+        radius: OUTER,
+    },
+    Rhabdomere {
+        name: "R3",
+        x: -0.5 * FLY_TIP_STEP,
+        y: ROW,
+        radius: OUTER,
+    },
+    Rhabdomere {
+        name: "R4",
+        x: 0.5 * FLY_TIP_STEP,
+        y: ROW,
+        radius: OUTER,
+    },
+    Rhabdomere {
+        name: "R5",
+        x: 1.0 * FLY_TIP_STEP,
+        y: 0.0,
+        radius: OUTER,
+    },
+    Rhabdomere {
+        name: "R6",
+        x: 0.5 * FLY_TIP_STEP,
+        y: -ROW,
+        radius: OUTER,
+    },
+    Rhabdomere {
+        name: "R7",
+        x: 0.0,
+        y: 0.0,
+        radius: INNER,
+    },
 ];
 
 /// The farthest any pattern reaches from its lens's axis, in spacings (for bounding boxes).
@@ -153,7 +188,8 @@ mod tests {
         // No rotation maps the pattern onto its mirror image (as sets of points).
         let base = transformed(0.0, false);
         let matches = |other: &[DVec2]| {
-            base.iter().all(|p| other.iter().any(|q| p.distance(*q) < 0.2 * FLY_TIP_STEP))
+            base.iter()
+                .all(|p| other.iter().any(|q| p.distance(*q) < 0.2 * FLY_TIP_STEP))
         };
         for k in 0..3600 {
             let angle = k as f64 / 3600.0 * std::f64::consts::TAU;
@@ -176,14 +212,38 @@ mod tests {
             let y = axis.cross(x) * mirror;
             for r in &FLY_RHABDOMERES {
                 let at = (x * r.x + y * r.y) * spacing;
-                assert!(on_pattern(at, axis, spacing, RhabdomPattern::Fly, 0.25, x, mirror));
+                assert!(on_pattern(
+                    at,
+                    axis,
+                    spacing,
+                    RhabdomPattern::Fly,
+                    0.25,
+                    x,
+                    mirror
+                ));
                 let beside = at + x * (1.05 * r.radius * spacing);
-                assert!(!on_pattern(beside, axis, spacing, RhabdomPattern::Fly, 0.25, x, mirror));
+                assert!(!on_pattern(
+                    beside,
+                    axis,
+                    spacing,
+                    RhabdomPattern::Fly,
+                    0.25,
+                    x,
+                    mirror
+                ));
             }
             // R1 is where the mirrored pattern has nothing.
             let r1 = &FLY_RHABDOMERES[0];
             let flipped = (x * r1.x - y * r1.y) * spacing;
-            assert!(!on_pattern(flipped, axis, spacing, RhabdomPattern::Fly, 0.25, x, mirror));
+            assert!(!on_pattern(
+                flipped,
+                axis,
+                spacing,
+                RhabdomPattern::Fly,
+                0.25,
+                x,
+                mirror
+            ));
         }
     }
 }
