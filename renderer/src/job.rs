@@ -11,6 +11,7 @@ use crate::optics::{Optics, RhabdomPattern};
 use crate::output::{write_file, write_png, OutputError};
 use crate::quality::{Backend, Preset, Quality};
 use crate::stats::{lens_stats, mean_tests_per_pixel, pupil, side_pupil};
+use crate::sweep::{axes_convergence, pose_camera, pose_path, truth_path, Sweep};
 use crate::uv_grid::UvGridRenderer;
 use glam::DVec3;
 use placement::{LayoutError, LensLayout};
@@ -50,6 +51,9 @@ pub struct RenderJob {
     pub environment: Option<PathBuf>,
     /// A focusing camera: where it focuses and its aperture; `None` is a pinhole.
     pub focus: Option<Focus>,
+    /// A goniometer sweep: one image a pose and the ground truth, instead of one view
+    /// ([`crate::sweep`] names the files).
+    pub sweep: Option<Sweep>,
 }
 
 /// Where a focusing camera focuses, and how wide it opens.
@@ -184,28 +188,29 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             what: "a rhabdomere pattern",
         });
     }
-    let camera = match &job.focus {
-        None => camera,
-        Some(focus) => {
-            if matches!(job.method, Method::UvGrid { .. }) {
-                return Err(JobError::UvGridModel { what: "focusing" });
-            }
-            let lens = focus
-                .thin_lens(&camera, &layout)
-                .ok_or_else(|| JobError::FocusOffEye {
-                    layout: job.layout.clone(),
-                })?;
-            if !(lens.focus > 0.0 && lens.radius > 0.0 && lens.na() < 1.0)
-                || !lens.radius.is_finite()
-            {
-                return Err(JobError::BadFocus {
-                    focus: lens.focus,
-                    na: lens.na(),
-                });
-            }
-            camera.with_thin_lens(Some(lens))
+    if job.focus.is_some() && matches!(job.method, Method::UvGrid { .. }) {
+        return Err(JobError::UvGridModel { what: "focusing" });
+    }
+    // A focusing camera's lens, for each view (a focus depth is measured from its own cornea).
+    let focused = |camera: Camera| -> Result<Camera, JobError> {
+        let Some(focus) = &job.focus else {
+            return Ok(camera);
+        };
+        let lens = focus
+            .thin_lens(&camera, &layout)
+            .ok_or_else(|| JobError::FocusOffEye {
+                layout: job.layout.clone(),
+            })?;
+        if !(lens.focus > 0.0 && lens.radius > 0.0 && lens.na() < 1.0) || !lens.radius.is_finite() {
+            return Err(JobError::BadFocus {
+                focus: lens.focus,
+                na: lens.na(),
+            });
         }
+        Ok(camera.with_thin_lens(Some(lens)))
     };
+    let start = camera;
+    let camera = focused(start)?;
     let name = job.layout.display().to_string();
     let (w, h, optics, quality) = (job.width, job.height, &optics, &job.quality);
     let renderer = match (quality.backend, job.method) {
@@ -222,22 +227,30 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     };
     // The pupil's dark lenses are judged against the same view without rhabdoms: a second frame.
     let without_rhabdoms = optics.without_rhabdoms();
-    let draw_with = |rhabdoms: bool| -> Result<Frame, JobError> {
+    let draw_from = |camera: &Camera, rhabdoms: bool| -> Result<Frame, JobError> {
         let optics = if rhabdoms { optics } else { &without_rhabdoms };
         Ok(match &renderer {
-            Renderer::Cpu(r) if rhabdoms => r.render(layout.origin(), &camera, quality, w, h),
-            Renderer::Cpu(r) => {
-                r.without_rhabdoms()
-                    .render(layout.origin(), &camera, quality, w, h)
-            }
+            Renderer::Cpu(r) if rhabdoms => r.render(layout.origin(), camera, quality, w, h),
+            Renderer::Cpu(r) => r
+                .without_rhabdoms()
+                .render(layout.origin(), camera, quality, w, h),
             Renderer::Hashed(r, gpu) => {
-                r.render(gpu, &layout, &name, &camera, optics, quality, w, h)?
+                r.render(gpu, &layout, &name, camera, optics, quality, w, h)?
             }
             Renderer::UvGrid(r, cells, gpu) => {
-                r.render(gpu, &layout, &name, &camera, optics, quality, *cells, w, h)?
+                r.render(gpu, &layout, &name, camera, optics, quality, *cells, w, h)?
             }
         })
     };
+    if let Some(sweep) = &job.sweep {
+        let report = sweep_poses(job, &layout, sweep, &start, focused, draw_from)?;
+        return Ok(JobSummary {
+            adapter: renderer.describe(),
+            lenses: layout.lenses().len(),
+            report,
+        });
+    }
+    let draw_with = |rhabdoms: bool| draw_from(&camera, rhabdoms);
     let draw = || draw_with(true);
     let frame: Frame = draw()?;
     let mut bench = serde_json::Value::Null;
@@ -365,4 +378,61 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         lenses: layout.lenses().len(),
         report,
     })
+}
+
+/// Every pose of `sweep` from `start`: its image beside the job's output, and the ground truth
+/// (each pose's camera, pupil lenses and deep-pseudopupil place, and the layout's axes), written
+/// beside it and returned.
+fn sweep_poses(
+    job: &RenderJob,
+    layout: &LensLayout,
+    sweep: &Sweep,
+    start: &Camera,
+    focused: impl Fn(Camera) -> Result<Camera, JobError>,
+    draw: impl Fn(&Camera, bool) -> Result<Frame, JobError>,
+) -> Result<serde_json::Value, JobError> {
+    let mut poses = Vec::new();
+    for (azimuth, elevation) in sweep.poses() {
+        let camera = focused(pose_camera(start, azimuth, elevation))?;
+        let frame = draw(&camera, true)?;
+        let stats = lens_stats(&frame, layout, &camera);
+        let off_rhabdom = lens_stats(&draw(&camera, false)?, layout, &camera);
+        let pupil = pupil(&stats, &off_rhabdom, layout, &camera);
+        let image = pose_path(&job.output, azimuth, elevation);
+        write_png(&image, &frame.to_image())?;
+        let dpp = axes_convergence(layout, &pupil);
+        let dpp_pixels = dpp.and_then(|p| camera.project(p, job.width, job.height));
+        poses.push(serde_json::json!({
+            "azimuth_deg": azimuth,
+            "elevation_deg": elevation,
+            "image": image.file_name().map(|n| n.to_string_lossy().into_owned()),
+            "camera": {
+                "from": camera.from.to_array(), "at": camera.at.to_array(), "up": camera.up.to_array(),
+                "direction": camera.direction_from(camera.at).to_array(),
+            },
+            "pupil_lenses": pupil.dark_lenses,
+            "pupil_mean_axis": pupil.mean_axis.map(|a| a.to_array()),
+            // Where the pupil lenses' axes converge (world units) and its pixel: the deep
+            // pseudopupil's place.
+            "dpp_centre": dpp.map(|p| p.to_array()),
+            "dpp_centre_px": dpp_pixels.map(|(x, y)| [x, y]),
+        }));
+    }
+    let axes: Vec<[f64; 6]> = (0..layout.lenses().len())
+        .map(|i| {
+            let c = layout.world_center(i);
+            let a = glam::Vec3::from(layout.lenses()[i].axis).as_dvec3();
+            [c.x, c.y, c.z, a.x, a.y, a.z]
+        })
+        .collect();
+    let truth = serde_json::json!({
+        "layout": job.layout.display().to_string(),
+        "size": [job.width, job.height],
+        "poses": poses,
+        // Every lens: its centre (world units) and its optical axis.
+        "lenses": axes,
+    });
+    let json = serde_json::to_string_pretty(&truth).expect("JSON serialises");
+    write_file(&truth_path(&job.output), json.as_bytes())?;
+    Ok(truth)
 }

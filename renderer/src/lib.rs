@@ -106,6 +106,7 @@ mod sampling;
 mod scenes;
 mod seam_image;
 mod stats;
+pub mod sweep;
 pub mod theory;
 mod uv_grid;
 mod wgsl;

@@ -466,3 +466,85 @@ fn killing_a_render_at_any_moment_leaves_the_existing_png_whole() {
         );
     }
 }
+
+/// The goniometer: turned pose by pose about the eye's centre, the pupil walks over the eye one
+/// facet each interommatidial angle, so the sweep's images and truth give the eye's mean Δφ back.
+#[test]
+fn a_goniometer_sweep_gives_back_the_eyes_interommatidial_angle() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("gonio.png");
+    let run = render(&[
+        &default_layout(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "256",
+        "--look-at",
+        "0,0,0",
+        "--sweep=-12:12:4,0",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let truth: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("gonio_truth.json")).unwrap())
+            .unwrap();
+    let lenses: Vec<[f64; 6]> = serde_json::from_value(truth["lenses"].clone()).unwrap();
+    let centre = |i: usize| glam::DVec3::new(lenses[i][0], lenses[i][1], lenses[i][2]);
+    let axis = |i: usize| glam::DVec3::new(lenses[i][3], lenses[i][4], lenses[i][5]);
+    // The layout's own: each lens's nearest neighbour, its distance and the angle between axes.
+    let (mut spacing, mut delta_phi) = (0.0, 0.0);
+    for i in 0..lenses.len() {
+        let j = (0..lenses.len())
+            .filter(|&j| j != i)
+            .min_by(|&a, &b| {
+                let d = |k: usize| centre(k).distance_squared(centre(i));
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        spacing += centre(i).distance(centre(j));
+        delta_phi += axis(i).angle_between(axis(j)).to_degrees();
+    }
+    let n = lenses.len() as f64;
+    let (spacing, delta_phi) = (spacing / n, delta_phi / n);
+    // Each pose's pupil: the centroid of its lenses; its walk along the sweep, in facets.
+    let poses = truth["poses"].as_array().unwrap();
+    assert_eq!(poses.len(), 7);
+    let walk: Vec<(f64, glam::DVec3)> = poses
+        .iter()
+        .map(|p| {
+            let ids: Vec<usize> = serde_json::from_value(p["pupil_lenses"].clone()).unwrap();
+            assert!(ids.len() >= 7, "a pupil at every pose: {p}");
+            let at = ids.iter().map(|&i| centre(i)).sum::<glam::DVec3>() / ids.len() as f64;
+            (p["azimuth_deg"].as_f64().unwrap(), at)
+        })
+        .collect();
+    let along = (walk[6].1 - walk[0].1).normalize();
+    let facets: Vec<(f64, f64)> = walk
+        .iter()
+        .map(|(deg, at)| (*deg, (*at - walk[0].1).dot(along) / spacing))
+        .collect();
+    // Least squares: facets moved a degree of turn.
+    let (mx, my) = facets
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / 7.0, b + y / 7.0));
+    let slope = facets.iter().map(|(x, y)| (x - mx) * (y - my)).sum::<f64>()
+        / facets.iter().map(|(x, _)| (x - mx).powi(2)).sum::<f64>();
+    let recovered = 1.0 / slope;
+    eprintln!("the pupil walked {facets:.2?} facets; recovered Δφ {recovered:.3}°, the layout's {delta_phi:.3}°");
+    assert!(
+        (recovered / delta_phi - 1.0).abs() < 0.1,
+        "recovered Δφ {recovered:.3}° against the layout's {delta_phi:.3}°"
+    );
+    // Every pose's image is there, named by its pose.
+    for p in poses {
+        let name = p["image"].as_str().unwrap();
+        assert!(
+            dir.path().join(name).exists() && name.starts_with("gonio_az"),
+            "{name}"
+        );
+    }
+    assert!(dir.path().join("gonio_az-012.0_el+000.0.png").exists());
+}

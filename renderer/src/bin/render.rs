@@ -5,8 +5,10 @@ use clap::Parser;
 use glam::DVec3;
 use renderer::{
     optics::{Light, RhabdomPattern},
-    parse, Aperture, Backend, Camera, Focus, FocusAt, JobError, Method, Optics, Preset,
-    RenderError, RenderJob, ThinLens,
+    parse,
+    sweep::Sweep,
+    Aperture, Backend, Camera, Focus, FocusAt, JobError, Method, Optics, Preset, RenderError,
+    RenderJob, ThinLens,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -119,6 +121,13 @@ struct Args {
     /// point in focus [default: 0.2].
     #[arg(long, value_name = "NA", conflicts_with = "f_number")]
     na: Option<f64>,
+    /// A simulated goniometer: the camera turned about the point it looks at to every pose
+    /// AZ0:AZ1:STEP,EL0:EL1:STEP (degrees; an axis may be one angle): azimuth about the camera's up
+    /// (positive to its right), then elevation (positive up). Writes OUT_az+AAA.A_el+EEE.E.png a
+    /// pose and OUT_truth.json: each pose's camera, pupil lenses and deep-pseudopupil place (where
+    /// the pupil lenses' axes converge), and every lens's centre and axis.
+    #[arg(long, value_name = "AZ0:AZ1:STEP,EL0:EL1:STEP", value_parser = Sweep::parse, allow_hyphen_values = true)]
+    sweep: Option<Sweep>,
     /// The focusing camera's working f-number, focus distance over aperture diameter
     /// (NA = sin(atan(1 / 2N))).
     #[arg(long, value_name = "N")]
@@ -229,8 +238,28 @@ fn main() -> ExitCode {
         bench: args.bench,
         environment: args.env,
         focus,
+        sweep: args.sweep,
     };
     match renderer::run(&job) {
+        Ok(summary) if job.sweep.is_some() => {
+            let poses = summary.report["poses"].as_array().map_or(0, Vec::len);
+            eprintln!(
+                "rendered {} lenses on {} from {poses} poses; wrote {} and {}",
+                summary.lenses,
+                summary.adapter,
+                args.output
+                    .with_file_name(format!(
+                        "{}_az*_el*.png",
+                        args.output
+                            .file_stem()
+                            .unwrap_or_default()
+                            .to_string_lossy()
+                    ))
+                    .display(),
+                renderer::sweep::truth_path(&args.output).display()
+            );
+            ExitCode::SUCCESS
+        }
         Ok(summary) => {
             let pupil = &summary.report["pupil"];
             let seen = match pupil["angle_to_camera_deg"].as_f64() {
