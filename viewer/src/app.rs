@@ -9,13 +9,14 @@ use crate::command::vec3_text;
 use crate::exports;
 use crate::eye::{Drawing, Eye, PupilReading, Refreshed};
 use crate::gfx::{Gfx, WindowOptions};
+use crate::microscope::{self, Microscope};
 use crate::options::{ViewerError, ViewerOptions};
 use crate::orbit::Orbit;
 use crate::panel::{side_panel, Action, Readout, Settings};
 use crate::script::Script;
 use crate::view_panel::ViewPanel;
 use placement::LensLayout;
-use renderer::{Camera, Frame, RenderError};
+use renderer::{Camera, Frame, RenderError, ThinLens};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -98,6 +99,23 @@ impl App {
     ) -> App {
         let mut settings = Settings::new(options.preset, options.vsync);
         settings.turntable_frames = options.turntable_frames;
+        settings.deepest_focus = microscope::deepest_focus(&layout);
+        settings.microscope = Microscope {
+            focusing: options.focus_depth.is_some(),
+            depth: options.focus_depth.unwrap_or(0.0),
+            na: options.na,
+        };
+        if settings.microscope.focusing {
+            settings.quality.spp = settings.quality.spp.max(ThinLens::DEFAULT_SPP);
+        }
+        settings.light = options.light;
+        settings.optics = microscope::lit(
+            &settings
+                .optics
+                .clone()
+                .with_rhabdom_pattern(options.rhabdom),
+            options.light,
+        );
         let egui_ctx = egui::Context::default();
         egui_ctx.set_fonts(crate::panel::fonts());
         let orbit = Orbit::from_camera(&Self::start_camera(&options, &layout));
@@ -150,7 +168,7 @@ impl App {
     /// The `render` command that writes exactly the current view.
     fn render_command(&self) -> String {
         crate::command::render_command(
-            &self.orbit.camera(),
+            &self.camera(),
             self.view_size,
             &self.settings,
             &self.eye.path,
@@ -173,7 +191,15 @@ impl App {
             self.report(Err(e));
         }
         self.orbit = Orbit::from_camera(&Camera::framing(self.eye.shown(), self.orbit.fov));
+        self.settings.deepest_focus = microscope::deepest_focus(self.eye.shown());
         self.sync_camera_text();
+    }
+
+    /// The view's camera: the orbit's, through the panel's microscope.
+    fn camera(&self) -> Camera {
+        self.settings
+            .microscope
+            .apply(self.orbit.camera(), self.eye.shown())
     }
 
     fn open(&mut self, path: PathBuf) {
@@ -230,12 +256,13 @@ impl App {
     fn draw(&self, camera: &Camera) -> Result<Frame, RenderError> {
         let g = self.gfx.as_ref().expect("drawn only with a window");
         let optics = &self.settings.optics;
+        let camera = self.settings.microscope.apply(*camera, self.eye.shown());
         self.eye.draw(
             &g.gpu,
             &g.renderers,
             &self.settings,
             self.view_size,
-            camera,
+            &camera,
             optics,
         )
     }
@@ -375,7 +402,7 @@ impl App {
         if g.minimised() {
             return;
         }
-        let camera = self.orbit.camera();
+        let camera = self.camera();
         let (gpu, renderers) = (&g.gpu, &g.renderers);
         match self
             .eye

@@ -3,6 +3,7 @@
 
 use crate::bake_dialog::BakeRequest;
 use crate::panel::Settings;
+use renderer::optics::{Light, RhabdomPattern};
 use renderer::Camera;
 
 /// A vector as a person would type it: six significant digits, no trailing zeros.
@@ -58,7 +59,7 @@ pub fn render_command(
     };
     let mut cmd = format!(
         "{bake}render {} -o view.png --size {}x{} --look-from {} --look-at {} --up {} --fov {} \
-         --preset {} --max-events {} --spp {} --fresnel {} --ior {} --rhabdom {} \
+         --preset {} --max-events {} --spp {} --fresnel {} --ior {} --rhabdom {}{} \
          --pigment {} --env-color {}",
         shell_word(&layout),
         view_size.0,
@@ -72,12 +73,23 @@ pub fn render_command(
         q.spp,
         if q.fresnel { "on" } else { "off" },
         o.ior,
-        o.rhabdom,
+        match o.rhabdom_pattern {
+            RhabdomPattern::Disk => o.rhabdom.to_string(),
+            RhabdomPattern::Fly => "fly".into(),
+        },
+        // The light's colours, then the panel's own on top, as the panel holds them.
+        match s.light {
+            Light::Ortho => String::new(),
+            Light::Antidromic => " --light antidromic".into(),
+        },
         rgb(o.pigment),
         rgb(o.environment),
     );
     if let Some(d) = o.depth {
         cmd += &format!(" --depth {d}");
+    }
+    if let Some(lens) = camera.thin_lens {
+        cmd += &format!(" --focus {} --na {}", lens.focus, lens.na());
     }
     if o.environment_map.is_some() {
         cmd += &format!(" --env {}", shell_word(s.environment_path.trim()));

@@ -22,6 +22,7 @@ mod exports;
 mod eye;
 mod gfx;
 mod guard;
+mod microscope;
 mod options;
 mod orbit;
 mod overlay;

@@ -2,6 +2,7 @@
 //! [`viewer::run`].
 
 use clap::Parser;
+use renderer::optics::{Light, RhabdomPattern};
 use renderer::parse;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -61,9 +62,29 @@ struct Args {
     /// viewer baked, after the `bake` command that makes its layout).
     #[arg(long, requires = "frames")]
     print_command: bool,
+    /// Start as a microscope focused this far below the cornea at the view's centre (layout
+    /// units; the eye's radius of curvature focuses at its centre, where the deep pseudopupil forms).
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
+    focus_depth: Option<f64>,
+    /// The microscope's numerical aperture.
+    #[arg(long, default_value_t = renderer::ThinLens::DEFAULT_NA, value_parser = parse_na)]
+    na: f64,
+    /// The rhabdom: disk (one a lens) or fly (a fly's seven rhabdomere tips).
+    #[arg(long, default_value = "disk", value_parser = ["disk", "fly"])]
+    rhabdom: String,
+    /// The light: ortho (from outside) or antidromic (from inside the head: the tips glow).
+    #[arg(long, default_value = "ortho", value_parser = ["ortho", "antidromic"])]
+    light: String,
     /// Fault injection for tests: destroy the GPU device before frame N.
     #[arg(long, hide = true, value_name = "N")]
     lose_device_at_frame: Option<u64>,
+}
+
+fn parse_na(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(na) if na > 0.0 && na < 1.0 => Ok(na),
+        _ => Err(format!("'{text}': a numerical aperture in (0, 1)")),
+    }
 }
 
 fn main() -> ExitCode {
@@ -88,6 +109,10 @@ fn main() -> ExitCode {
         vsync: !args.no_vsync,
         lose_device_at_frame: args.lose_device_at_frame,
         print_command: args.print_command,
+        focus_depth: args.focus_depth,
+        na: args.na,
+        rhabdom: RhabdomPattern::from_name(&args.rhabdom).expect("clap checks the name"),
+        light: Light::from_name(&args.light).expect("clap checks the name"),
         ..ViewerOptions::DEFAULT
     };
     match viewer::run(options) {

@@ -1,5 +1,6 @@
 //! What the viewer is started with, and what can go wrong.
 
+use renderer::optics::{Light, RhabdomPattern};
 use renderer::Preset;
 use std::path::PathBuf;
 
@@ -71,6 +72,23 @@ pub struct ViewerOptions {
     ///
     /// Default value: `false`.
     pub print_command: bool,
+    /// Start as a microscope focused this far below the cornea at the view's centre (layout
+    /// units); `None` is a pinhole.
+    ///
+    /// Default value: `None`.
+    pub focus_depth: Option<f64>,
+    /// The microscope's numerical aperture.
+    ///
+    /// Default value: [`renderer::ThinLens::DEFAULT_NA`].
+    pub na: f64,
+    /// The rhabdom's pattern at start.
+    ///
+    /// Default value: [`RhabdomPattern::Disk`].
+    pub rhabdom: RhabdomPattern,
+    /// The light at start.
+    ///
+    /// Default value: [`Light::Ortho`].
+    pub light: Light,
 }
 
 impl ViewerOptions {
@@ -92,6 +110,10 @@ impl ViewerOptions {
         vsync: true,
         lose_device_at_frame: None,
         print_command: false,
+        focus_depth: None,
+        na: renderer::ThinLens::DEFAULT_NA,
+        rhabdom: RhabdomPattern::Disk,
+        light: Light::Ortho,
     };
 }
 

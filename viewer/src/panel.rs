@@ -1,6 +1,8 @@
 //! The side panel: every parameter live, the read-outs, the actions they ask for, and its font.
 
+use crate::microscope::{self, Microscope};
 use crate::overlay::DebugView;
+use renderer::optics::Light;
 use renderer::{Optics, Preset, Quality};
 use std::sync::Arc;
 
@@ -24,6 +26,10 @@ pub struct Settings {
     /// An equirectangular environment image to load (PNG, z up).
     pub environment_path: String,
     pub turntable_frames: u32,
+    pub microscope: Microscope,
+    pub light: Light,
+    /// The deepest focus the microscope offers (layout units).
+    pub deepest_focus: f64,
 }
 
 impl Settings {
@@ -42,6 +48,9 @@ impl Settings {
             browse_dir: std::env::current_dir().unwrap_or_default(),
             environment_path: String::new(),
             turntable_frames: 36,
+            microscope: Microscope::DEFAULT,
+            light: Light::Ortho,
+            deepest_focus: 2.0,
         }
     }
 }
@@ -165,9 +174,19 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
             actions.push(Action::LoadEnvironment);
         }
     });
+    ui.separator();
+    microscope::panel(
+        ui,
+        &mut s.microscope,
+        &mut s.optics,
+        &mut s.light,
+        &mut s.quality.spp,
+        s.deepest_focus,
+    );
+    ui.separator();
     let q = &mut s.quality;
     ui.add(egui::Slider::new(&mut q.max_events, 1..=16).text("max events"));
-    ui.add(egui::Slider::new(&mut q.spp, 1..=16).text("samples / pixel"));
+    ui.add(egui::Slider::new(&mut q.spp, 1..=64).text("samples / pixel"));
     ui.checkbox(&mut q.fresnel, "Fresnel");
     ui.checkbox(&mut q.shortcuts, "shortcuts");
     if ui

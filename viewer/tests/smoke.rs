@@ -432,3 +432,98 @@ fn a_gpu_device_lost_mid_session_ends_the_viewer_with_one_line() {
     assert_eq!(errors.len(), 1, "{stderr}");
     assert!(errors[0].contains("GPU device was lost"), "{stderr}");
 }
+
+/// The viewer as a microscope (`--focus-depth`, `--na`, `--rhabdom fly`, `--light antidromic`):
+/// focused at the default eye's centre of curvature it shows the deep pseudopupil, bright at the
+/// view's centre, and the `render` command it prints draws the same image.
+#[test]
+fn the_viewer_as_a_microscope_shows_the_deep_pseudopupil_and_prints_its_render_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("viewer.png");
+    let printed = viewer_under_xvfb(&[
+        default_layout().to_str().unwrap(),
+        "--frames",
+        "2",
+        "--size",
+        "96",
+        "--look-from",
+        "0,2.11,4.53",
+        "--look-at",
+        "0,0,0",
+        "--fov",
+        "12",
+        "--focus-depth",
+        "1.02",
+        "--na",
+        "0.2",
+        "--rhabdom",
+        "fly",
+        "--light",
+        "antidromic",
+        "--screenshot",
+        shot.to_str().unwrap(),
+        "--print-command",
+    ]);
+    let command = printed
+        .lines()
+        .last()
+        .expect("a printed command")
+        .to_string();
+    for flag in [
+        "--focus ",
+        "--na 0.2",
+        "--rhabdom fly",
+        "--light antidromic",
+    ] {
+        assert!(command.contains(flag), "{flag} in {command}");
+    }
+    let shown = image::open(&shot).unwrap().to_luma8();
+    // The deep pseudopupil: the centre of the view far brighter than its rim.
+    let mean = |inner: bool| {
+        let (mut sum, mut n) = (0.0, 0);
+        for (x, y, p) in shown.enumerate_pixels() {
+            let r = ((x as f64 - 47.5).powi(2) + (y as f64 - 47.5).powi(2)).sqrt();
+            if (inner && r < 12.0) || (!inner && r > 40.0) {
+                sum += p[0] as f64;
+                n += 1;
+            }
+        }
+        sum / n as f64
+    };
+    assert!(
+        mean(true) > 2.0 * mean(false),
+        "centre {:.1}, rim {:.1}",
+        mean(true),
+        mean(false)
+    );
+    let bin = Path::new(env!("CARGO_BIN_EXE_viewer")).parent().unwrap();
+    let run = Command::new(bin.join("render"))
+        .args(
+            command
+                .split_whitespace()
+                .skip(1)
+                .map(|w| w.trim_matches('\'')),
+        )
+        .current_dir(dir.path())
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{command}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let drawn = image::open(dir.path().join("view.png")).unwrap().to_rgba8();
+    let shown = image::open(&shot).unwrap().to_rgba8();
+    let diff = drawn
+        .as_raw()
+        .iter()
+        .zip(shown.as_raw())
+        .map(|(a, b)| (*a as f64 - *b as f64).abs())
+        .sum::<f64>()
+        / drawn.as_raw().len() as f64;
+    assert!(
+        diff < 1.0,
+        "render of the printed command differs by {diff:.3} levels"
+    );
+}
