@@ -4,18 +4,17 @@
 //! digitisation, BSD: SOURCE-buchner71.md) stretched over it (right); both from the eye's mean
 //! axis. `cargo run --release -p renderer --example drosophila`
 
-use placement::{bake_mesh, BakeOptions, DirectionMap, Mesh, Placement, Units};
+use placement::{bake_mesh, BakeOptions, DirectionMap, Placement, Units};
 use renderer::{Camera, Gpu, HashedRenderer, Optics, Quality};
 use std::path::Path;
 
+#[path = "shared/drosophila.rs"]
+mod shared;
+
 fn main() -> anyhow::Result<()> {
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets");
-    let fly = assets.join("real/drosophila");
-    let mesh = Mesh::load(fly.join("LEye.stl"))?;
-    let axes = std::fs::read_to_string(fly.join("receptor_directions_buchner71.csv"))?;
     let dir = tempfile::tempdir()?;
-    let left = dir.path().join("left.csv");
-    std::fs::write(&left, axes.lines().take(699).collect::<Vec<_>>().join("\n"))?;
+    let (mesh, left) = shared::left_eye(&assets, dir.path())?;
     let base = BakeOptions {
         units: Some(Units::Metre),
         ..BakeOptions::DEFAULT

@@ -201,7 +201,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             .ok_or_else(|| JobError::FocusOffEye {
                 layout: job.layout.clone(),
             })?;
-        if !(lens.focus > 0.0 && lens.radius > 0.0 && lens.na() < 1.0) || !lens.radius.is_finite() {
+        if !(lens.focus > 0.0 && lens.radius > 0.0 && lens.na() < 1.0 && lens.radius.is_finite()) {
             return Err(JobError::BadFocus {
                 focus: lens.focus,
                 na: lens.na(),
@@ -400,7 +400,7 @@ fn sweep_poses(
         let pupil = pupil(&stats, &off_rhabdom, layout, &camera);
         let image = pose_path(&job.output, azimuth, elevation);
         write_png(&image, &frame.to_image())?;
-        let dpp = axes_convergence(layout, &pupil);
+        let dpp = axes_convergence(layout, &pupil.dark_lenses);
         let dpp_pixels = dpp.and_then(|p| camera.project(p, job.width, job.height));
         poses.push(serde_json::json!({
             "azimuth_deg": azimuth,

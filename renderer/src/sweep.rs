@@ -9,7 +9,6 @@
 //! decimal), and the ground truth as `STEM_truth.json`.
 
 use crate::camera::Camera;
-use crate::stats::Pupil;
 use glam::{DQuat, DVec3};
 use placement::LensLayout;
 use std::path::{Path, PathBuf};
@@ -125,16 +124,17 @@ pub fn truth_path(output: &Path) -> PathBuf {
     output.with_file_name(format!("{stem}_truth.json"))
 }
 
-/// Where the pupil lenses' axes come nearest together (least squares over the lines through their
-/// centres along their axes, world units): where their rhabdoms' virtual images superimpose, the
-/// deep pseudopupil's place. `None` for fewer than two lenses or parallel axes.
-pub fn axes_convergence(layout: &LensLayout, pupil: &Pupil) -> Option<DVec3> {
-    if pupil.dark_lenses.len() < 2 {
+/// Where the axes of lenses `ids` come nearest together (least squares over the lines through
+/// their centres along their axes, world units): for a pupil's lenses, where their rhabdoms'
+/// virtual images superimpose, the deep pseudopupil's place. `None` for fewer than two lenses or
+/// parallel axes.
+pub fn axes_convergence(layout: &LensLayout, ids: &[u32]) -> Option<DVec3> {
+    if ids.len() < 2 {
         return None;
     }
     // Σ (I − a aᵀ) x = Σ (I − a aᵀ) c.
     let (mut m, mut b) = (glam::DMat3::ZERO, DVec3::ZERO);
-    for &id in &pupil.dark_lenses {
+    for &id in ids {
         let a = glam::Vec3::from(layout.lenses()[id as usize].axis)
             .as_dvec3()
             .normalize();

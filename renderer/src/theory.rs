@@ -241,6 +241,14 @@ pub fn axis_radius(theta_p: f64, eye_radius: f64, camera_distance: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// The deep pseudopupil's magnification: a rhabdomere tip `p` from its lens's axis foot is seen at
+/// `p × M` across the axis on the plane through the eye's centre of curvature, for a lens whose
+/// centre lies `lens_distance` from that centre with its pigment layer `depth` (a length, `D r`)
+/// behind it (see the module docs).
+pub fn deep_pseudopupil_magnification(lens_distance: f64, depth: f64) -> f64 {
+    lens_distance / depth
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -289,12 +297,4 @@ mod tests {
             );
         }
     }
-}
-
-/// The deep pseudopupil's magnification: a rhabdomere tip `p` from its lens's axis foot is seen at
-/// `p × M` across the axis on the plane through the eye's centre of curvature, for a lens whose
-/// centre lies `lens_distance` from that centre with its pigment layer `depth` (a length, `D r`)
-/// behind it (see the module docs).
-pub fn deep_pseudopupil_magnification(lens_distance: f64, depth: f64) -> f64 {
-    lens_distance / depth
 }

@@ -180,9 +180,8 @@ fn spot_centre(image: &Image, start: DVec2, radius: f64) -> DVec2 {
 /// The tips' pairs a lattice step apart.
 fn neighbours() -> Vec<(usize, usize)> {
     let mut pairs = Vec::new();
-    for i in 0..7 {
-        for j in i + 1..7 {
-            let (a, b) = (&FLY_RHABDOMERES[i], &FLY_RHABDOMERES[j]);
+    for (i, a) in FLY_RHABDOMERES.iter().enumerate() {
+        for (j, b) in FLY_RHABDOMERES.iter().enumerate().skip(i + 1) {
             let d = DVec2::new(a.x - b.x, a.y - b.y).length();
             if d < 1.2 * FLY_TIP_STEP {
                 pairs.push((i, j));

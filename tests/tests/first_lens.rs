@@ -17,7 +17,7 @@ const SIZE: u32 = 128;
 fn brute_force_first_lenses(layout: &LensLayout, camera: &Camera, depth: f64) -> Vec<u32> {
     let rays = camera.pixel_rays(layout.origin(), SIZE, SIZE);
     let lenses: Vec<LensFrame> = (0..layout.lenses().len())
-        .map(|i| LensFrame::of(&layout, i))
+        .map(|i| LensFrame::of(layout, i))
         .collect();
     let mut ids = Vec::with_capacity((SIZE * SIZE) as usize);
     for py in 0..SIZE {

@@ -59,17 +59,21 @@ fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
             120,
         )
         .unwrap();
-    let diff = shot
-        .as_raw()
-        .iter()
-        .zip(&expected.rgba)
-        .map(|(&a, &b)| (a as f64 - b as f64).abs())
-        .sum::<f64>()
-        / expected.rgba.len() as f64;
+    let diff = mean_difference(shot.as_raw(), &expected.rgba);
     assert!(
         diff < 0.5,
         "screenshot differs from render by {diff:.3} levels on average"
     );
+}
+
+/// Mean absolute difference of two images' bytes, in levels.
+fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(&a, &b)| (a as f64 - b as f64).abs())
+        .sum::<f64>()
+        / a.len() as f64
 }
 
 /// Runs the viewer under Xvfb with `args`, asserting it succeeds.
@@ -151,13 +155,7 @@ fn a_baked_micro_ct_eye_prints_a_bake_and_render_command_that_runs() {
         image::open(&shot).unwrap().to_rgba8(),
     );
     assert_eq!(drawn.dimensions(), shown.dimensions());
-    let diff = drawn
-        .as_raw()
-        .iter()
-        .zip(shown.as_raw())
-        .map(|(a, b)| (*a as f64 - *b as f64).abs())
-        .sum::<f64>()
-        / drawn.as_raw().len() as f64;
+    let diff = mean_difference(drawn.as_raw(), shown.as_raw());
     assert!(
         diff < 1.0,
         "render of the printed command differs from the viewer by {diff:.3} levels"
@@ -515,13 +513,7 @@ fn the_viewer_as_a_microscope_shows_the_deep_pseudopupil_and_prints_its_render_c
     );
     let drawn = image::open(dir.path().join("view.png")).unwrap().to_rgba8();
     let shown = image::open(&shot).unwrap().to_rgba8();
-    let diff = drawn
-        .as_raw()
-        .iter()
-        .zip(shown.as_raw())
-        .map(|(a, b)| (*a as f64 - *b as f64).abs())
-        .sum::<f64>()
-        / drawn.as_raw().len() as f64;
+    let diff = mean_difference(drawn.as_raw(), shown.as_raw());
     assert!(
         diff < 1.0,
         "render of the printed command differs by {diff:.3} levels"

@@ -174,13 +174,16 @@ enum InstancesArg {
     Nodes,
 }
 
-fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
-    let v: Vec<f64> = text
-        .split(',')
+/// Comma-separated numbers.
+fn parse_numbers(text: &str) -> Result<Vec<f64>, String> {
+    text.split(',')
         .map(|t| t.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|e| format!("'{text}': {e}"))?;
-    match v[..] {
+        .map_err(|e| format!("'{text}': {e}"))
+}
+
+fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
+    match parse_numbers(text)?[..] {
         [x, y, z] => Ok((glam::DVec3::new(x, y, z), 0.0)),
         [x, y, z, c] if (-1.0..=1.0).contains(&c) => Ok((glam::DVec3::new(x, y, z), c)),
         _ => Err(format!(
@@ -190,12 +193,7 @@ fn parse_facing(text: &str) -> Result<(glam::DVec3, f64), String> {
 }
 
 fn parse_direction(text: &str) -> Result<glam::DVec3, String> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("'{text}': {e}"))?;
-    match v[..] {
+    match parse_numbers(text)?[..] {
         [x, y, z] if glam::DVec3::new(x, y, z).length() > 0.0 => Ok(glam::DVec3::new(x, y, z)),
         _ => Err(format!("'{text}': expected a nonzero direction X,Y,Z")),
     }

@@ -77,7 +77,7 @@ pub const FLY_RHABDOMERES: [Rhabdomere; 7] = [
     },
     Rhabdomere {
         name: "R2",
-        x: -1.0 * FLY_TIP_STEP,
+        x: -FLY_TIP_STEP,
         y: 0.0,
         radius: OUTER,
     },
