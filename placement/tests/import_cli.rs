@@ -69,6 +69,9 @@ fn a_placed_eye_exported_to_compound_ray_and_csv_imports_as_the_same_lenses() {
         s(&p("placed.eye")),
         "--export-csv",
         s(&p("placed.csv")),
+        // Not the default, so that orientations come back only from the file's columns.
+        "--equator",
+        "1,0,0",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let placed = placement::LensLayout::read(&p("placed.lens")).unwrap();
@@ -115,6 +118,12 @@ fn a_placed_eye_exported_to_compound_ray_and_csv_imports_as_the_same_lenses() {
                     placed.lenses()[i].radius,
                     back.lenses()[i].radius,
                     "{file} lens {i}"
+                );
+                // The rhabdomere pattern's orientation comes back from its columns.
+                let (o, q) = (placed.orientations()[i], back.orientations()[i]);
+                assert!(
+                    (0..3).all(|k| (o.x[k] - q.x[k]).abs() < 1e-6) && o.mirror == q.mirror,
+                    "{file} lens {i}: {o:?} {q:?}"
                 );
             }
         }
@@ -182,6 +191,16 @@ fn bad_lens_files_are_refused_naming_the_file_and_line() {
         &with(2, "9 9 0 0 0 0 0.04 0.2"),
         Some(3),
         "zero length",
+    );
+    let oriented = "x,y,z,nx,ny,nz,ox,oy,oz,mirror\n0,0,1,0,0,1,1,0,0,1\n0.1,0,1,0,0,1,1,0,0,0.5\n";
+    assert_refused(d, "mirror.csv", oriented, Some(3), "it must be 1 or -1");
+    let flat = "x,y,z,nx,ny,nz,ox,oy,oz\n0,0,1,0,0,1,0,0,0\n";
+    assert_refused(
+        d,
+        "orientation.csv",
+        flat,
+        Some(2),
+        "(ox,oy,oz) has zero length",
     );
     let dup = with(50, &patch[10]);
     assert_refused(

@@ -16,7 +16,7 @@ pub use report::{BakeReport, OuterSideReport};
 
 use crate::hash::LensHash;
 use crate::layout::{BakeParamsRaw, LayoutError, LayoutMesh, LensLayout, LensRaw, Method};
-use crate::lens::{build_lenses, RadiusMode};
+use crate::lens::{build_lenses, Lens, RadiusMode};
 use crate::mesh::Mesh;
 use crate::metrics::measure_packing;
 use crate::sample::{
@@ -46,6 +46,27 @@ pub struct Baked {
     pub report: BakeReport,
     /// For imports, the lenses as read, in layout order (what an export gives back).
     pub imported: Vec<ImportedLens>,
+}
+
+/// The baked orientations, with each imported lens's own where its file gives one (brought across
+/// the lens's final axis; imported lenses are the layout's lenses in order).
+fn file_orientations(
+    mut baked: Vec<crate::OrientationRaw>,
+    lenses: &[Lens],
+    imported: &[ImportedLens],
+) -> Vec<crate::OrientationRaw> {
+    for ((o, lens), file) in baked.iter_mut().zip(lenses).zip(imported) {
+        if let Some((x, mirror)) = file.orientation {
+            let across = x - lens.axis * lens.axis.dot(x);
+            if let Some(x) = across.try_normalize() {
+                *o = crate::OrientationRaw {
+                    x: x.as_vec3().to_array(),
+                    mirror: mirror as f32,
+                };
+            }
+        }
+    }
+    baked
 }
 
 /// What [`drop_coincident`] keeps: the points, their axes and radii where given, and how many went.
@@ -504,7 +525,11 @@ fn bake_with(
             _pad: 0,
         },
         lenses: raw,
-        orientations: crate::orientations(&lenses, equator),
+        orientations: file_orientations(
+            crate::orientations(&lenses, equator),
+            &lenses,
+            imported.as_ref().map_or(&[][..], |i| &i.chosen.lenses[..]),
+        ),
         mesh: LayoutMesh {
             positions: render.positions.iter().map(to_local).collect(),
             normals: render

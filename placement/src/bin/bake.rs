@@ -127,7 +127,8 @@ struct Args {
     /// Write the packing report (JSON) here.
     #[arg(long, value_name = "JSON")]
     report: Option<PathBuf>,
-    /// Write the lenses as CSV id,x,y,z,nx,ny,nz,r (world coordinates) here.
+    /// Write the lenses as CSV id,x,y,z,nx,ny,nz,r,spacing,ox,oy,oz,mirror (world coordinates;
+    /// ox,oy,oz and mirror the rhabdomere pattern's orientation, which --lenses reads back) here.
     #[arg(long, value_name = "CSV")]
     export_csv: Option<PathBuf>,
     /// Write the lenses as a CompoundRay .eye file here (what the insect sees): one ommatidium a line,
@@ -441,12 +442,28 @@ fn run(args: &Args) -> anyhow::Result<()> {
     }
     if let Some(path) = &args.export_csv {
         let layout = &baked.layout;
-        let mut csv = String::from("id,x,y,z,nx,ny,nz,r\n");
-        for (i, l) in layout.lenses().iter().enumerate() {
+        let mut csv = String::from("id,x,y,z,nx,ny,nz,r,spacing,ox,oy,oz,mirror\n");
+        for (i, (l, o)) in layout
+            .lenses()
+            .iter()
+            .zip(layout.orientations())
+            .enumerate()
+        {
             let c = layout.world_center(i);
             csv += &format!(
-                "{i},{},{},{},{},{},{},{}\n",
-                c.x, c.y, c.z, l.axis[0], l.axis[1], l.axis[2], l.radius
+                "{i},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                c.x,
+                c.y,
+                c.z,
+                l.axis[0],
+                l.axis[1],
+                l.axis[2],
+                l.radius,
+                l.spacing,
+                o.x[0],
+                o.x[1],
+                o.x[2],
+                o.mirror
             );
         }
         placement::write_atomically(path, csv.as_bytes())

@@ -15,6 +15,9 @@ pub struct ImportedLens {
     pub radius: Option<f64>,
     /// CompoundRay's acceptance angle (radians) and focal-point offset, if the file gives them.
     pub compound_ray: Option<[f64; 2]>,
+    /// The rhabdomere pattern's x axis (unit) and mirror (±1), if the file gives them (CSV columns
+    /// `ox,oy,oz[,mirror]`, as `bake --export-csv` writes them).
+    pub orientation: Option<(DVec3, f64)>,
     /// The line of the file it was read from (1-based), for error messages.
     pub line: usize,
 }
@@ -143,17 +146,20 @@ fn parse_eye(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
             axis: Some(axis),
             radius: None,
             compound_ray: Some([v[6], v[7]]),
+            orientation: None,
             line: k + 1,
         });
     }
     Ok(lenses)
 }
 
-/// Column positions of x, y, z and the optional nx, ny, nz, r.
+/// Column positions of x, y, z and the optional nx, ny, nz, r, ox, oy, oz, mirror.
 struct Columns {
     position: [usize; 3],
     axis: Option<[usize; 3]>,
     radius: Option<usize>,
+    orientation: Option<[usize; 3]>,
+    mirror: Option<usize>,
     /// How many fields each row has (the header's count; `None` without a header).
     width: Option<usize>,
 }
@@ -194,6 +200,11 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
                 position: [x, y, z],
                 axis,
                 radius: find(&["r", "radius"]),
+                orientation: match [find(&["ox"]), find(&["oy"]), find(&["oz"])] {
+                    [Some(a), Some(b), Some(c)] => Some([a, b, c]),
+                    _ => None,
+                },
+                mirror: find(&["mirror"]),
                 width: Some(fields.len()),
             });
             lines.next();
@@ -210,6 +221,8 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
                     position: [0, 1, 2],
                     axis: (v.len() >= 6).then_some([3, 4, 5]),
                     radius: (v.len() == 7).then_some(6),
+                    orientation: None,
+                    mirror: None,
                     width: None,
                 },
                 n => {
@@ -256,11 +269,37 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
         if cols.radius.is_some() && radius.is_none() {
             return Err(parse_error(path, k + 1, "the radius must be positive"));
         }
+        let orientation = match cols.orientation {
+            Some(o) => {
+                let x = DVec3::new(get(o[0])?, get(o[1])?, get(o[2])?);
+                if !(x.length() > 1e-12) {
+                    return Err(parse_error(
+                        path,
+                        k + 1,
+                        "the orientation (ox,oy,oz) has zero length",
+                    ));
+                }
+                let mirror = match cols.mirror {
+                    Some(m) => get(m)?,
+                    None => 1.0,
+                };
+                if mirror != 1.0 && mirror != -1.0 {
+                    return Err(parse_error(
+                        path,
+                        k + 1,
+                        format!("the mirror is {mirror}; it must be 1 or -1"),
+                    ));
+                }
+                Some((x.normalize(), mirror))
+            }
+            None => None,
+        };
         lenses.push(ImportedLens {
             position,
             axis,
             radius,
             compound_ray: None,
+            orientation,
             line: k + 1,
         });
     }
