@@ -67,7 +67,10 @@ fn bakes_a_layout_with_report_and_csv() {
     assert_eq!(json["lenses"], 800);
     assert_eq!(json["method"], "hex");
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(text.lines().next(), Some("id,x,y,z,nx,ny,nz,r"));
+    assert_eq!(
+        text.lines().next(),
+        Some("id,x,y,z,nx,ny,nz,r,spacing,ox,oy,oz,mirror")
+    );
     assert_eq!(text.lines().count(), 801);
     assert!(stderr(&out).contains("rho"), "a human summary on stderr");
 }
