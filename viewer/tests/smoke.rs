@@ -77,6 +77,48 @@ fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
 }
 
 /// Runs the viewer under Xvfb with `args`, asserting it succeeds.
+/// Runs `command` (a program and its arguments) under `xvfb-run -a` with `xvfb_args` for the
+/// server; returns the program's own exit code, its stdout and its stderr. The code is read from a
+/// line the wrapping shell prints: `xvfb-run` returns its own (5) where cleaning up its temporary
+/// directory fails, which under a loaded CI machine it sometimes does after the program ended.
+fn under_xvfb(
+    xvfb_args: &[&str],
+    command: &[&str],
+    env: &[(&str, &str)],
+) -> (Option<i32>, String, String) {
+    let mut run = Command::new("xvfb-run");
+    run.arg("-a")
+        .args(xvfb_args)
+        .args(["sh", "-c", r#""$@"; echo "exit-code=$?" >&2"#, "sh"])
+        .args(command)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    for (k, v) in env {
+        run.env(k, v);
+    }
+    let out = run
+        .output()
+        .unwrap_or_else(|e| panic!("xvfb-run: {e}; install it (apt-get install xvfb xauth)"));
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let code = stderr
+        .lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("exit-code=")?.trim().parse::<i32>().ok())
+        .or(out.status.code());
+    let stderr: String = stderr
+        .lines()
+        .filter(|l| {
+            !l.starts_with("exit-code=")
+                && !l.starts_with("xvfb-run: error: problem while cleaning up")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    (
+        code,
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr,
+    )
+}
+
 /// Runs the viewer on a virtual display; returns what it printed.
 fn viewer_under_xvfb(args: &[&str]) -> String {
     viewer_under_xvfb_at_scale(args, 1.0)
@@ -84,20 +126,18 @@ fn viewer_under_xvfb(args: &[&str]) -> String {
 
 /// The same on a display of `scale` physical pixels per logical pixel (winit's X11 override).
 fn viewer_under_xvfb_at_scale(args: &[&str], scale: f64) -> String {
-    let run = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 3000x2000x24"])
-        .env("WINIT_X11_SCALE_FACTOR", scale.to_string())
-        .arg(env!("CARGO_BIN_EXE_viewer"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap_or_else(|e| panic!("xvfb-run: {e}; install it (apt-get install xvfb xauth)"));
-    assert!(
-        run.status.success(),
-        "the viewer under Xvfb failed: {}",
-        String::from_utf8_lossy(&run.stderr)
+    let scale = scale.to_string();
+    let command: Vec<&str> = [env!("CARGO_BIN_EXE_viewer")]
+        .into_iter()
+        .chain(args.iter().copied())
+        .collect();
+    let (code, stdout, stderr) = under_xvfb(
+        &["-s", "-screen 0 3000x2000x24"],
+        &command,
+        &[("WINIT_X11_SCALE_FACTOR", &scale)],
     );
-    String::from_utf8_lossy(&run.stdout).into_owned()
+    assert_eq!(code, Some(0), "the viewer under Xvfb failed: {stderr}");
+    stdout
 }
 
 /// The micro-CT fly eye, a closed shell, opened as a new user would (`viewer LEye.stl`): it is
@@ -234,17 +274,21 @@ fn a_mesh_that_fails_to_bake_ends_a_scripted_run_with_one_line_naming_it() {
     let mesh = dir.path().join("broken.obj");
     std::fs::write(&mesh, "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
     let shot = dir.path().join("shot.png");
-    let run = Command::new("xvfb-run")
-        .args(["-a"])
-        .arg(env!("CARGO_BIN_EXE_viewer"))
-        .arg(&mesh)
-        .args(["--frames", "2", "--size", "64", "--screenshot"])
-        .arg(&shot)
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    let (code, _, stderr) = under_xvfb(
+        &[],
+        &[
+            env!("CARGO_BIN_EXE_viewer"),
+            mesh.to_str().unwrap(),
+            "--frames",
+            "2",
+            "--size",
+            "64",
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(code, Some(1), "{stderr}");
     let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
     assert_eq!(errors.len(), 1, "{stderr}");
     assert!(errors[0].contains("broken.obj"), "{stderr}");
@@ -338,13 +382,10 @@ wait $pid"#,
     );
     let dir = tempfile::tempdir().unwrap();
     let err = dir.path().join("stderr");
-    let run = Command::new("xvfb-run")
-        .args(["-a", "sh", "-c", &script])
-        .env("ERR", &err)
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap_or_else(|e| panic!("xvfb-run: {e}; install it (apt-get install xvfb xauth)"));
-    let code = run.status.code();
+    let err_path = err.display().to_string();
+    let (code, stdout, script_stderr) =
+        under_xvfb(&[], &["sh", "-c", &script], &[("ERR", &err_path)]);
+    let run = format!("{stdout}{script_stderr}");
     let stderr = std::fs::read_to_string(&err).unwrap_or_default();
     assert_ne!(
         code,
@@ -416,15 +457,18 @@ fn killing_the_viewers_display_connection_ends_it_in_one_line() {
 
 #[test]
 fn a_gpu_device_lost_mid_session_ends_the_viewer_with_one_line() {
-    let run = Command::new("xvfb-run")
-        .args(["-a"])
-        .arg(env!("CARGO_BIN_EXE_viewer"))
-        .args(["--frames", "30", "--lose-device-at-frame", "5"])
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    let (code, _, stderr) = under_xvfb(
+        &[],
+        &[
+            env!("CARGO_BIN_EXE_viewer"),
+            "--frames",
+            "30",
+            "--lose-device-at-frame",
+            "5",
+        ],
+        &[],
+    );
+    assert_eq!(code, Some(1), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
     assert_eq!(errors.len(), 1, "{stderr}");

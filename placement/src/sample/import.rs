@@ -272,7 +272,7 @@ fn parse_csv(path: &Path, text: &str) -> Result<Vec<ImportedLens>, ImportError> 
         let orientation = match cols.orientation {
             Some(o) => {
                 let x = DVec3::new(get(o[0])?, get(o[1])?, get(o[2])?);
-                if !(x.length() > 1e-12) {
+                if x.length() <= 1e-12 {
                     return Err(parse_error(
                         path,
                         k + 1,
