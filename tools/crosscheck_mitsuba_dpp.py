@@ -36,6 +36,9 @@ for variant in ("scalar_rgb",):
         continue
 from mitsuba import ScalarTransform4f as T  # noqa: E402
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from crosscheck_mitsuba import blocks, luminance  # noqa: E402  (the flat-patch cross-check's metrics)
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 BAKE = ROOT / "target" / "release" / "bake"
 RENDER = ROOT / "target" / "release" / "render"
@@ -125,15 +128,6 @@ def ours(layout: pathlib.Path, tmp: pathlib.Path, *args: str) -> np.ndarray:
                     "--light", "antidromic", *args], check=True, capture_output=True)
     srgb = np.array(mi.Bitmap(str(png)), dtype=np.float64)[:, :, :3] / 255.0
     return np.where(srgb <= 0.04045, srgb / 12.92, ((srgb + 0.055) / 1.055) ** 2.4)
-
-
-def luminance(rgb: np.ndarray) -> np.ndarray:
-    return rgb @ np.array([0.2126, 0.7152, 0.0722])
-
-
-def blocks(lum: np.ndarray, n: int = 8) -> np.ndarray:
-    h, w = lum.shape
-    return lum[: h // n * n, : w // n * n].reshape(h // n, n, w // n, n).mean(axis=(1, 3))
 
 
 def main() -> None:

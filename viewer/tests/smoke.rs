@@ -77,6 +77,44 @@ fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
 }
 
 /// Runs the viewer under Xvfb with `args`, asserting it succeeds.
+/// Runs the `command` the viewer printed in a shell from `dir`, the binaries beside the viewer's
+/// first on the PATH, and checks that the `view.png` it writes is the viewer's `shot` (within one
+/// level on average); returns what it printed on stderr.
+fn run_printed_command(command: &str, dir: &Path, shot: &Path) -> String {
+    let bin = Path::new(env!("CARGO_BIN_EXE_viewer")).parent().unwrap();
+    for tool in ["bake", "render"] {
+        assert!(
+            bin.join(tool).exists(),
+            "{tool} is not built beside the viewer (cargo build --workspace)"
+        );
+    }
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let run = Command::new("sh")
+        .args(["-c", command])
+        .current_dir(dir)
+        .env("PATH", path)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr).into_owned();
+    assert!(run.status.success(), "{command}: {stderr}");
+    let (drawn, shown) = (
+        image::open(dir.join("view.png")).unwrap().to_rgba8(),
+        image::open(shot).unwrap().to_rgba8(),
+    );
+    assert_eq!(drawn.dimensions(), shown.dimensions());
+    let diff = mean_difference(drawn.as_raw(), shown.as_raw());
+    assert!(
+        diff < 1.0,
+        "render of the printed command differs from the viewer by {diff:.3} levels"
+    );
+    stderr
+}
+
 /// Runs `command` (a program and its arguments) under `xvfb-run -a` with `xvfb_args` for the
 /// server; returns the program's own exit code, its stdout and its stderr. The code is read from a
 /// line the wrapping shell prints: `xvfb-run` returns its own (5) where cleaning up its temporary
@@ -167,39 +205,8 @@ fn a_baked_micro_ct_eye_prints_a_bake_and_render_command_that_runs() {
         command.starts_with("bake ") && command.contains(" && render LEye.lens "),
         "{command}"
     );
-    // The binaries sit beside the viewer's; the command runs in a shell from a fresh folder.
-    let bin = Path::new(env!("CARGO_BIN_EXE_viewer")).parent().unwrap();
-    for tool in ["bake", "render"] {
-        assert!(
-            bin.join(tool).exists(),
-            "{tool} is not built beside the viewer (cargo build --workspace)"
-        );
-    }
-    let path = format!(
-        "{}:{}",
-        bin.display(),
-        std::env::var("PATH").unwrap_or_default()
-    );
-    let run = Command::new("sh")
-        .args(["-c", &command])
-        .current_dir(dir.path())
-        .env("PATH", path)
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(run.status.success(), "{command}: {stderr}");
+    let stderr = run_printed_command(&command, dir.path(), &shot);
     assert!(stderr.contains("kept its outer side"), "{stderr}");
-    let (drawn, shown) = (
-        image::open(dir.path().join("view.png")).unwrap().to_rgba8(),
-        image::open(&shot).unwrap().to_rgba8(),
-    );
-    assert_eq!(drawn.dimensions(), shown.dimensions());
-    let diff = mean_difference(drawn.as_raw(), shown.as_raw());
-    assert!(
-        diff < 1.0,
-        "render of the printed command differs from the viewer by {diff:.3} levels"
-    );
 }
 
 #[test]
@@ -538,28 +545,5 @@ fn the_viewer_as_a_microscope_shows_the_deep_pseudopupil_and_prints_its_render_c
         mean(true),
         mean(false)
     );
-    let bin = Path::new(env!("CARGO_BIN_EXE_viewer")).parent().unwrap();
-    let run = Command::new(bin.join("render"))
-        .args(
-            command
-                .split_whitespace()
-                .skip(1)
-                .map(|w| w.trim_matches('\'')),
-        )
-        .current_dir(dir.path())
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{command}: {}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let drawn = image::open(dir.path().join("view.png")).unwrap().to_rgba8();
-    let shown = image::open(&shot).unwrap().to_rgba8();
-    let diff = mean_difference(drawn.as_raw(), shown.as_raw());
-    assert!(
-        diff < 1.0,
-        "render of the printed command differs by {diff:.3} levels"
-    );
+    run_printed_command(&command, dir.path(), &shot);
 }
