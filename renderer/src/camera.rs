@@ -238,11 +238,16 @@ impl PixelRays {
     /// Sample `i`'s ray through pixel position (x, y): the pinhole ray, or with a thin lens the
     /// ray from aperture point `i` through where the pinhole ray meets the focus plane.
     pub fn sample_at(&self, x: f64, y: f64, i: u32) -> (DVec3, DVec3) {
+        self.through(x, y, aperture_offset(i))
+    }
+
+    /// The ray through pixel position (x, y) from aperture point (u, v) (on the unit disk; the
+    /// pinhole ray without a thin lens).
+    pub fn through(&self, x: f64, y: f64, (u, v): (f64, f64)) -> (DVec3, DVec3) {
         let dir = self.dir(x, y);
         let Some(lens) = self.thin_lens else {
             return (self.eye, dir);
         };
-        let (u, v) = aperture_offset(i);
         let start = (self.right * u + self.up * v) * lens.radius;
         let focused = dir * (lens.focus / dir.dot(self.forward));
         (self.eye + start, (focused - start).normalize())

@@ -273,6 +273,7 @@ pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<F
         gpu_seconds,
         passes,
         readback_seconds,
+        convergence: None,
     })
 }
 

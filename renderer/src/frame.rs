@@ -37,6 +37,26 @@ pub struct Frame {
     /// Wall time from the GPU going idle to the pixels in memory: mapping the colour and info
     /// targets' copies and taking out their row padding (0 for the CPU tracer).
     pub readback_seconds: f64,
+    /// How the CPU tracer's sampling to a target error ended (`None` for a fixed count of samples
+    /// and on the GPU).
+    pub convergence: Option<Convergence>,
+}
+
+/// Where the CPU tracer's sampling to a target error stopped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Convergence {
+    /// The error it sampled down to.
+    pub target_error: f64,
+    /// Its estimate of the image's mean absolute error of linear luminance over the eye, from the
+    /// difference of two independent half images.
+    pub estimated_error: f64,
+    /// Samples a pixel: mean over the eye's pixels, and most in one pixel.
+    pub mean_spp: f64,
+    pub max_spp: u32,
+    /// Rounds of sampling it took.
+    pub rounds: u32,
+    /// Whether the estimate reached the target (else pixels stopped at the most samples allowed).
+    pub reached: bool,
 }
 
 /// GPU seconds of each pass of a frame, from timestamp queries around each.

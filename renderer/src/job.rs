@@ -126,6 +126,9 @@ pub enum JobError {
     /// The CPU tracer asked for the UV-grid method, which only the GPU draws.
     #[error("the CPU tracer traces the baked lenses; the UV-grid method is a GPU baseline only")]
     CpuUvGrid,
+    /// A target error asked of the GPU, which renders a fixed count of samples.
+    #[error("a target error is the CPU tracer's: the GPU renders a fixed count of samples (--spp)")]
+    GpuTargetError,
     #[error(transparent)]
     Output(#[from] OutputError),
 }
@@ -209,6 +212,9 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         }
         Ok(camera.with_thin_lens(Some(lens)))
     };
+    if job.quality.backend == Backend::Gpu && job.quality.target_error.is_some() {
+        return Err(JobError::GpuTargetError);
+    }
     let start = camera;
     let camera = focused(start)?;
     let name = job.layout.display().to_string();
@@ -311,8 +317,11 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "max_events": quality.max_events,
             "spp": quality.spp,
             "fresnel": quality.fresnel,
+            "target_error": quality.target_error,
+            "max_spp": quality.max_spp,
             "path_depth": quality.path_depth,
             "min_weight": quality.min_weight,
+            "split_weight": quality.split_weight,
             "shortcuts": quality.shortcuts,
             "neighbour_rhabdoms": quality.neighbour_rhabdoms,
             "traced_reflections": quality.traced_reflections,
@@ -325,6 +334,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
                 "focus": l.focus, "aperture_radius": l.radius, "na": l.na(),
             })),
         },
+        // Where the CPU tracer's sampling to a target error stopped (null for a fixed count).
+        "convergence": frame.convergence.map(|c| serde_json::json!({
+            "target_error": c.target_error,
+            "estimated_error": c.estimated_error,
+            "mean_spp": c.mean_spp,
+            "max_spp": c.max_spp,
+            "rounds": c.rounds,
+            "reached": c.reached,
+        })),
         "mean_sphere_tests_per_pixel": tests.spheres,
         // Of those, the tests on the camera rays' paths (the first lens found and neighbouring
         // lenses followed), without the first lens's traced reflections.

@@ -117,7 +117,7 @@ pub use color::{decode_srgb, encode_srgb, linear_luminance, luminance};
 pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
 pub use facets::FACETS_WGSL;
-pub use frame::{Frame, PassSeconds, NO_LENS};
+pub use frame::{Convergence, Frame, PassSeconds, NO_LENS};
 pub use gpu::{Gpu, RenderError};
 pub use hashed::{
     globals, HashedRenderer, LayoutFrame, UploadedLayout, View, HASHED_WGSL, MAX_CELL_LENSES,
@@ -126,8 +126,8 @@ pub use job::{run, Aperture, Focus, FocusAt, JobError, JobSummary, Method, Rende
 pub use neighbours::{neighbour_lists, NEIGHBOUR_REACH, NEIGHBOUR_SLOTS};
 pub use optics::Optics;
 pub use output::{write_file, write_png, OutputError};
-pub use quality::{Backend, Preset, Quality, Stages};
-pub use sampling::{aperture_offset, sample_offset};
+pub use quality::{Backend, Preset, Quality, Stages, DEFAULT_TARGET_ERROR};
+pub use sampling::{aperture_offset, sample_offset, shifted_halton};
 pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};
 pub use seam_image::{
     image_seam_score, pixels_per_spacing, FacetJumps, ImageFeatures, ImageSeamOptions, SeamView,

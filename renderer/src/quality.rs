@@ -22,7 +22,9 @@ pub enum Preset {
     Balanced,
     /// As balanced with up to 8 events, both first-lens reflections traced, 8 samples a pixel.
     High,
-    /// The CPU reference tracer: full Fresnel splitting to depth 16, 16 samples a pixel.
+    /// The CPU reference tracer: Fresnel branches to depth 16 (split while a path carries much
+    /// light, chosen at random below), samples spent until the estimated error is at most
+    /// [`DEFAULT_TARGET_ERROR`].
     Exact,
 }
 
@@ -57,10 +59,20 @@ impl Preset {
                 q.traced_reflections = 2;
                 q
             }
-            Preset::Exact => q.with_backend(Backend::Cpu).with_spp(16),
+            Preset::Exact => q
+                .with_backend(Backend::Cpu)
+                .with_spp(16)
+                .with_target_error(Some(DEFAULT_TARGET_ERROR)),
         }
     }
 }
+
+/// The exact preset's target: the mean absolute error of linear luminance over the eye that the
+/// CPU tracer samples down to. A quarter of `high`'s budget (0.02), so that the reference's own
+/// error is small against every preset it measures.
+///
+/// Default value for [`Preset::Exact`]: `0.004`.
+pub const DEFAULT_TARGET_ERROR: f64 = 0.004;
 
 /// The speed–accuracy knobs of one render.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,10 +84,21 @@ pub struct Quality {
     ///
     /// Default value: `4`.
     pub max_events: u32,
-    /// Camera samples per pixel (stratified, sample 0 at the pixel centre; see `sampling`).
+    /// Camera samples per pixel (stratified, sample 0 at the pixel centre; see `sampling`). With
+    /// a [`Quality::target_error`], the CPU tracer's first round instead.
     ///
     /// Default value: `1`.
     pub spp: u32,
+    /// CPU: sample each pixel until the image's estimated error is at most this (mean absolute
+    /// error of linear luminance over the eye, estimated from two independent half images; see
+    /// `cpu::adaptive`), instead of a fixed [`Quality::spp`]; `None` for the fixed count.
+    ///
+    /// Default value: `None` ([`Preset::Exact`]: [`DEFAULT_TARGET_ERROR`]).
+    pub target_error: Option<f64>,
+    /// CPU, with a target error: most samples any pixel takes.
+    ///
+    /// Default value: `1024`.
+    pub max_spp: u32,
     /// Whether Fresnel reflection at each interface is modelled (the GPU mixes in the environment
     /// seen in the reflection; the CPU traces the reflected ray).
     ///
@@ -105,6 +128,15 @@ pub struct Quality {
     ///
     /// Default value: `1e-4`.
     pub min_weight: f64,
+    /// CPU: a path carrying at least this fraction of its sample's light follows both branches of
+    /// a Fresnel event; below it, one branch is chosen at random by its Fresnel weight (unbiased:
+    /// the mean over samples is the split image). 0 splits at every event (a Whitted tree, no
+    /// noise but exponential cost), above 1 never (one path a sample, as a path tracer). The
+    /// default splits the camera ray's first events, where nearly all the light is, and follows
+    /// the weak branches beyond as single paths.
+    ///
+    /// Default value: `0.1`.
+    pub split_weight: f64,
     /// GPU: skip the stages a scene does not need (see the crate docs, "Model only what a scene
     /// requires").
     ///
@@ -125,8 +157,11 @@ impl Quality {
         fresnel: true,
         neighbour_rhabdoms: true,
         traced_reflections: 1,
+        target_error: None,
+        max_spp: 1024,
         path_depth: 16,
         min_weight: 1e-4,
+        split_weight: 0.1,
         shortcuts: true,
         facet_pixels: 24.0,
     };
@@ -139,8 +174,18 @@ impl Quality {
         self.max_events = max_events;
         self
     }
+    /// A fixed count of samples a pixel (it clears [`Quality::target_error`]).
     pub fn with_spp(mut self, spp: u32) -> Self {
         self.spp = spp;
+        self.target_error = None;
+        self
+    }
+    pub fn with_target_error(mut self, target_error: Option<f64>) -> Self {
+        self.target_error = target_error;
+        self
+    }
+    pub fn with_split_weight(mut self, split_weight: f64) -> Self {
+        self.split_weight = split_weight;
         self
     }
     pub fn with_fresnel(mut self, fresnel: bool) -> Self {

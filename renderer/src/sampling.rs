@@ -27,8 +27,30 @@ fn radical_inverse(mut i: u32, base: u32) -> f64 {
 /// fourth dimensions, mapped onto the disk by Shirley and Chiu's concentric map (which keeps their
 /// stratification and areas).
 pub fn aperture_offset(i: u32) -> (f64, f64) {
-    let a = 2.0 * (radical_inverse(i, 3) + 0.5).fract() - 1.0;
-    let b = 2.0 * (radical_inverse(i, 5) + 0.5).fract() - 1.0;
+    concentric(
+        (radical_inverse(i, 3) + 0.5).fract(),
+        (radical_inverse(i, 5) + 0.5).fract(),
+    )
+}
+
+/// Sample `k` of one randomised estimator (the CPU tracer's sampling to a target error): the
+/// Halton point `k` in bases 2 and 3 in the pixel and 5 and 7 on the aperture, every coordinate
+/// shifted by `shift` modulo 1 (a Cranley–Patterson rotation). The sequence is progressive (any
+/// first `n` points are well spread, so a pixel can take more samples later), each rotated
+/// estimator is unbiased, and two with independent shifts are independent: their difference
+/// measures their error honestly. Returns the offset in [0, 1)² from the pixel's corner and the
+/// position on the unit aperture.
+pub fn shifted_halton(k: u32, shift: [f64; 4]) -> ((f64, f64), (f64, f64)) {
+    let d = |base, s: f64| (radical_inverse(k, base) + s).fract();
+    (
+        (d(2, shift[0]), d(3, shift[1])),
+        concentric(d(5, shift[2]), d(7, shift[3])),
+    )
+}
+
+/// Shirley and Chiu's concentric map from the unit square onto the unit disk.
+fn concentric(u: f64, v: f64) -> (f64, f64) {
+    let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
     let quarter = std::f64::consts::FRAC_PI_4;
     let (r, phi) = if a == 0.0 && b == 0.0 {
         return (0.0, 0.0);

@@ -28,6 +28,7 @@ fn frame(size: u32, id_at: impl Fn(u32, u32) -> u32) -> Frame {
         gpu_seconds: 0.0,
         passes: None,
         readback_seconds: 0.0,
+        convergence: None,
     }
 }
 

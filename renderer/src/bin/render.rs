@@ -7,8 +7,8 @@ use renderer::{
     optics::{Light, RhabdomPattern},
     parse,
     sweep::Sweep,
-    Aperture, Backend, Camera, Focus, FocusAt, JobError, Method, Optics, Preset, RenderError,
-    RenderJob, ThinLens,
+    Aperture, Backend, Camera, Focus, FocusAt, JobError, Method, Optics, Preset, Quality,
+    RenderError, RenderJob, ThinLens,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -79,9 +79,23 @@ struct Args {
     /// Most sphere entries per ray on the GPU (1: first sphere only) [default: the preset's].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     max_events: Option<u32>,
-    /// Camera samples per pixel [default: the preset's].
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    /// Camera samples per pixel, a fixed count [default: the preset's; exact samples to
+    /// --target-error instead].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256), conflicts_with = "target_error")]
     spp: Option<u32>,
+    /// CPU backend: sample each pixel until the image's estimated mean error of linear luminance
+    /// over the eye is at most this (estimated from two independent half images; in the report)
+    /// [default with --preset exact: 0.004].
+    #[arg(long, value_name = "E", value_parser = parse_positive)]
+    target_error: Option<f64>,
+    /// CPU backend with a target error: most samples one pixel may take [default: 1024].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=65536))]
+    max_spp: Option<u32>,
+    /// CPU backend: a path carrying at least this fraction of its sample's light follows both
+    /// branches of a Fresnel event, one chosen at random below it (0: always both, a noiseless
+    /// Whitted tree; above 1: never, one path a sample) [default: 0.1].
+    #[arg(long, value_name = "W", value_parser = parse_non_negative)]
+    split_weight: Option<f64>,
     /// Fresnel reflection at the lens surfaces: on or off [default: the preset's].
     #[arg(long, value_parser = ["on", "off"])]
     fresnel: Option<String>,
@@ -132,6 +146,20 @@ struct Args {
     /// (NA = sin(atan(1 / 2N))).
     #[arg(long, value_name = "N")]
     f_number: Option<f64>,
+}
+
+fn parse_positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!("'{text}': expected a number > 0")),
+    }
+}
+
+fn parse_non_negative(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v >= 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!("'{text}': expected a number >= 0")),
+    }
 }
 
 fn parse_rhabdom(text: &str) -> Result<(RhabdomPattern, f64), String> {
@@ -209,13 +237,27 @@ fn main() -> ExitCode {
     } else {
         quality.spp
     };
-    quality.spp = args.spp.unwrap_or(preset_spp);
+    quality.spp = preset_spp;
+    if let Some(spp) = args.spp {
+        quality = quality.with_spp(spp);
+    }
+    quality.target_error = args.target_error.or(quality.target_error);
+    quality.max_spp = args.max_spp.unwrap_or(quality.max_spp);
+    quality.split_weight = args.split_weight.unwrap_or(quality.split_weight);
     quality.fresnel = args.fresnel.map_or(quality.fresnel, |f| f == "on");
     quality.path_depth = args.path_depth.unwrap_or(quality.path_depth);
     quality.shortcuts &= !args.no_shortcuts;
-    // Say so when the CPU tracer was asked for something less than the reference.
-    let reference_settings_changed =
-        quality.backend == Backend::Cpu && quality != Preset::Exact.quality();
+    // Say so when the CPU tracer was asked for something less than the reference: a fixed count,
+    // or other knobs than exact's (its target and sample counts may change).
+    let exact = Preset::Exact.quality();
+    let reference_settings_changed = quality.backend == Backend::Cpu
+        && (quality.target_error.is_none()
+            || Quality {
+                spp: exact.spp,
+                target_error: exact.target_error,
+                max_spp: exact.max_spp,
+                ..quality
+            } != exact);
     let job = RenderJob {
         layout: args.layout,
         output: args.output.clone(),
@@ -280,9 +322,26 @@ fn main() -> ExitCode {
             );
             if reference_settings_changed {
                 eprintln!(
-                    "note: the CPU tracer drew {} sample(s) a pixel to path depth {} at these \
-                     settings: not the exact reference, which --preset exact alone draws",
-                    quality.spp, quality.path_depth
+                    "note: the CPU tracer drew {} at path depth {}: not the exact reference, \
+                     which --preset exact alone draws",
+                    match quality.target_error {
+                        Some(e) => format!("to a target error of {e}"),
+                        None => format!("{} sample(s) a pixel", quality.spp),
+                    },
+                    quality.path_depth
+                );
+            }
+            let c = &summary.report["convergence"];
+            if let (Some(estimated), Some(spp)) =
+                (c["estimated_error"].as_f64(), c["mean_spp"].as_f64())
+            {
+                eprintln!(
+                    "sampled to an estimated error of {estimated:.4} (target {}{}): {spp:.1} \
+                     samples a pixel on the eye, at most {}, in {} rounds",
+                    c["target_error"],
+                    if c["reached"] == true { "" } else { ", not reached: --max-spp stopped it" },
+                    c["max_spp"],
+                    c["rounds"]
                 );
             }
             let bench = &summary.report["bench"];
@@ -311,6 +370,7 @@ fn main() -> ExitCode {
                 JobError::Render(RenderError::NoAdapter(_)) => NO_ADAPTER_HINT,
                 JobError::CameraOnTarget { .. } => " (--look-from, --look-at)",
                 JobError::CpuUvGrid => " (--backend cpu, --method uv-grid)",
+                JobError::GpuTargetError => " (--target-error, --backend cpu)",
                 JobError::UvGridModel { .. } => " (--method uv-grid)",
                 JobError::FocusOffEye { .. } => {
                     " (--focus-depth; --focus DIST focuses by distance)"
@@ -327,6 +387,7 @@ fn main() -> ExitCode {
                     | JobError::Environment { .. }
                     | JobError::CameraOnTarget { .. }
                     | JobError::CpuUvGrid
+                    | JobError::GpuTargetError
                     | JobError::UvGridModel { .. }
                     | JobError::FocusOffEye { .. }
                     | JobError::BadFocus { .. }

@@ -8,13 +8,16 @@
 //! - overlapping spheres are one glass body: a ray crossing from one into another is not refracted;
 //! - the pigment layer is a surface (the envelope offset inward by `D` lens radii, as triangles in
 //!   a second BVH), not one plane per lens, and rays through the gaps between lenses meet it too;
-//! - Fresnel splitting is followed on both branches, reflected and transmitted, at every interface,
-//!   to [`Quality::path_depth`] events or until a branch's weight falls below
-//!   [`Quality::min_weight`];
-//! - every camera sample of [`Quality::spp`] is traced, with the GPU's stratified pattern (and, with
-//!   a thin lens, the GPU's aperture samples).
+//! - Fresnel reflection and transmission are both followed at every interface, to
+//!   [`Quality::path_depth`] events: split while a path carries at least
+//!   [`Quality::split_weight`] of its sample's light, one branch chosen at random below that;
+//! - a fixed [`Quality::spp`] traces every sample with the GPU's stratified pattern (and, with a
+//!   thin lens, the GPU's aperture samples); a [`Quality::target_error`] samples each pixel until
+//!   the image's estimated error is that small (`adaptive`).
 
+mod adaptive;
 mod bvh;
+mod rng;
 mod scene;
 mod trace;
 
@@ -26,6 +29,7 @@ use crate::quality::Quality;
 use glam::DVec3;
 use placement::LensLayout;
 use rayon::prelude::*;
+use rng::Rng;
 use scene::Scene;
 
 /// The reference tracer's scene for one layout and optics; build once, render many views.
@@ -76,7 +80,9 @@ impl CpuRenderer {
     }
 
     /// Renders from `camera` (world coordinates; `origin` is the layout's) into a frame whose
-    /// `gpu_seconds` is the wall time of the trace.
+    /// `gpu_seconds` is the wall time of the trace: a fixed [`Quality::spp`], or with a
+    /// [`Quality::target_error`] until the estimated error is that small (the frame's
+    /// `convergence` says where it stopped).
     pub fn render(
         &self,
         origin: DVec3,
@@ -87,35 +93,48 @@ impl CpuRenderer {
     ) -> Frame {
         let start = std::time::Instant::now();
         let rays = camera.pixel_rays(origin, width, height);
-        let rows: Vec<Vec<Pixel>> = (0..height)
-            .into_par_iter()
-            .map(|y| {
-                (0..width)
-                    .map(|x| self.pixel(&rays, quality, x, y))
-                    .collect()
-            })
-            .collect();
-        let pixels = rows.into_iter().flatten();
+        let (pixels, convergence) = match quality.target_error {
+            Some(target) => {
+                let (pixels, convergence) =
+                    adaptive::render(&self.tracer(quality), &rays, target, width, height);
+                (pixels, Some(convergence))
+            }
+            None => {
+                let rows: Vec<Vec<Pixel>> = (0..height)
+                    .into_par_iter()
+                    .map(|y| {
+                        (0..width)
+                            .map(|x| self.pixel(&rays, quality, x, y))
+                            .collect()
+                    })
+                    .collect();
+                (rows.into_iter().flatten().collect(), None)
+            }
+        };
         let mut frame = Frame {
             width,
             height,
-            rgba: Vec::with_capacity(4 * (width * height) as usize),
-            lens_ids: Vec::with_capacity((width * height) as usize),
+            rgba: Vec::with_capacity(4 * pixels.len()),
+            lens_ids: Vec::with_capacity(pixels.len()),
             facets: Vec::new(),
-            tests: Vec::with_capacity((width * height) as usize),
+            tests: Vec::with_capacity(pixels.len()),
             walk_tests: Vec::new(),
-            disk_tests: vec![0; (width * height) as usize],
+            disk_tests: vec![0; pixels.len()],
             non_finite_pixels: 0,
             timestamps: false,
             gpu_seconds: 0.0,
             passes: None,
             readback_seconds: 0.0,
+            convergence,
         };
         for p in pixels {
-            frame.rgba.extend(p.rgba);
+            let c = p.color;
+            frame
+                .rgba
+                .extend([encode_srgb(c.x), encode_srgb(c.y), encode_srgb(c.z), 255]);
             frame.lens_ids.push(p.first);
             frame.tests.push(p.tests);
-            frame.non_finite_pixels += !p.finite as usize;
+            frame.non_finite_pixels += !c.is_finite() as usize;
         }
         // The reference tracer has no hash walk: every test counts as walking.
         frame.walk_tests = frame.tests.clone();
@@ -124,39 +143,42 @@ impl CpuRenderer {
         frame
     }
 
-    /// One pixel: every sample of `quality.spp` averaged (samples off the eye see the background).
-    fn pixel(&self, rays: &PixelRays, quality: &Quality, x: u32, y: u32) -> Pixel {
-        let optics = &self.optics;
-        let tracer = trace::Tracer {
+    fn tracer<'a>(&'a self, quality: &'a Quality) -> trace::Tracer<'a> {
+        trace::Tracer {
             scene: &self.scene,
-            optics,
+            optics: &self.optics,
             quality,
-        };
-        let background = DVec3::from(optics.background.map(f64::from));
+        }
+    }
+
+    /// One pixel at a fixed count: every sample of `quality.spp` averaged (samples off the eye
+    /// see the background).
+    fn pixel(&self, rays: &PixelRays, quality: &Quality, x: u32, y: u32) -> Pixel {
+        let tracer = self.tracer(quality);
+        let background = DVec3::from(self.optics.background.map(f64::from));
         let spp = quality.spp.max(1);
         let (mut sum, mut first, mut tests) = (DVec3::ZERO, NO_LENS, 0);
         for i in 0..spp {
             let (origin, dir) = rays.sample(x, y, i, spp);
-            let s = tracer.camera(origin, dir);
+            let rng = Rng::new(&[x as u64, y as u64, i as u64]);
+            let s = tracer.camera(origin, dir, rng);
             sum += if s.on_eye { s.color } else { background };
             tests += s.tests;
             if i == 0 {
                 first = s.first.unwrap_or(NO_LENS);
             }
         }
-        let c = sum / spp as f64;
         Pixel {
-            rgba: [encode_srgb(c.x), encode_srgb(c.y), encode_srgb(c.z), 255],
-            finite: c.is_finite(),
+            color: sum / spp as f64,
             first,
             tests,
         }
     }
 }
 
+/// One traced pixel: its linear colour, the first lens its centre ray entered, the tests made.
 struct Pixel {
-    rgba: [u8; 4],
-    finite: bool,
+    color: DVec3,
     first: u32,
     tests: u32,
 }

@@ -1,7 +1,10 @@
-//! The reference tracer's light transport: Whitted-style splitting at every glass interface
-//! (Fresnel reflection and transmission both followed), total internal reflection, overlapping
-//! spheres as one glass body, the pigment layer as a surface with rhabdom disks.
+//! The reference tracer's light transport: at every glass interface Fresnel reflection and
+//! transmission, both followed while the path carries at least [`Quality::split_weight`] of the
+//! sample's light and one of them chosen at random by its Fresnel weight below it; total internal
+//! reflection; overlapping spheres as one glass body; the pigment layer as a surface with rhabdom
+//! disks.
 
+use super::rng::Rng;
 use super::scene::Scene;
 use crate::optics::{fresnel, reflect, refract, sphere_entry, sphere_exit, Optics};
 use crate::quality::Quality;
@@ -46,6 +49,12 @@ pub(crate) struct Tracer<'a> {
     pub quality: &'a Quality,
 }
 
+/// What a path carries besides its light: the sphere tests it made and its random numbers.
+pub(crate) struct PathState {
+    pub tests: u32,
+    pub rng: Rng,
+}
+
 enum Surface {
     Lens(u32),
     Pigment,
@@ -63,7 +72,7 @@ impl Tracer<'_> {
         origin: DVec3,
         dir: DVec3,
         skip: Option<u32>,
-        tests: &mut u32,
+        state: &mut PathState,
     ) -> Option<(f64, Surface)> {
         let scene = self.scene;
         let eps = self.eps();
@@ -71,7 +80,7 @@ impl Tracer<'_> {
             if Some(i) == skip {
                 return None;
             }
-            *tests += 1;
+            state.tests += 1;
             let s = &scene.spheres[i as usize];
             sphere_entry(origin, dir, s.center, s.radius, eps)
         });
@@ -103,19 +112,35 @@ impl Tracer<'_> {
         skip: Option<u32>,
         depth: u32,
         weight: f64,
-        tests: &mut u32,
+        state: &mut PathState,
     ) -> DVec3 {
-        match self.nearest(origin, dir, skip, tests) {
+        match self.nearest(origin, dir, skip, state) {
             None => super::environment(self.optics, dir),
             Some((t, Surface::Pigment)) => self.pigment_color(origin + dir * t),
             Some((t, Surface::Lens(i))) => {
-                self.enter(i, origin + dir * t, dir, depth, weight, tests)
+                self.enter(i, origin + dir * t, dir, depth, weight, state)
             }
         }
     }
 
     fn stop(&self, depth: u32, weight: f64) -> bool {
         depth >= self.quality.path_depth || weight < self.quality.min_weight
+    }
+
+    /// The factors of the reflected and the transmitted branch at a Fresnel event of reflectance
+    /// `r` on a path of `weight`: both branches, `(r, 1 − r)`, on a path carrying at least
+    /// `split_weight`; below it one branch, reflection with probability `r`, at factor 1 (its
+    /// expected colour is the split one's, so the image is unbiased), and the other at 0.
+    fn branches(&self, r: f64, weight: f64, state: &mut PathState) -> (f64, f64) {
+        if r <= 0.0 {
+            (0.0, 1.0)
+        } else if weight >= self.quality.split_weight {
+            (r, 1.0 - r)
+        } else if state.rng.next_f64() < r {
+            (1.0, 0.0)
+        } else {
+            (0.0, 1.0)
+        }
     }
 
     /// A ray meeting lens `i` from outside at `p`: reflected part and refracted part.
@@ -126,7 +151,7 @@ impl Tracer<'_> {
         dir: DVec3,
         depth: u32,
         weight: f64,
-        tests: &mut u32,
+        state: &mut PathState,
     ) -> DVec3 {
         if self.stop(depth, weight) {
             return DVec3::ZERO;
@@ -139,13 +164,19 @@ impl Tracer<'_> {
         } else {
             0.0
         };
+        let (reflected, transmitted) = self.branches(r, weight, state);
         let mut color = DVec3::ZERO;
-        if r > 0.0 {
-            color += r * self.outside(p, reflect(dir, n), Some(i), depth + 1, weight * r, tests);
+        if reflected > 0.0 {
+            let w = weight * reflected;
+            color += reflected * self.outside(p, reflect(dir, n), Some(i), depth + 1, w, state);
         }
-        // At grazing entry the refracted ray may come out tangent; it then leaves at once.
-        let inward = refract(dir, n, 1.0 / ior).unwrap_or(dir);
-        color + (1.0 - r) * self.inside(i, p, inward, depth + 1, weight * (1.0 - r), tests)
+        if transmitted > 0.0 {
+            // At grazing entry the refracted ray may come out tangent; it then leaves at once.
+            let inward = refract(dir, n, 1.0 / ior).unwrap_or(dir);
+            let w = weight * transmitted;
+            color += transmitted * self.inside(i, p, inward, depth + 1, w, state);
+        }
+        color
     }
 
     /// A ray inside the glass body, in sphere `i`, at `p`.
@@ -156,7 +187,7 @@ impl Tracer<'_> {
         mut dir: DVec3,
         mut depth: u32,
         weight: f64,
-        tests: &mut u32,
+        state: &mut PathState,
     ) -> DVec3 {
         let ior = self.optics.ior;
         // Each pass either crosses into an overlapping sphere, reflects totally, or returns.
@@ -182,11 +213,23 @@ impl Tracer<'_> {
                     } else {
                         0.0
                     };
-                    let mut color = (1.0 - r)
-                        * self.outside(q, out, Some(i), depth + 1, weight * (1.0 - r), tests);
-                    if r > 0.0 {
-                        color +=
-                            r * self.inside(i, q, reflect(dir, m), depth + 1, weight * r, tests);
+                    let (reflected, transmitted) = self.branches(r, weight, state);
+                    if transmitted == 1.0 {
+                        // One branch: go on in this loop rather than recurse.
+                        return self.outside(q, out, Some(i), depth + 1, weight, state);
+                    }
+                    let mut color = DVec3::ZERO;
+                    if transmitted > 0.0 {
+                        let w = weight * transmitted;
+                        color += transmitted * self.outside(q, out, Some(i), depth + 1, w, state);
+                    }
+                    if reflected == 1.0 {
+                        (p, dir, depth) = (q, reflect(dir, m), depth + 1);
+                        continue;
+                    }
+                    if reflected > 0.0 {
+                        let w = weight * reflected;
+                        color += reflected * self.inside(i, q, reflect(dir, m), depth + 1, w, state);
                     }
                     return color;
                 }
@@ -195,10 +238,22 @@ impl Tracer<'_> {
         DVec3::ZERO
     }
 
-    /// One camera ray.
-    pub fn camera(&self, origin: DVec3, dir: DVec3) -> Sample {
-        let mut tests = 0;
-        let (color, first, on_eye) = match self.nearest(origin, dir, None, &mut tests) {
+    /// The lens a ray enters first, if it meets one before the pigment layer.
+    pub fn first_lens(&self, origin: DVec3, dir: DVec3) -> Option<u32> {
+        let mut state = PathState {
+            tests: 0,
+            rng: Rng::new(&[]),
+        };
+        match self.nearest(origin, dir, None, &mut state) {
+            Some((_, Surface::Lens(i))) => Some(i),
+            _ => None,
+        }
+    }
+
+    /// One camera ray, its random choices drawn from `rng`.
+    pub fn camera(&self, origin: DVec3, dir: DVec3, rng: Rng) -> Sample {
+        let mut state = PathState { tests: 0, rng };
+        let (color, first, on_eye) = match self.nearest(origin, dir, None, &mut state) {
             None => (
                 DVec3::from(self.optics.background.map(f64::from)),
                 None,
@@ -206,7 +261,7 @@ impl Tracer<'_> {
             ),
             Some((t, Surface::Pigment)) => (self.pigment_color(origin + dir * t), None, true),
             Some((t, Surface::Lens(i))) => (
-                self.enter(i, origin + dir * t, dir, 0, 1.0, &mut tests),
+                self.enter(i, origin + dir * t, dir, 0, 1.0, &mut state),
                 Some(i),
                 true,
             ),
@@ -215,7 +270,7 @@ impl Tracer<'_> {
             color,
             first,
             on_eye,
-            tests,
+            tests: state.tests,
         }
     }
 }
