@@ -72,6 +72,19 @@ def rotation_to(axis) -> np.ndarray:
     return np.eye(3) + k + k @ k / (1 + c)
 
 
+def layer_depths(mi, layer, rows: np.ndarray) -> np.ndarray:
+    """Distance from each lens's centre along its axis, inward, to the pigment layer (inf: none)."""
+    centres, axes = rows[:, 1:4], -rows[:, 4:7]
+    if mi.variant().startswith("scalar"):
+        hits = [layer.ray_intersect(mi.Ray3f(mi.Point3f(*map(float, c)), mi.Vector3f(*map(float, a))))
+                for c, a in zip(centres, axes)]
+        return np.array([float(h.t) if h.is_valid() else math.inf for h in hits])
+    column = lambda v, k: mi.Float(v[:, k].astype(np.float32))  # noqa: E731
+    hit = layer.ray_intersect(mi.Ray3f(mi.Point3f(*(column(centres, k) for k in range(3))),
+                                       mi.Vector3f(*(column(axes, k) for k in range(3)))))
+    return np.where(np.array(hit.is_valid()), np.array(hit.t, dtype=np.float64), math.inf)
+
+
 def scene(mi, tmp: pathlib.Path, rows: np.ndarray, sensor: dict, environment, max_depth: int = 32) -> dict:
     """The eye of `rows` seen by `sensor` in a constant `environment`, as a Mitsuba scene dict."""
     T = mi.ScalarTransform4f
@@ -86,12 +99,12 @@ def scene(mi, tmp: pathlib.Path, rows: np.ndarray, sensor: dict, environment, ma
         "environment": {"type": "constant", "radiance": {"type": "rgb", "value": list(environment)}},
         "pigment": pigment,
     }
+    depths = layer_depths(mi, layer, rows)
     for k, (_, x, y, z, nx, ny, nz, r, spacing, *_) in enumerate(rows):
         centre, axis = np.array([x, y, z]), np.array([nx, ny, nz])
-        out[f"lens{k}"] = {"type": "sphere", "center": centre.tolist(), "radius": r,
+        out[f"lens{k}"] = {"type": "sphere", "center": centre.tolist(), "radius": float(r),
                            "bsdf": {"type": "dielectric", "int_ior": IOR, "ext_ior": 1.0}}
-        hit = layer.ray_intersect(mi.Ray3f(mi.Point3f(*centre), mi.Vector3f(*(-axis))))
-        depth = float(hit.t) if hit.is_valid() else DEPTH * r
+        depth = depths[k] if math.isfinite(depths[k]) else DEPTH * r
         m = np.eye(4)
         m[:3, :3] = rotation_to(axis) * (RHABDOM * spacing)
         m[:3, 3] = centre - axis * (depth - 1e-4 * r)
@@ -130,13 +143,27 @@ def ours(layout: pathlib.Path, png: pathlib.Path, origin, target, up, fov: float
     return linear(png), json.loads(report.read_text())
 
 
-def set_variant(mi) -> str:
-    """The fastest variant that runs here: LLVM's JIT where it works, else scalar."""
-    for variant in ("llvm_ad_rgb", "scalar_rgb"):
+def import_mitsuba():
+    """Mitsuba in its fastest variant that runs here: LLVM's JIT (Dr.Jit's kernels need LLVM >= 18 on
+    x86, for `fminimum`; LLVM 15, this machine's default, aborts the process compiling them, so a
+    newer libLLVM is looked for unless DRJIT_LIBLLVM_PATH says which), else scalar."""
+    import glob
+    import os
+    if "DRJIT_LIBLLVM_PATH" not in os.environ:
+        found = sorted(glob.glob("/usr/lib/x86_64-linux-gnu/libLLVM.so.1[89]*")
+                       + glob.glob("/usr/lib/x86_64-linux-gnu/libLLVM.so.2*"))
+        if found:
+            os.environ["DRJIT_LIBLLVM_PATH"] = found[-1]
+    import mitsuba as mi
+    llvm = ("llvm_ad_rgb",) if "DRJIT_LIBLLVM_PATH" in os.environ else ()
+    for variant in (*llvm, "scalar_rgb"):
         try:
             mi.set_variant(variant)
-            mi.load_dict({"type": "scene", "s": {"type": "sphere"}})
-            return variant
+            probe = mi.load_dict({"type": "scene", "integrator": {"type": "path"}, "s": {"type": "sphere"},
+                                  "sensor": {"type": "perspective", "film": {"type": "hdrfilm", "width": 4,
+                                                                             "height": 4}}})
+            mi.render(probe, spp=1)
+            return mi
         except Exception:  # noqa: BLE001 - no LLVM, or its JIT failing on this machine
             continue
     raise RuntimeError("no Mitsuba variant runs here")
@@ -146,6 +173,3 @@ def degrees_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     cos = (a * b).sum(axis=-1) / (np.linalg.norm(a, axis=-1) * np.linalg.norm(b, axis=-1))
     return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
-
-__all__ = ["bake", "scene", "perspective", "ours", "linear", "luminance", "set_variant", "degrees_between",
-           "DEPTH", "IOR", "math"]

@@ -1,6 +1,7 @@
 //! Throughput of the exact CPU reference tracer (`cargo bench -p renderer --bench reference`):
-//! camera samples per second on the standard hemisphere (1200 lenses), with full Fresnel splitting
-//! and without it (one path per sample).
+//! camera samples per second on the standard hemisphere (1200 lenses): the exact preset's branching
+//! (both Fresnel branches while a path carries a tenth of its light, one chosen at random below),
+//! the full Fresnel tree, and no Fresnel (one path a sample).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use renderer::{standard_scenes, CpuRenderer, Optics, Preset, STANDARD_LENSES};
@@ -26,6 +27,10 @@ fn reference(c: &mut Criterion) {
         (
             "exact, 1 sample (samples/s)",
             Preset::Exact.quality().with_spp(1),
+        ),
+        (
+            "full Fresnel tree, 1 sample (samples/s)",
+            Preset::Exact.quality().with_spp(1).with_split_weight(0.0),
         ),
         (
             "no Fresnel, 1 sample (rays/s)",

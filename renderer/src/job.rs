@@ -127,7 +127,9 @@ pub enum JobError {
     #[error("the CPU tracer traces the baked lenses; the UV-grid method is a GPU baseline only")]
     CpuUvGrid,
     /// A target error asked of the GPU, which renders a fixed count of samples.
-    #[error("a target error is the CPU tracer's: the GPU renders a fixed count of samples (--spp)")]
+    #[error(
+        "a target error is the CPU tracer's: the GPU renders a fixed count of samples (--spp)"
+    )]
     GpuTargetError,
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -232,14 +234,18 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         }
     };
     // The pupil's dark lenses are judged against the same view without rhabdoms: a second frame.
+    // It is read for each lens's mean brightness only, which the first round of samples gives
+    // well: the CPU tracer draws it at that fixed count rather than to the target error.
     let without_rhabdoms = optics.without_rhabdoms();
+    let judging = quality.with_spp(quality.spp);
     let draw_from = |camera: &Camera, rhabdoms: bool| -> Result<Frame, JobError> {
         let optics = if rhabdoms { optics } else { &without_rhabdoms };
         Ok(match &renderer {
             Renderer::Cpu(r) if rhabdoms => r.render(layout.origin(), camera, quality, w, h),
-            Renderer::Cpu(r) => r
-                .without_rhabdoms()
-                .render(layout.origin(), camera, quality, w, h),
+            Renderer::Cpu(r) => {
+                r.without_rhabdoms()
+                    .render(layout.origin(), camera, &judging, w, h)
+            }
             Renderer::Hashed(r, gpu) => {
                 r.render(gpu, &layout, &name, camera, optics, quality, w, h)?
             }
@@ -334,6 +340,9 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
                 "focus": l.focus, "aperture_radius": l.radius, "na": l.na(),
             })),
         },
+        // The frame's own time, as bench times each frame (CPU: the trace's wall time; GPU: its
+        // first frame, pipelines compiled already).
+        "seconds": frame.gpu_seconds,
         // Where the CPU tracer's sampling to a target error stopped (null for a fixed count).
         "convergence": frame.convergence.map(|c| serde_json::json!({
             "target_error": c.target_error,

@@ -336,6 +336,12 @@ fn the_cpu_backend_alone_is_the_reference_and_less_says_so() {
     assert_eq!(r["backend"], "cpu");
     assert_eq!(r["preset"], "exact");
     assert_eq!(r["quality"]["spp"], 16);
+    // It samples to the exact preset's target error, and the report says where it stopped.
+    let c = &r["convergence"];
+    assert_eq!(c["target_error"], renderer::DEFAULT_TARGET_ERROR);
+    assert!(c["estimated_error"].as_f64().unwrap() <= renderer::DEFAULT_TARGET_ERROR);
+    assert_eq!(c["reached"], true);
+    assert!(c["mean_spp"].as_f64().unwrap() >= 16.0);
     // The CPU tracer at balanced's settings draws, and says it is not the reference.
     let out = dir.path().join("b.png");
     let args = [
@@ -360,6 +366,47 @@ fn the_cpu_backend_alone_is_the_reference_and_less_says_so() {
     let run = render(&[&[default_layout().as_str()][..], &args].concat());
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(!stderr.contains("not the exact reference"), "{stderr}");
+}
+
+#[test]
+fn a_target_error_is_the_cpu_tracers_and_a_fixed_count_replaces_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // A looser target than exact's takes fewer samples, and is still the reference.
+    let r = render_report(
+        dir.path(),
+        &["--size", "24", "--backend", "cpu", "--target-error", "0.02"],
+    );
+    assert_eq!(r["quality"]["target_error"], 0.02);
+    assert!(r["convergence"]["estimated_error"].as_f64().unwrap() <= 0.02);
+    // A fixed count has no target, and no convergence to report.
+    let r = render_report(
+        dir.path(),
+        &["--size", "24", "--backend", "cpu", "--spp", "2"],
+    );
+    assert!(r["quality"]["target_error"].is_null());
+    assert!(r["convergence"].is_null());
+    let out = dir.path().join("x.png");
+    let base = [default_layout(), "-o".into(), out.display().to_string()];
+    let base: Vec<&str> = base.iter().map(String::as_str).collect();
+    // The GPU renders a fixed count: a target error is refused with the flag named, no image.
+    let run = render(&[&base[..], &["--target-error", "0.01", "--size", "8"]].concat());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("(--target-error, --backend cpu)"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    // Both a count and a target, or a target that is no error, are refused by the parser.
+    for bad in [
+        &["--backend", "cpu", "--spp", "4", "--target-error", "0.01"][..],
+        &["--backend", "cpu", "--target-error", "0"][..],
+        &["--backend", "cpu", "--target-error", "nan"][..],
+    ] {
+        let run = render(&[&base[..], bad].concat());
+        assert_eq!(run.status.code(), Some(2), "{bad:?}");
+        assert!(!out.exists());
+    }
 }
 
 #[test]

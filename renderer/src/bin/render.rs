@@ -339,7 +339,11 @@ fn main() -> ExitCode {
                     "sampled to an estimated error of {estimated:.4} (target {}{}): {spp:.1} \
                      samples a pixel on the eye, at most {}, in {} rounds",
                     c["target_error"],
-                    if c["reached"] == true { "" } else { ", not reached: --max-spp stopped it" },
+                    if c["reached"] == true {
+                        ""
+                    } else {
+                        ", not reached: --max-spp stopped it"
+                    },
                     c["max_spp"],
                     c["rounds"]
                 );

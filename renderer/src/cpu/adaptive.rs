@@ -10,11 +10,13 @@
 //! reference. Deterministic Halton halves are not independent (the second half fills the first's
 //! gaps), and overestimated the error about twice.
 //!
-//! Where samples go: each round doubles the samples of the pixels with the most expected gain per
-//! sample — a pixel's estimated error, smoothed over its 3 × 3 neighbourhood (one pixel's |A − B|
-//! can be small by chance where its neighbours' are not), over its sample count — until the
-//! predicted mean error is under the target. Lens outlines, the pupil's edge and the rhabdom
-//! disks' take the samples; flat interiors stop early.
+//! Where samples go: a pixel's error falls as s_p / √n_p, with s_p its error at one sample (its
+//! estimate times √n_p, smoothed over its 3 × 3 neighbourhood: one pixel's |A − B| can be small by
+//! chance where its neighbours' are not). For a total of samples the mean error is least with n_p
+//! proportional to s_p^(2/3) (the Lagrange condition of Σ s_p / √n_p at fixed Σ n_p); each round
+//! sets the counts so that the predicted mean error is under the target, growing no pixel more than
+//! fourfold before the next estimate. Noisy pixels (lens outlines, the pupil's edge, rhabdom
+//! rims, the random Fresnel branches) take the samples; quiet ones stop early.
 
 use super::rng::Rng;
 use super::trace::Tracer;
@@ -29,6 +31,9 @@ use rayon::prelude::*;
 /// A refinement round aims this far under the target, so that the estimate's noise does not leave
 /// it a hair above and cost a round more.
 const AIM: f64 = 0.8;
+
+/// Most a pixel's samples grow in one round.
+const GROWTH: u32 = 4;
 
 /// Key separating a half's shift from its samples' random streams.
 const SHIFT_KEY: u64 = 0x5348_4946_54;
@@ -118,6 +123,11 @@ pub(super) fn render(
         if mean <= target {
             break (mean, true);
         }
+        // Each pixel's error at one sample a half: its estimate times √n (error falls as 1/√n),
+        // averaged over its 3 x 3 neighbourhood on the eye.
+        let scale: Vec<f64> = (0..w * h)
+            .map(|p| errors[p] * (estimates[p].n as f64).sqrt())
+            .collect();
         let smoothed = |p: usize| {
             let (x, y) = (p % w, p / w);
             let (mut sum, mut count) = (0.0, 0);
@@ -125,36 +135,30 @@ pub(super) fn render(
                 for qx in x.saturating_sub(1)..(x + 2).min(w) {
                     let q = qy * w + qx;
                     if estimates[q].on_eye {
-                        sum += errors[q];
+                        sum += scale[q];
                         count += 1;
                     }
                 }
             }
-            (sum / count as f64).max(errors[p])
+            sum / count as f64
         };
-        let mut candidates: Vec<(usize, f64)> = eye
-            .iter()
-            .filter(|&&p| estimates[p].n < most_half)
-            .map(|&p| (p, smoothed(p)))
-            .collect();
-        if candidates.is_empty() {
-            break (mean, false);
-        }
-        candidates.sort_by(|a, b| {
-            let gain = |&(p, s): &(usize, f64)| s / estimates[p].n as f64;
-            gain(b).total_cmp(&gain(a)).then(a.0.cmp(&b.0))
-        });
-        // Doubling a pixel's samples takes its error down by about 1/√2.
-        let gain = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
-        let mut predicted = mean * eye.len() as f64;
-        let goal = AIM * target * eye.len() as f64;
+        let scales: Vec<(usize, f64)> = eye.iter().map(|&p| (p, smoothed(p))).collect();
+        // The counts n_p = λ s_p^(2/3) minimise the summed error Σ s_p / √n_p for their total;
+        // λ is chosen so that the predicted mean is AIM times the target.
+        let sum: f64 = scales.iter().map(|&(_, s)| s.powf(2.0 / 3.0)).sum();
+        let lambda = (sum / (AIM * target * eye.len() as f64)).powi(2);
         todo.clear();
-        for (p, _) in candidates {
-            if predicted <= goal {
-                break;
+        for &(p, s) in &scales {
+            let n = estimates[p].n;
+            let wanted = (lambda * s.powf(2.0 / 3.0)).ceil().min(f64::from(u32::MAX)) as u32;
+            // At most four times as many a round: the next round's estimate checks the step.
+            let to = wanted.min(GROWTH * n).min(most_half);
+            if to > n {
+                todo.push((p, to));
             }
-            predicted -= gain * errors[p];
-            todo.push((p, (2 * estimates[p].n).min(most_half)));
+        }
+        if todo.is_empty() {
+            break (mean, false);
         }
     };
     let eye: Vec<&Estimate> = estimates.iter().filter(|e| e.on_eye).collect();

@@ -1,6 +1,7 @@
-//! Ray and point queries in f64 over an obvhs [`Bvh2`] of f32 boxes (obvhs's own traversals are f32
-//! and know only triangles; the reference tracer needs exact spheres and f64 rays). Boxes are
-//! widened by a slack so f32 rounding never prunes a true hit.
+//! Ray and point queries in f64 over an obvhs [`Bvh2`] (obvhs's own traversals are f32 and know
+//! only triangles; the reference tracer needs exact spheres and f64 rays). The tree is built from
+//! f32 boxes; its node boxes are kept in f64, widened by a slack so f32 rounding never prunes a true
+//! hit. Traversal keeps its stack on the stack: the tracer makes millions of queries a second.
 
 use glam::DVec3;
 use obvhs::{aabb::Aabb, bvh2::Bvh2, BvhBuildParams};
@@ -8,8 +9,47 @@ use obvhs::{aabb::Aabb, bvh2::Bvh2, BvhBuildParams};
 /// A BVH over primitives known only by their boxes; the caller intersects the primitives.
 pub(crate) struct BoxBvh {
     bvh: Bvh2,
-    slack: f64,
+    /// Each node's box in f64, slack included.
+    bounds: Vec<(DVec3, DVec3)>,
 }
+
+/// A traversal stack kept on the call stack, spilling to the heap only past `N` entries (a tree
+/// deeper than any this crate builds).
+struct Stack<T: Copy, const N: usize> {
+    inline: [T; N],
+    len: usize,
+    spill: Vec<T>,
+}
+
+impl<T: Copy, const N: usize> Stack<T, N> {
+    fn new(fill: T) -> Self {
+        Stack {
+            inline: [fill; N],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, item: T) {
+        if self.len < N {
+            self.inline[self.len] = item;
+            self.len += 1;
+        } else {
+            self.spill.push(item);
+        }
+    }
+
+    fn pop(&mut self) -> Option<T> {
+        if let Some(item) = self.spill.pop() {
+            return Some(item);
+        }
+        self.len = self.len.checked_sub(1)?;
+        Some(self.inline[self.len])
+    }
+}
+
+/// Entries kept inline: the ordered traversal holds at most the tree's depth plus one.
+const STACK: usize = 64;
 
 impl BoxBvh {
     /// Builds over `boxes` (min, max), indexed as given.
@@ -25,27 +65,29 @@ impl BoxBvh {
         let bvh = if aabbs.is_empty() {
             Bvh2::default()
         } else {
-            obvhs::bvh2::builder::build_bvh2(
-                &aabbs,
-                BvhBuildParams::fast_build(),
-                &mut Default::default(),
-            )
+            // A tree of better quality than the fast build's (fewer nodes visited a ray) and small
+            // leaves: an exact f64 sphere test costs about what a box test does.
+            let params = BvhBuildParams {
+                max_prims_per_leaf: 2,
+                ..BvhBuildParams::medium_build()
+            };
+            obvhs::bvh2::builder::build_bvh2(&aabbs, params, &mut Default::default())
         };
-        BoxBvh {
-            bvh,
-            slack: 4.0 * f32::EPSILON as f64 * extent.max(f64::MIN_POSITIVE),
-        }
-    }
-
-    fn bounds(&self, node: u32) -> (DVec3, DVec3) {
-        let aabb = self.bvh.nodes[node as usize].aabb();
-        let s = DVec3::splat(self.slack);
-        (aabb.min.as_dvec3() - s, aabb.max.as_dvec3() + s)
+        let slack = DVec3::splat(4.0 * f32::EPSILON as f64 * extent.max(f64::MIN_POSITIVE));
+        let bounds = bvh
+            .nodes
+            .iter()
+            .map(|n| {
+                let aabb = n.aabb();
+                (aabb.min.as_dvec3() - slack, aabb.max.as_dvec3() + slack)
+            })
+            .collect();
+        BoxBvh { bvh, bounds }
     }
 
     /// Entry distance of the ray into node `node`'s box, if it enters before `t_max`.
     fn enters(&self, node: u32, origin: DVec3, inv_dir: DVec3, t_max: f64) -> Option<f64> {
-        let (lo, hi) = self.bounds(node);
+        let (lo, hi) = self.bounds[node as usize];
         let t0 = (lo - origin) * inv_dir;
         let t1 = (hi - origin) * inv_dir;
         // NaN (0 * inf, a ray in a slab's plane) must not reject: max/min ignore NaN operands.
@@ -68,7 +110,7 @@ impl BoxBvh {
         }
         let inv_dir = dir.recip();
         let mut best = None;
-        let mut stack: Vec<(f64, u32)> = Vec::with_capacity(64);
+        let mut stack = Stack::<(f64, u32), STACK>::new((0.0, 0));
         if let Some(t) = self.enters(0, origin, inv_dir, t_max) {
             stack.push((t, 0));
         }
@@ -92,8 +134,14 @@ impl BoxBvh {
             let tr = self.enters(r, origin, inv_dir, t_max);
             // Nearer child on top of the stack.
             match (tl, tr) {
-                (Some(a), Some(b)) if a <= b => stack.extend([(b, r), (a, l)]),
-                (Some(a), Some(b)) => stack.extend([(a, l), (b, r)]),
+                (Some(a), Some(b)) if a <= b => {
+                    stack.push((b, r));
+                    stack.push((a, l));
+                }
+                (Some(a), Some(b)) => {
+                    stack.push((a, l));
+                    stack.push((b, r));
+                }
                 (Some(a), None) => stack.push((a, l)),
                 (None, Some(b)) => stack.push((b, r)),
                 (None, None) => {}
@@ -107,9 +155,10 @@ impl BoxBvh {
         if self.bvh.nodes.is_empty() {
             return;
         }
-        let mut stack = vec![0u32];
+        let mut stack = Stack::<u32, STACK>::new(0);
+        stack.push(0);
         while let Some(node) = stack.pop() {
-            let (lo, hi) = self.bounds(node);
+            let (lo, hi) = self.bounds[node as usize];
             if p.cmplt(lo).any() || p.cmpgt(hi).any() {
                 continue;
             }
@@ -119,7 +168,8 @@ impl BoxBvh {
                     f(self.bvh.primitive_indices[slot as usize]);
                 }
             } else {
-                stack.extend([n.first_index, n.first_index + 1]);
+                stack.push(n.first_index);
+                stack.push(n.first_index + 1);
             }
         }
     }

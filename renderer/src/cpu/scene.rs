@@ -7,6 +7,10 @@ use crate::optics::{on_pattern, pattern_reach, pigment_foot, LensFrame, Optics, 
 use glam::{DVec3, Vec3};
 use placement::{LensLayout, PointGrid};
 
+/// Spheres nearer than the sum of their radii by less than this fraction of it touch rather than
+/// overlap: the f32 rounding of a baked layout's centres and radii (about 1e-6 in the default eye).
+const TOUCHING: f64 = 1e-5;
+
 pub(crate) struct Sphere {
     pub center: DVec3,
     pub radius: f64,
@@ -38,6 +42,10 @@ pub(crate) struct Scene {
     disk: f64,
     /// Scale of the scene, for distance tolerances: the largest lens radius.
     pub scale: f64,
+    /// Whether any two spheres overlap by more than f32 rounding (`bake`'s radii make them touch at
+    /// most, stored in f32; imported radii may overlap). Without overlaps no exit point lies in
+    /// another sphere, and the tracer need not ask.
+    overlapping: bool,
 }
 
 fn dvec(v: [f32; 3]) -> DVec3 {
@@ -97,6 +105,17 @@ impl Scene {
                 .map(|[a, b, c]| (a.min(*b).min(*c), a.max(*b).max(*c)))
                 .collect::<Vec<_>>(),
         );
+        let overlapping = {
+            let sphere_grid = PointGrid::new(&centers, (2.0 * scale).max(f64::MIN_POSITIVE));
+            spheres.iter().enumerate().any(|(i, s)| {
+                let mut overlaps = false;
+                sphere_grid.for_each_within(&centers, s.center, s.radius + scale, |j, d| {
+                    let sum = s.radius + spheres[j as usize].radius;
+                    overlaps |= j as usize != i && d < sum * (1.0 - TOUCHING);
+                });
+                overlaps
+            })
+        };
         let reach = pattern_reach(optics.rhabdom_pattern, optics.rhabdom);
         let rhabdoms: Vec<Rhabdom> = (0..layout.lenses().len())
             .map(|i| {
@@ -131,6 +150,7 @@ impl Scene {
             pattern: optics.rhabdom_pattern,
             disk: optics.rhabdom,
             scale,
+            overlapping,
         }
     }
 
@@ -163,6 +183,9 @@ impl Scene {
     /// A sphere other than `except` that holds `p` strictly inside (overlapping spheres form one
     /// glass body).
     pub fn sphere_containing(&self, p: DVec3, except: u32) -> Option<u32> {
+        if !self.overlapping {
+            return None;
+        }
         let mut found = None;
         self.sphere_bvh.containing(p, |i| {
             let s = &self.spheres[i as usize];

@@ -229,7 +229,8 @@ impl Tracer<'_> {
                     }
                     if reflected > 0.0 {
                         let w = weight * reflected;
-                        color += reflected * self.inside(i, q, reflect(dir, m), depth + 1, w, state);
+                        color +=
+                            reflected * self.inside(i, q, reflect(dir, m), depth + 1, w, state);
                     }
                     return color;
                 }
