@@ -12,7 +12,9 @@ seen edge-on) are left out. Both images are processed the same way; the script p
 
     pip install mitsuba numpy pillow
     cargo build --release --bin bake --bin render
-    python3 tools/crosscheck_mitsuba_curved.py [SPP] [LENSES]   (Mitsuba samples a pixel; default 512, 504)
+    python3 tools/crosscheck_mitsuba_curved.py [SPP] [LENSES] [RENDER FLAGS...]
+        (Mitsuba samples a pixel, default 512; lenses, default 504; then flags for our render,
+        e.g. --path-depth 32 to follow paths as far as Mitsuba does)
 
 The figures are in the README ("Speed against accuracy").
 """
@@ -67,17 +69,18 @@ def blocks(lum: np.ndarray, n: int = 8) -> np.ndarray:
 def main() -> None:
     spp = int(sys.argv[1]) if len(sys.argv) > 1 else 512
     lenses = int(sys.argv[2]) if len(sys.argv) > 2 else 504
+    flags = sys.argv[3:]
     mi = eye.import_mitsuba()
     with tempfile.TemporaryDirectory() as d:
         tmp = pathlib.Path(d)
         layout, rows = eye.bake(tmp, lenses)
         ours, report = eye.ours(layout, tmp / "ours.png", FROM, AT, UP, FOV, SIZE, "--backend", "cpu",
-                                "--env-color", "1,1,1", "--target-error", "0.002")
+                                "--env-color", "1,1,1", "--target-error", "0.002", *flags)
         scene = mi.load_dict(eye.scene(mi, tmp, rows, eye.perspective(mi, FROM, AT, UP, FOV, SIZE, spp), WHITE))
         theirs = np.array(mi.render(scene), dtype=np.float64)[:, :, :3]
         lum_ours, lum_theirs = eye.luminance(ours), eye.luminance(theirs)
         mask = np.any(np.abs(ours - ours[0, 0]) > 1e-6, axis=2)
-        print(json.dumps({"lenses": len(rows), "mitsuba_variant": mi.variant(), "mitsuba_spp": spp,
+        print(json.dumps({"lenses": len(rows), "mitsuba_variant": mi.variant(), "mitsuba_spp": spp, "flags": flags,
                           "ours_estimated_error": round(report["convergence"]["estimated_error"], 5),
                           "block_abs_err": round(float(np.abs(blocks(lum_ours) - blocks(lum_theirs))[
                               blocks(mask.astype(float)) == 1.0].mean()), 4)}), flush=True)

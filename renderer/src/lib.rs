@@ -67,8 +67,9 @@
 //!
 //! [`CpuRenderer`] (`render --backend cpu`, the `exact` preset) traces the same model exactly, in
 //! f64: every lens in a BVH, overlapping spheres as one glass body, the pigment layer as a surface
-//! (the envelope offset inward), Fresnel splitting on every branch to depth 16. It is the ground
-//! truth. The GPU presets ([`Preset`]) trade accuracy for speed; `cargo run --release -p renderer
+//! (the envelope offset inward), both Fresnel branches followed (split where a path carries much
+//! light, one chosen at random where it carries little) to depth 256, each pixel sampled until the
+//! image's estimated error is under a target. It is the ground truth. The GPU presets ([`Preset`]) trade accuracy for speed; `cargo run --release -p renderer
 //! --example tradeoff` measures each one's frame time and its error against the exact image on the
 //! standard scenes ([`standard_scenes`]), and the accuracy tests hold `high` and `balanced` to
 //! their budgets (mean luminance error 0.02 and 0.04, pupil Jaccard 0.9 and 0.85).

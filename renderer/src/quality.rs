@@ -20,9 +20,11 @@ pub enum Preset {
     /// internal reflection traced, one sample.
     #[default]
     Balanced,
-    /// As balanced with up to 8 events, both first-lens reflections traced, 8 samples a pixel.
+    /// As balanced with up to 8 events, both first-lens reflections traced, 16 samples a pixel
+    /// (against the converged exact tracer 8 samples measured 0.0223 on the accuracy test's
+    /// hemisphere, over the 0.02 budget; 16 measure 0.0199).
     High,
-    /// The CPU reference tracer: Fresnel branches to depth 16 (split while a path carries much
+    /// The CPU reference tracer: Fresnel branches to depth 256 (split while a path carries much
     /// light, chosen at random below), samples spent until the estimated error is at most
     /// [`DEFAULT_TARGET_ERROR`].
     Exact,
@@ -55,7 +57,7 @@ impl Preset {
             }
             Preset::Balanced => q,
             Preset::High => {
-                let mut q = q.with_max_events(8).with_spp(8);
+                let mut q = q.with_max_events(8).with_spp(16);
                 q.traced_reflections = 2;
                 q
             }
@@ -122,7 +124,13 @@ pub struct Quality {
     pub traced_reflections: u32,
     /// CPU: most interface events along one path before it is cut off.
     ///
-    /// Default value: `16`.
+    /// Deep enough to be converged: light crossing lens after lens near the rim, or running in the
+    /// gap between the lenses and the pigment, takes many events. On the default eye's 6-pixel
+    /// view (README, "Speed against accuracy") a cut at 16 lost 4.7% of the light (0.0136 mean
+    /// error against depth 512), at 32 1.5% (0.0046), at 64 0.4% (0.0013), at 128 0.0002; so few
+    /// paths go on that 256 costs what 128 does, 1.8 times depth 16.
+    ///
+    /// Default value: `256`.
     pub path_depth: u32,
     /// CPU: a branch whose weight falls below this is cut off.
     ///
@@ -159,7 +167,7 @@ impl Quality {
         traced_reflections: 1,
         target_error: None,
         max_spp: 1024,
-        path_depth: 16,
+        path_depth: 256,
         min_weight: 1e-4,
         split_weight: 0.1,
         shortcuts: true,

@@ -324,7 +324,7 @@ fn the_exact_preset_traces_on_the_cpu_and_says_so() {
     );
     assert_eq!(r["backend"], "cpu");
     assert_eq!(r["quality"]["spp"], 1);
-    assert_eq!(r["quality"]["path_depth"], 16);
+    assert_eq!(r["quality"]["path_depth"], 256);
     assert_eq!(r["non_finite_pixels"], 0);
     assert_eq!(image::open(dir.path().join("x.png")).unwrap().width(), 48);
 }
@@ -385,7 +385,7 @@ fn a_target_error_is_the_cpu_tracers_and_a_fixed_count_replaces_it() {
     );
     assert!(r["quality"]["target_error"].is_null());
     assert!(r["convergence"].is_null());
-    let out = dir.path().join("x.png");
+    let out = dir.path().join("refused.png");
     let base = [default_layout(), "-o".into(), out.display().to_string()];
     let base: Vec<&str> = base.iter().map(String::as_str).collect();
     // The GPU renders a fixed count: a target error is refused with the flag named, no image.
@@ -432,7 +432,7 @@ fn single_knobs_override_the_preset() {
         "a changed knob is no preset"
     );
     assert_eq!(r["quality"]["max_events"], 2);
-    assert_eq!(r["quality"]["spp"], 8, "high's own samples stay");
+    assert_eq!(r["quality"]["spp"], 16, "high's own samples stay");
     assert_eq!(r["quality"]["fresnel"], false);
 }
 

@@ -99,7 +99,7 @@ struct Args {
     /// Fresnel reflection at the lens surfaces: on or off [default: the preset's].
     #[arg(long, value_parser = ["on", "off"])]
     fresnel: Option<String>,
-    /// CPU backend: most interface events along a path [default: 16].
+    /// CPU backend: most interface events along a path [default: 256].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
     path_depth: Option<u32>,
     /// Compute every stage even where the scene does not need it (see the crate docs).

@@ -36,7 +36,7 @@ const AIM: f64 = 0.8;
 const GROWTH: u32 = 4;
 
 /// Key separating a half's shift from its samples' random streams.
-const SHIFT_KEY: u64 = 0x5348_4946_54;
+const SHIFT_KEY: u64 = 0x0053_4849_4654;
 
 /// One pixel's two estimators.
 #[derive(Clone)]
