@@ -8,7 +8,7 @@ pigment layer and rhabdom disks as our tracer places them, head-on from 5 units 
 same optics but not every detail — `crosscheck_mitsuba_curved.py` compares them with each other):
 mean absolute error of linear luminance over the eye's pixels.
 
-- Mitsuba (`path`, max depth 32, box filter, independent sampler): a 1024-sample reference, then
+- Mitsuba (`path`, max depth 256 as ours, box filter, independent sampler): a 1024-sample reference, then
   4 ... 64 samples a pixel, each timed over `mi.render` alone after a warm-up render that compiles
   its kernels (scene loading is timed once, besides). The reference's own error is estimated from
   two independent 512-sample halves.

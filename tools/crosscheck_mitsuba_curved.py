@@ -14,7 +14,7 @@ seen edge-on) are left out. Both images are processed the same way; the script p
     cargo build --release --bin bake --bin render
     python3 tools/crosscheck_mitsuba_curved.py [SPP] [LENSES] [RENDER FLAGS...]
         (Mitsuba samples a pixel, default 512; lenses, default 504; then flags for our render,
-        e.g. --path-depth 32 to follow paths as far as Mitsuba does)
+        e.g. --path-depth 16 to see what cutting paths short costs at the rim)
 
 The figures are in the README ("Speed against accuracy").
 """

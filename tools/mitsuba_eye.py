@@ -85,8 +85,10 @@ def layer_depths(mi, layer, rows: np.ndarray) -> np.ndarray:
     return np.where(np.array(hit.is_valid()), np.array(hit.t, dtype=np.float64), math.inf)
 
 
-def scene(mi, tmp: pathlib.Path, rows: np.ndarray, sensor: dict, environment, max_depth: int = 32) -> dict:
-    """The eye of `rows` seen by `sensor` in a constant `environment`, as a Mitsuba scene dict."""
+def scene(mi, tmp: pathlib.Path, rows: np.ndarray, sensor: dict, environment, max_depth: int = 256) -> dict:
+    """The eye of `rows` seen by `sensor` in a constant `environment`, as a Mitsuba scene dict; paths are
+    followed to `max_depth` bounces, as ours are to their default 256 interface events (light crossing
+    lens after lens takes many: a cut at 32 still loses 1.5% of it), without Russian roulette."""
     T = mi.ScalarTransform4f
     black = {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.0, 0.0, 0.0]}}
     pigment = {"type": "obj", "filename": str(pigment_obj(tmp, rows)), "face_normals": True, "bsdf": black,
@@ -94,7 +96,7 @@ def scene(mi, tmp: pathlib.Path, rows: np.ndarray, sensor: dict, environment, ma
     layer = mi.load_dict({"type": "scene", "pigment": pigment})
     out = {
         "type": "scene",
-        "integrator": {"type": "path", "max_depth": max_depth, "rr_depth": 64},
+        "integrator": {"type": "path", "max_depth": max_depth, "rr_depth": max_depth},
         "sensor": sensor,
         "environment": {"type": "constant", "radiance": {"type": "rgb", "value": list(environment)}},
         "pigment": pigment,
