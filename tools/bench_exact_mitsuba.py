@@ -17,8 +17,9 @@ mean absolute error of linear luminance over the eye's pixels.
   `seconds` (the frame's trace). The reference's own error is its report's estimate.
 
 The script prints both error-against-time series and, for each of Mitsuba's sample counts, the
-time our tracer takes to the same error (interpolated log-log along our series; where Mitsuba's
-error is above all of ours, our one-sample time, an upper bound, marked `<=`), and the ratio.
+time our tracer takes to the same error (interpolated log-log along the envelope of our series;
+where Mitsuba's error is above all of ours, our cheapest run's time, an upper bound, marked `<=`),
+and the ratio.
 
     pip install mitsuba numpy pillow
     apt-get install libllvm19   (Mitsuba's LLVM variant needs LLVM >= 18 here; else it runs scalar)
@@ -98,9 +99,14 @@ def main() -> None:
         print(json.dumps({"mitsuba_reference": {"spp": MITSUBA_REFERENCE, "estimated_error": round(own, 5),
                                                 "load_seconds": round(load, 2),
                                                 "first_render_seconds": round(compile_seconds, 2)}}), flush=True)
-        # Our time to each error, log-log along our series (clamped at its ends).
-        errors = np.log([r["measured_error"] for r in our_series])
-        seconds = np.log([r["seconds"] for r in our_series])
+        # Our time to each error, log-log along our series' envelope: by time, each run kept only
+        # where its error is below every cheaper run's (1 and 2 samples a pixel are about equal).
+        envelope = []
+        for r in sorted(our_series, key=lambda r: r["seconds"]):
+            if not envelope or r["measured_error"] < envelope[-1]["measured_error"]:
+                envelope.append(r)
+        errors = np.log([r["measured_error"] for r in envelope])
+        seconds = np.log([r["seconds"] for r in envelope])
         order = np.argsort(errors)
         for spp in MITSUBA_SPP:
             image, took = render(spp, seed=spp)

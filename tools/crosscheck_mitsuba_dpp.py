@@ -38,6 +38,7 @@ from mitsuba import ScalarTransform4f as T  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from crosscheck_mitsuba import blocks, luminance  # noqa: E402  (the flat-patch cross-check's metrics)
+from mitsuba_eye import rotation_to  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 BAKE = ROOT / "target" / "release" / "bake"
@@ -62,17 +63,6 @@ def lenses(tmp: pathlib.Path):
                     "--export-csv", str(csv)], check=True, capture_output=True)
     rows = [line.split(",") for line in csv.read_text().splitlines()[1:]]
     return layout, [[float(v) for v in r] for r in rows]
-
-
-def rotation_to(axis):
-    """A transform taking +z to `axis` (unit)."""
-    z = np.array([0.0, 0.0, 1.0])
-    a = np.asarray(axis, dtype=float)
-    v, c = np.cross(z, a), float(np.dot(z, a))
-    if np.linalg.norm(v) < 1e-12:
-        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + k + k @ k / (1 + c)
 
 
 def mitsuba(rows, spp: int) -> np.ndarray:
