@@ -2,6 +2,7 @@
 //! The GPU's lens hash is a different structure: see [`crate::LensHash`].
 
 use glam::DVec3;
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -26,12 +27,17 @@ impl Hasher for CellHasher {
 
 pub(crate) type CellMap<V> = HashMap<u64, V, BuildHasherDefault<CellHasher>>;
 
-/// Points binned into cubic cells, sorted by cell.
+/// Points binned into rows of cubic cells (one row a `(y, z)` cell pair), each row sorted by `x`:
+/// a query looks up the rows its box crosses and, by binary search, the stretch of each row within
+/// its `x` range, so it touches 9 rows rather than 27 cells and reads no point outside the box in x.
 pub struct PointGrid {
     cell: f64,
     origin: DVec3,
+    /// Point indices by row, then by `x`.
     order: Vec<u32>,
-    cells: CellMap<(u32, u32)>,
+    /// The `x` of each entry of `order`.
+    xs: Vec<f64>,
+    rows: CellMap<(u32, u32)>,
     /// Unit normals of the points, when facing queries are wanted.
     normals: Option<Vec<DVec3>>,
 }
@@ -60,24 +66,35 @@ impl PointGrid {
             cell,
             origin,
             order: Vec::new(),
-            cells: CellMap::default(),
+            xs: Vec::new(),
+            rows: CellMap::default(),
             normals: None,
         };
-        let mut keyed: Vec<(u64, u32)> = points
+        let mut keyed: Vec<(u64, f64, u32)> = points
             .iter()
             .enumerate()
-            .map(|(i, p)| (grid.key_of(*p), i as u32))
+            .map(|(i, p)| (grid.row_of(*p), p.x, i as u32))
             .collect();
-        keyed.sort_unstable();
+        // The index breaks ties, so the order is one and the same on any thread count.
+        keyed.par_sort_unstable_by(|a, b| {
+            a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2))
+        });
         let mut start = 0;
         while start < keyed.len() {
             let key = keyed[start].0;
             let end = start + keyed[start..].iter().take_while(|k| k.0 == key).count();
-            grid.cells.insert(key, (start as u32, end as u32));
+            grid.rows.insert(key, (start as u32, end as u32));
             start = end;
         }
-        grid.order = keyed.into_iter().map(|k| k.1).collect();
+        grid.xs = keyed.iter().map(|k| k.1).collect();
+        grid.order = keyed.into_iter().map(|k| k.2).collect();
         grid
+    }
+
+    /// The points' indices in the grid's order (by row, then `x`): reordering points by it puts
+    /// each query's candidates near each other in memory.
+    pub fn cell_order(&self) -> &[u32] {
+        &self.order
     }
 
     /// Gives the points normals, so that facing queries skip points on the far side of a thin
@@ -106,47 +123,52 @@ impl PointGrid {
         }
     }
 
+    /// The cell coordinates of `p`, clamped to the key range. `floor` by casts: without SSE4.1 in
+    /// the baseline target it is a libm call, measurably slow in these loops.
     fn coords(&self, p: DVec3) -> [i64; 3] {
-        ((p - self.origin) / self.cell)
-            .floor()
-            .as_i64vec3()
-            .to_array()
+        ((p - self.origin) / self.cell).to_array().map(|v| {
+            let t = v.clamp(-1.0, KEY_MAX as f64 + 1.0);
+            let c = t as i64;
+            (c - i64::from((c as f64) > t)).clamp(0, KEY_MAX)
+        })
     }
 
-    fn key_of(&self, p: DVec3) -> u64 {
-        pack(self.coords(p))
+    fn row_of(&self, p: DVec3) -> u64 {
+        let c = self.coords(p);
+        pack_row(c[1], c[2])
     }
 
-    /// Calls `f(index)` for every point whose cell lies within `radius` of `p` (a superset of the
-    /// points within `radius`; the caller tests distance).
+    /// Calls `f(index)` for every point in the rows within `radius` of `p` whose `x` lies within
+    /// `radius` of `p.x` (a superset of the points within `radius`; the caller tests distance).
     pub fn for_each_candidate(&self, p: DVec3, radius: f64, mut f: impl FnMut(u32)) {
-        let lo = self.coords(p - DVec3::splat(radius)).map(|c| c.max(0));
-        let hi = self
-            .coords(p + DVec3::splat(radius))
-            .map(|c| c.min(KEY_MAX));
-        // A box of more cells than are occupied (points scattered over a huge extent, as hostile
-        // input has them) is searched through the occupied cells instead: never more work than
+        let lo = self.coords(p - DVec3::splat(radius));
+        let hi = self.coords(p + DVec3::splat(radius));
+        let (x_lo, x_hi) = (p.x - radius, p.x + radius);
+        let mut row = |&(s, e): &(u32, u32)| {
+            let xs = &self.xs[s as usize..e as usize];
+            let a = xs.partition_point(|&x| x < x_lo);
+            let b = a + xs[a..].partition_point(|&x| x <= x_hi);
+            self.order[s as usize + a..s as usize + b]
+                .iter()
+                .for_each(|&i| f(i));
+        };
+        // A box of more rows than are occupied (points scattered over a huge extent, as hostile
+        // input has them) is searched through the occupied rows instead: never more work than
         // the points themselves.
-        let span: f64 = (0..3).map(|k| (hi[k] - lo[k] + 1).max(0) as f64).product();
-        if span > self.cells.len() as f64 {
-            for (&key, &(s, e)) in &self.cells {
-                let c = unpack(key);
-                if (0..3).all(|k| lo[k] <= c[k] && c[k] <= hi[k]) {
-                    self.order[s as usize..e as usize]
-                        .iter()
-                        .for_each(|&i| f(i));
+        let span = ((hi[1] - lo[1] + 1) as f64) * ((hi[2] - lo[2] + 1) as f64);
+        if span > self.rows.len() as f64 {
+            for (&key, range) in &self.rows {
+                let (y, z) = unpack_row(key);
+                if lo[1] <= y && y <= hi[1] && lo[2] <= z && z <= hi[2] {
+                    row(range);
                 }
             }
             return;
         }
-        for x in lo[0]..=hi[0] {
+        for z in lo[2]..=hi[2] {
             for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    if let Some(&(s, e)) = self.cells.get(&pack([x, y, z])) {
-                        self.order[s as usize..e as usize]
-                            .iter()
-                            .for_each(|&i| f(i));
-                    }
+                if let Some(range) = self.rows.get(&pack_row(y, z)) {
+                    row(range);
                 }
             }
         }
@@ -206,14 +228,13 @@ impl PointGrid {
     }
 }
 
-fn pack(c: [i64; 3]) -> u64 {
-    let f = |v: i64| v.clamp(0, KEY_MAX) as u64;
-    f(c[0]) | f(c[1]) << KEY_BITS | f(c[2]) << (2 * KEY_BITS)
+fn pack_row(y: i64, z: i64) -> u64 {
+    y as u64 | (z as u64) << KEY_BITS
 }
 
-fn unpack(key: u64) -> [i64; 3] {
+fn unpack_row(key: u64) -> (i64, i64) {
     let f = |shift: u32| ((key >> shift) & KEY_MAX as u64) as i64;
-    [f(0), f(KEY_BITS), f(2 * KEY_BITS)]
+    (f(0), f(KEY_BITS))
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@
 //! 2. [`Surface::new`]: welded by position (UV/normal seams do not split it), zero-area faces
 //!    dropped, angle-weighted smooth normals, outward orientation, boundary edges.
 //! 3. Lens centres: [`eliminate`] (Poisson-disk by weighted sample elimination, exact count),
-//!    [`relax_hex`] (Lloyd relaxation to a near-hexagonal packing), or [`read_lenses`] (measured
+//!    [`relax_hex`] (the centroidal Voronoi tessellation by L-BFGS: a near-hexagonal packing), or [`read_lenses`] (measured
 //!    ommatidia, projected onto the mesh).
 //! 4. [`build_lenses`]: outward axis, radius ([`RadiusMode`]) and local spacing per lens.
 //! 5. [`measure_packing`]: the packing metrics (see [`Packing`] and the `metrics` module docs below).
@@ -73,9 +73,9 @@ pub use reconstruct::{
     ReconstructOptions, Topology,
 };
 pub use sample::{
-    eliminate, grow_lattice, is_eye_file, parse_lenses, place_by_directions, place_stretched,
-    read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError, ImportedLens,
-    PoissonOptions,
+    eliminate, grow_lattice, is_eye_file, lloyd, parse_lenses, place_by_directions,
+    place_stretched, read_lenses, relax_hex, spread, HexOptions, HexStats, ImportError,
+    ImportedLens, PoissonOptions,
 };
 pub use seams::{
     seam_score, uv_distorted_vertices, uv_seam_edges, SeamScore, UvFeatures, DISTORTION,

@@ -17,6 +17,7 @@ use crate::grid::PointGrid;
 use crate::lens::Lens;
 use crate::{LensRaw, OrientationRaw};
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 
 /// How far the lattice's direction is averaged, in lens spacings: over about two rings of
 /// neighbours, so the pattern turns with the lattice but not with each lens's jitter.
@@ -60,7 +61,8 @@ pub fn orientations(lenses: &[Lens], equator: DVec3) -> Vec<OrientationRaw> {
     let mut spacings: Vec<f64> = lenses.iter().map(|l| l.spacing).collect();
     spacings.sort_by(f64::total_cmp);
     let spacing = spacings.get(spacings.len() / 2).copied().unwrap_or(1.0);
-    let cell = if spacing > 0.0 { spacing } else { 1.0 };
+    // Cells as wide as the smoothing reach: its queries then look at 27 cells, not 343.
+    let cell = SMOOTHING * if spacing > 0.0 { spacing } else { 1.0 };
     let grid = PointGrid::new(&centres, cell);
     // Each lens's tangent frame (u toward the equator's normal, h = u × a) and its lattice's
     // direction there, as the unit vector of 6θ (a hexagonal lattice repeats every 60°).
@@ -74,8 +76,16 @@ pub fn orientations(lenses: &[Lens], equator: DVec3) -> Vec<OrientationRaw> {
             (a, u, u.cross(a))
         })
         .collect();
-    let angle_in = |(_, u, h): &(DVec3, DVec3, DVec3), d: DVec3| d.dot(*u).atan2(d.dot(*h));
+    // The unit vector of 6θ, θ the angle of `d` from h toward u: the sixth power of the unit
+    // complex number (d·h, d·u), without trigonometry.
+    let six_theta = |(_, u, h): &(DVec3, DVec3, DVec3), d: DVec3| {
+        let z = DVec2::new(d.dot(*h), d.dot(*u)).normalize_or(DVec2::X);
+        let z2 = DVec2::new(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y);
+        let z3 = DVec2::new(z2.x * z.x - z2.y * z.y, z2.x * z.y + z2.y * z.x);
+        DVec2::new(z3.x * z3.x - z3.y * z3.y, 2.0 * z3.x * z3.y)
+    };
     let lattice: Vec<DVec2> = (0..lenses.len())
+        .into_par_iter()
         .map(|i| {
             let lens = &lenses[i];
             let mut near: Vec<(f64, DVec3)> = Vec::new();
@@ -91,16 +101,15 @@ pub fn orientations(lenses: &[Lens], equator: DVec3) -> Vec<OrientationRaw> {
                 },
             );
             near.sort_by(|x, y| x.0.total_cmp(&y.0));
-            near.iter().take(6).fold(DVec2::ZERO, |sum, (_, d)| {
-                let theta = 6.0 * angle_in(&frames[i], *d);
-                sum + DVec2::new(theta.cos(), theta.sin())
-            })
+            near.iter()
+                .take(6)
+                .fold(DVec2::ZERO, |sum, (_, d)| sum + six_theta(&frames[i], *d))
         })
         .collect();
     let smoothed: Vec<DVec2> = (0..lenses.len())
+        .into_par_iter()
         .map(|i| {
             let lens = &lenses[i];
-            let (_, u, h) = frames[i];
             // The lattice's direction smoothed over SMOOTHING spacings, each neighbour's carried
             // into this lens's frame (their frames turn with the surface): the pattern follows the
             // lattice's mean direction, not each lens's own jitter.
@@ -111,9 +120,8 @@ pub fn orientations(lenses: &[Lens], equator: DVec3) -> Vec<OrientationRaw> {
                 let v = lattice[j as usize];
                 // Neighbour j's lattice angle is measured from its own h; its h lies at this
                 // angle in this lens's frame.
-                let shift = 6.0 * hj.dot(u).atan2(hj.dot(h));
-                let (s, c) = shift.sin_cos();
-                let turned = DVec2::new(c * v.x - s * v.y, s * v.x + c * v.y);
+                let r = six_theta(&frames[i], hj);
+                let turned = DVec2::new(r.x * v.x - r.y * v.y, r.y * v.x + r.x * v.y);
                 sum += turned * (-(d / (0.5 * reach)).powi(2)).exp();
             });
             sum
@@ -129,6 +137,7 @@ pub fn orientations(lenses: &[Lens], equator: DVec3) -> Vec<OrientationRaw> {
     let reference = mean.y.atan2(mean.x) / 6.0;
     let sixty = std::f64::consts::FRAC_PI_3;
     (0..lenses.len())
+        .into_par_iter()
         .map(|i| {
             let lens = &lenses[i];
             let (_, u, h) = frames[i];

@@ -10,6 +10,34 @@ use crate::grid::PointGrid;
 use crate::surface::BoundaryIndex;
 use glam::{DVec2, DVec3};
 
+/// Where a cell finds its site's neighbours: a grid, or lists kept between relaxation steps
+/// ([`crate::sites::NeighbourLists`]).
+pub(crate) trait Neighbours: Sync {
+    /// Calls `f(j, distance)` for every site `j` (perhaps `i` itself) facing `normal` and strictly
+    /// within `radius` of `sites[i]`.
+    fn each_facing(
+        &self,
+        sites: &[DVec3],
+        i: u32,
+        normal: DVec3,
+        radius: f64,
+        f: &mut dyn FnMut(u32, f64),
+    );
+}
+
+impl Neighbours for PointGrid {
+    fn each_facing(
+        &self,
+        sites: &[DVec3],
+        i: u32,
+        normal: DVec3,
+        radius: f64,
+        f: &mut dyn FnMut(u32, f64),
+    ) {
+        self.for_each_facing(sites, sites[i as usize], normal, radius, f)
+    }
+}
+
 /// What cut an edge of a cell.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum EdgeSource {
@@ -33,22 +61,40 @@ pub(crate) struct TangentCell {
     complete: bool,
 }
 
+/// A cell's area and its first and second moments about its site, in the tangent plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct CellMoments {
+    pub area: f64,
+    /// Centroid relative to the site.
+    pub centroid: DVec2,
+    /// `∫ |y|² dy` over the cell, `y` measured from the site: the site's share of the CVT energy.
+    pub energy: f64,
+}
+
 impl TangentCell {
-    pub fn centroid(&self) -> DVec2 {
-        let (mut area, mut c) = (0.0, DVec2::ZERO);
+    /// Summed over the triangles (site, v_k, v_k+1): each has area `A = cross / 2`, centroid
+    /// `(v_k + v_k+1) / 3` and `∫|y|² = A (|v_k|² + |v_k+1|² + v_k·v_k+1) / 6`.
+    pub fn moments(&self) -> CellMoments {
+        let (mut area, mut first, mut energy) = (0.0, DVec2::ZERO, 0.0);
         for k in 0..self.vertices.len() {
             let (p, q) = (
                 self.vertices[k],
                 self.vertices[(k + 1) % self.vertices.len()],
             );
-            let cross = p.perp_dot(q);
-            area += cross;
-            c += (p + q) * cross;
+            let a = 0.5 * p.perp_dot(q);
+            area += a;
+            first += (p + q) * (a / 3.0);
+            energy += a * (p.length_squared() + q.length_squared() + p.dot(q)) / 6.0;
         }
-        if area.abs() < 1e-300 {
+        let centroid = if area.abs() < 1e-300 {
             DVec2::ZERO
         } else {
-            c / (3.0 * area)
+            first / area
+        };
+        CellMoments {
+            area,
+            centroid,
+            energy,
         }
     }
 
@@ -97,7 +143,7 @@ pub(crate) fn tangent_cell(
     i: u32,
     sites: &[DVec3],
     normal: DVec3,
-    grid: &PointGrid,
+    near: &dyn Neighbours,
     boundary: Option<&BoundaryIndex>,
     search: f64,
     max_search: f64,
@@ -107,7 +153,7 @@ pub(crate) fn tangent_cell(
     let mut radius = search;
     loop {
         let mut neighbours: Vec<(f64, u32, DVec2)> = Vec::new();
-        grid.for_each_facing(sites, p, normal, radius, |j, d| {
+        near.each_facing(sites, i, normal, radius, &mut |j, d| {
             if j != i && d > 0.0 {
                 neighbours.push((d, j, to_tangent(sites[j as usize] - p, t1, t2)));
             }
@@ -244,7 +290,7 @@ mod tests {
         let cell = tangent_cell(centre, &sites, DVec3::Z, &grid, None, 1.6 * a, 10.0);
         assert_eq!(cell.vertices.len(), 6);
         assert_eq!(cell.neighbours().count(), 6);
-        assert!(cell.centroid().length() < 1e-12);
+        assert!(cell.moments().centroid.length() < 1e-12);
         assert!((cell.radius() - a / 3f64.sqrt()).abs() < 1e-12);
         let area: f64 = (0..6)
             .map(|k| cell.vertices[k].perp_dot(cell.vertices[(k + 1) % 6]))
@@ -254,6 +300,10 @@ mod tests {
             (area - a * a * 3f64.sqrt() / 2.0).abs() < 1e-12,
             "the cell has the lattice's area per site"
         );
+        // A regular hexagon of side s has polar moment 5√3 s⁴ / 8; here s = a / √3.
+        let m = cell.moments();
+        assert!((m.area - a * a * 3f64.sqrt() / 2.0).abs() < 1e-12);
+        assert!((m.energy - 5.0 * 3f64.sqrt() * a.powi(4) / 72.0).abs() < 1e-15);
     }
 
     #[test]
@@ -264,7 +314,7 @@ mod tests {
         sites[centre] = DVec3::new(0.2 * a, 0.0, 0.0);
         let grid = PointGrid::new(&sites, 2.5 * a);
         let cell = tangent_cell(centre as u32, &sites, DVec3::Z, &grid, None, 1.6 * a, 10.0);
-        let c = cell.centroid();
+        let c = cell.moments().centroid;
         let step = cell.t1 * c.x + cell.t2 * c.y;
         assert!(
             step.x < 0.0 && step.x > -0.2 * a,

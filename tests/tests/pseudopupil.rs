@@ -200,7 +200,11 @@ fn pupil_axis_is_within_one_interommatidial_angle_of_the_camera_from_8_direction
 #[test]
 fn pupil_angular_radius_grows_with_the_rhabdom() {
     let camera = camera_toward(DVec3::new(0.2, 0.1, 1.0));
-    let radii: Vec<f64> = [0.15, 0.25, 0.4]
+    // Rhabdoms well above the darkness threshold: at 0.15 even the best-aligned lens is only
+    // just under half dark, so whether any lens counts as dark depends on where the nearest axis
+    // falls from the camera (measured on the 2,000-lens bake: 0 dark lenses at 0.15, 12 at 0.2,
+    // 59 at 0.3, 166 at 0.4).
+    let radii: Vec<f64> = [0.2, 0.3, 0.4]
         .iter()
         .map(|&r| {
             pupil_in(
@@ -215,7 +219,7 @@ fn pupil_angular_radius_grows_with_the_rhabdom() {
         .collect();
     assert!(
         radii[0] < radii[1] && radii[1] < radii[2],
-        "pupil angular radius for rhabdom 0.15, 0.25, 0.4: {radii:?}"
+        "pupil angular radius for rhabdom 0.2, 0.3, 0.4: {radii:?}"
     );
 }
 

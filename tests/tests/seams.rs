@@ -17,6 +17,12 @@ use renderer::{
 const LENSES: usize = 2500;
 /// Image size of the image-space seam views: lenses about 16 pixels across.
 const IMAGE: u32 = 512;
+/// The most a hashed layout's seam score may be over its score away from seams. A seam shows as
+/// x2.5-9 (the UV grid's, below); at 2,500 lenses the handful of 5-7 defects a band or a view
+/// holds moves the hashed ratio by about 0.3 from bake to bake (x0.71-1.28 measured over the
+/// Lloyd and the L-BFGS relaxations of the same meshes), so 1.5 separates the two. Only high is a
+/// defect: spacing more even near a seam than away is where the grown lattice started.
+const HASHED_RATIO: f64 = 1.5;
 
 /// The seam meshes, baked: the UV sphere (longitude seam and poles), the ellipsoid cap with its
 /// UVs cut into four islands, the insect head's left eye (a cap: its seam and its pole).
@@ -75,7 +81,7 @@ fn the_hashed_layout_has_no_seams_and_the_uv_grid_has_them() {
             hashed.near, hashed.away, hashed.ratio(), hashed.near_count, hashed.away_count,
             uv.near, uv.away, uv.ratio(), uv.near_count, uv.away_count
         );
-        if !(0.8..=1.2).contains(&hashed.ratio()) {
+        if hashed.ratio() > HASHED_RATIO {
             failures.push(format!(
                 "{name}: hashed seam score x{:.2} its away score",
                 hashed.ratio()
@@ -243,7 +249,7 @@ fn in_the_image_the_hashed_pattern_has_no_seams_and_the_uv_grid_has_them() {
             h.ratio(),
             u.ratio()
         );
-        if !(0.8..=1.2).contains(&h.ratio()) {
+        if h.ratio() > HASHED_RATIO {
             failures.push(format!(
                 "{name}: hashed image seam score x{:.2} its control",
                 h.ratio()

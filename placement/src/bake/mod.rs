@@ -19,11 +19,10 @@ use crate::layout::{BakeParamsRaw, LayoutError, LayoutMesh, LensLayout, LensRaw,
 use crate::lens::{build_lenses, Lens, RadiusMode};
 use crate::mesh::Mesh;
 use crate::metrics::measure_packing;
-use crate::sample::{
-    eliminate, grow_lattice, read_lenses, relax_hex, spread, HexOptions, ImportedLens,
-};
+use crate::sample::{eliminate, grow_lattice, lloyd, read_lenses, relax_hex, spread, ImportedLens};
 use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfacePoint};
 use glam::DVec3;
+use rayon::prelude::*;
 use std::path::Path;
 use std::time::Instant;
 
@@ -35,7 +34,8 @@ pub enum Progress {
     Relax {
         iteration: usize,
         max: usize,
-        last_move: f64,
+        /// RMS distance of the lenses to their cells' centroids, over the spacing.
+        rms: f64,
     },
 }
 
@@ -84,6 +84,7 @@ fn drop_coincident<A, R>(
     let positions: Vec<DVec3> = points.iter().map(|p| p.position).collect();
     let grid = crate::grid::PointGrid::new(&positions, tolerance.max(f64::MIN_POSITIVE) * 1e3);
     let keep: Vec<bool> = (0..positions.len())
+        .into_par_iter()
         .map(|i| {
             let mut first = true;
             grid.for_each_within(&positions, positions[i], tolerance, |j, _| {
@@ -316,14 +317,14 @@ fn bake_with(
             if options.placement == Placement::Poisson {
                 let points = eliminate(&surface, count, options.seed, &options.poisson);
                 lap("eliminate", &mut seconds);
-                let lloyd = HexOptions {
-                    tolerance: 0.0,
-                    max_iterations: options.poisson.lloyd_iterations,
-                    over_relaxation: 1.0,
-                    ..HexOptions::DEFAULT
-                };
-                let (points, _) =
-                    relax_hex(&surface, &closest, boundary, points, &lloyd, &mut |_, _| {});
+                let points = lloyd(
+                    &surface,
+                    &closest,
+                    boundary,
+                    points,
+                    options.poisson.lloyd_iterations,
+                );
+                lap("lloyd", &mut seconds);
                 let points = spread(
                     &surface,
                     &closest,
@@ -349,11 +350,11 @@ fn bake_with(
                     boundary,
                     points,
                     &options.hex,
-                    &mut |iteration, last_move| {
+                    &mut |iteration, rms| {
                         progress(Progress::Relax {
                             iteration,
                             max,
-                            last_move,
+                            rms,
                         })
                     },
                 );
@@ -502,6 +503,12 @@ fn bake_with(
         Placement::Hex => Method::Hex,
         Placement::Import(_) | Placement::Directions(_) => Method::Import,
     };
+    let orientations = file_orientations(
+        crate::orientations(&lenses, equator),
+        &lenses,
+        imported.as_ref().map_or(&[][..], |i| &i.chosen.lenses[..]),
+    );
+    lap("orient", &mut seconds);
     let render = &surface.render;
     let to_local = |p: &DVec3| (*p - origin).as_vec3().to_array();
     let layout = LensLayout {
@@ -525,11 +532,7 @@ fn bake_with(
             _pad: 0,
         },
         lenses: raw,
-        orientations: file_orientations(
-            crate::orientations(&lenses, equator),
-            &lenses,
-            imported.as_ref().map_or(&[][..], |i| &i.chosen.lenses[..]),
-        ),
+        orientations,
         mesh: LayoutMesh {
             positions: render.positions.iter().map(to_local).collect(),
             normals: render

@@ -85,7 +85,8 @@ impl BakeReport {
             "method": self.method,
             "seed": self.seed,
             "hex_iterations": self.hex.map(|h| h.iterations),
-            "hex_last_move": self.hex.map(|h| h.last_move),
+            "hex_evaluations": self.hex.map(|h| h.evaluations),
+            "hex_restarts": self.hex.map(|h| h.restarts),
             "hex_last_rms": self.hex.map(|h| h.last_rms),
             "hex_converged": self.hex.map(|h| h.converged),
             "import_max_projection": self.import_max_projection,
@@ -124,10 +125,11 @@ impl BakeReport {
         );
         if let Some(h) = self.hex {
             s += &format!(
-                "  relaxation: {} iterations, last move {:.1e} a rms, {:.1e} a max{}\n",
+                "  relaxation: {} iterations ({} evaluations, {} restarts), centroids {:.1e} a away (rms){}\n",
                 h.iterations,
+                h.evaluations,
+                h.restarts,
                 h.last_rms,
-                h.last_move,
                 if h.converged {
                     " (converged)"
                 } else {

@@ -365,11 +365,11 @@ fn run(args: &Args) -> anyhow::Result<()> {
         Progress::Relax {
             iteration,
             max,
-            last_move,
+            rms,
         } => {
             bar.set_length(max as u64);
             bar.set_position(iteration as u64);
-            bar.set_message(format!("relaxing (move {last_move:.1e} a)"));
+            bar.set_message(format!("relaxing (centroids {rms:.1e} a away)"));
         }
     };
     let options = options(args);

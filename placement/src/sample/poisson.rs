@@ -1,11 +1,10 @@
 //! Poisson-disk sampling by weighted sample elimination (Yuksel 2015, "Sample Elimination for
 //! Generating Poisson Disk Sample Sets"): draw `oversampling × N` area-uniform candidates, weight each
 //! by its crowding, and repeatedly remove the most crowded until exactly N remain. The `poisson`
-//! method follows this with a few Lloyd steps and soft-disk [`spread`]ing (see [`PoissonOptions`]).
+//! method follows this with a few Lloyd steps and soft-disk [`super::spread`]ing (see [`PoissonOptions`]).
 
-use super::hex::OFF_SURFACE;
 use crate::grid::PointGrid;
-use crate::surface::{ClosestPoint, Surface, SurfacePoint};
+use crate::surface::{Surface, SurfacePoint};
 use glam::DVec3;
 use rand::SeedableRng;
 use rayon::prelude::*;
@@ -30,7 +29,7 @@ pub struct PoissonOptions {
     /// Default value: `1.5`.
     pub gamma: f64,
     /// Soft-disk spreading after elimination: pairs closer than this fraction of the lattice spacing
-    /// `a` push each other apart (each by half the overlap), and points are projected back onto the
+    /// `a` push each other apart (each by a fraction of the overlap), and points are projected back onto the
     /// surface. Elimination alone leaves a random disk packing whose minimum distance is capped near
     /// 0.70 a (random sequential packings jam at 0.78 a); spreading lifts the minimum to this value
     /// and closes the largest holes, yet the set stays an irregular (jammed, not crystalline)
@@ -101,10 +100,18 @@ pub fn eliminate(
     if candidates.len() <= count {
         return candidates;
     }
-    let positions: Vec<DVec3> = candidates.iter().map(|c| c.position).collect();
     // r_max: the disk radius of the densest (hexagonal) packing of N points on area A, in 2-D.
     let r_max = (surface.total_area / (2.0 * 3f64.sqrt() * count as f64)).sqrt();
     let d_max = 2.0 * r_max;
+    // Candidates in cell order: each query's neighbours, and their heap entries, then lie near
+    // each other in memory (twice as fast at 500,000 candidates as the faces' order).
+    let positions: Vec<DVec3> = candidates.iter().map(|c| c.position).collect();
+    let candidates: Vec<SurfacePoint> = PointGrid::new(&positions, d_max)
+        .cell_order()
+        .iter()
+        .map(|&i| candidates[i as usize])
+        .collect();
+    let positions: Vec<DVec3> = candidates.iter().map(|c| c.position).collect();
     let ratio = count as f64 / candidates.len() as f64;
     let r_min = r_max * (1.0 - ratio.powf(options.gamma)) * options.beta;
     // The paper's alpha is 8: an integer power is several times cheaper than powf.
@@ -120,7 +127,7 @@ pub fn eliminate(
     // Neighbour lists in one flat array (CSR), built per chunk in parallel.
     let ids: Vec<u32> = (0..positions.len() as u32).collect();
     // Per chunk: its points' neighbour counts and their (neighbour, distance) lists.
-    type Chunk = (Vec<u32>, Vec<(u32, f64)>);
+    type Chunk = (Vec<u32>, Vec<(u32, f32)>);
     let chunks: Vec<Chunk> = ids
         .par_chunks(4096)
         .map(|ids| {
@@ -135,11 +142,10 @@ pub fn eliminate(
                     d_max,
                     |j, d| {
                         if j != i {
-                            pairs.push((j, weight(d)));
+                            pairs.push((j, weight(d) as f32));
                         }
                     },
                 );
-                pairs[start..].sort_unstable_by_key(|e: &(u32, f64)| e.0);
                 counts.push((pairs.len() - start) as u32);
             }
             (counts, pairs)
@@ -147,7 +153,7 @@ pub fn eliminate(
         .collect();
     let mut offsets = Vec::with_capacity(positions.len() + 1);
     offsets.push(0usize);
-    let mut pairs: Vec<(u32, f64)> = Vec::new();
+    let mut pairs: Vec<(u32, f32)> = Vec::new();
     for (counts, chunk) in chunks {
         for c in counts {
             offsets.push(offsets.last().expect("starts with 0") + c as usize);
@@ -156,7 +162,7 @@ pub fn eliminate(
     }
     let neighbours = |i: usize| &pairs[offsets[i]..offsets[i + 1]];
     let weights: Vec<f64> = (0..positions.len())
-        .map(|i| neighbours(i).iter().map(|e| e.1).sum())
+        .map(|i| neighbours(i).iter().map(|e| e.1 as f64).sum())
         .collect();
 
     let mut heap = MaxHeap::new(weights);
@@ -166,7 +172,7 @@ pub fn eliminate(
         alive -= 1;
         for &(j, w) in neighbours(i as usize) {
             if heap.contains(j) {
-                heap.decrease(j, w);
+                heap.decrease(j, w as f64);
             }
         }
     }
@@ -176,91 +182,25 @@ pub fn eliminate(
         .collect()
 }
 
-/// Soft-disk spreading (see [`PoissonOptions::spread_radius`]): pairs closer than `radius` times the
-/// lattice spacing push apart, for at most `iterations` rounds. The last step of both methods. Jacobi updates in parallel, so the
-/// result does not depend on the thread count.
-pub fn spread(
-    surface: &Surface,
-    closest: &ClosestPoint,
-    mut points: Vec<SurfacePoint>,
-    radius: f64,
-    iterations: usize,
-) -> Vec<SurfacePoint> {
-    let target = radius * surface.hex_spacing(points.len());
-    // The grid is rebuilt only once points may have left their cells: queries widen by `slack`.
-    let slack = 0.25 * target;
-    let mut grid: Option<PointGrid> = None;
-    let mut drift = 0.0;
-    for _ in 0..iterations {
-        let sites: Vec<DVec3> = points.iter().map(|p| p.position).collect();
-        let normals = surface.normals_at(&points);
-        if grid.is_none() || drift > slack {
-            grid = Some(PointGrid::new(&sites, target + slack).with_normals(normals.clone()));
-            drift = 0.0;
-        }
-        let grid = grid.as_ref().expect("built above");
-        let pushes: Vec<Option<DVec3>> = (0..sites.len() as u32)
-            .into_par_iter()
-            .map(|i| {
-                let p = sites[i as usize];
-                let mut push = DVec3::ZERO;
-                grid.for_each_facing(&sites, p, normals[i as usize], target + slack, |j, d| {
-                    if j != i && d > 0.0 && d < target {
-                        push += (p - sites[j as usize]) / d * (SPREAD_STEP * (target - d));
-                    }
-                });
-                (push != DVec3::ZERO).then_some(push)
-            })
-            .collect();
-        if pushes.iter().all(Option::is_none) {
-            break;
-        }
-        drift += pushes
-            .iter()
-            .flatten()
-            .map(|v| v.length())
-            .fold(0.0, f64::max);
-        points = points
-            .par_iter()
-            .zip(&pushes)
-            .map(|(p, push)| match push {
-                Some(push) => {
-                    let aim = p.position + *push;
-                    let q = closest.query(surface, aim, Some(p.face));
-                    // A push off a fold would land on the far sheet: stay instead.
-                    if q.position.distance(aim) > OFF_SURFACE * target {
-                        *p
-                    } else {
-                        q
-                    }
-                }
-                None => *p,
-            })
-            .collect();
-    }
-    points
-}
-
-/// Each point of a too-close pair moves this fraction of the overlap: a half would exactly resolve
-/// an isolated pair; a little more makes the crowded, many-neighbour case converge faster.
-const SPREAD_STEP: f64 = 0.6;
-
 /// A binary max-heap over item weights with decrease-key; ties break toward the lower index so that
-/// elimination order never depends on anything but the inputs.
+/// elimination order never depends on anything but the inputs. Entries carry their weights, so a
+/// sift compares without a second, scattered load.
 struct MaxHeap {
-    weights: Vec<f64>,
-    heap: Vec<u32>,
+    heap: Vec<(f64, u32)>,
     slot: Vec<u32>,
 }
 
 const REMOVED: u32 = u32::MAX;
 
+fn above(a: (f64, u32), b: (f64, u32)) -> bool {
+    a.0 > b.0 || (a.0 == b.0 && a.1 < b.1)
+}
+
 impl MaxHeap {
     fn new(weights: Vec<f64>) -> MaxHeap {
         let n = weights.len();
         let mut h = MaxHeap {
-            weights,
-            heap: (0..n as u32).collect(),
+            heap: weights.into_iter().zip(0..n as u32).collect(),
             slot: (0..n as u32).collect(),
         };
         for k in (0..n / 2).rev() {
@@ -269,50 +209,49 @@ impl MaxHeap {
         h
     }
 
-    fn above(&self, a: u32, b: u32) -> bool {
-        let (wa, wb) = (self.weights[a as usize], self.weights[b as usize]);
-        wa > wb || (wa == wb && a < b)
-    }
-
     fn contains(&self, i: u32) -> bool {
         self.slot[i as usize] != REMOVED
     }
 
     fn pop(&mut self) -> u32 {
-        let top = self.heap[0];
+        let top = self.heap[0].1;
         let last = self.heap.pop().expect("pop from an empty heap");
         self.slot[top as usize] = REMOVED;
         if !self.heap.is_empty() {
             self.heap[0] = last;
-            self.slot[last as usize] = 0;
+            self.slot[last.1 as usize] = 0;
             self.sift_down(0);
         }
         top
     }
 
     fn decrease(&mut self, i: u32, by: f64) {
-        self.weights[i as usize] -= by;
-        self.sift_down(self.slot[i as usize] as usize);
+        let k = self.slot[i as usize] as usize;
+        self.heap[k].0 -= by;
+        self.sift_down(k);
     }
 
     fn sift_down(&mut self, mut k: usize) {
         let n = self.heap.len();
+        let item = self.heap[k];
         loop {
             let (l, r) = (2 * k + 1, 2 * k + 2);
-            let mut top = k;
-            if l < n && self.above(self.heap[l], self.heap[top]) {
-                top = l;
+            if l >= n {
+                break;
             }
-            if r < n && self.above(self.heap[r], self.heap[top]) {
-                top = r;
+            let child = if r < n && above(self.heap[r], self.heap[l]) {
+                r
+            } else {
+                l
+            };
+            if !above(self.heap[child], item) {
+                break;
             }
-            if top == k {
-                return;
-            }
-            self.heap.swap(k, top);
-            self.slot[self.heap[k] as usize] = k as u32;
-            self.slot[self.heap[top] as usize] = top as u32;
-            k = top;
+            self.heap[k] = self.heap[child];
+            self.slot[self.heap[k].1 as usize] = k as u32;
+            k = child;
         }
+        self.heap[k] = item;
+        self.slot[item.1 as usize] = k as u32;
     }
 }

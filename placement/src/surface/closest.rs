@@ -38,6 +38,20 @@ impl ClosestPoint {
         ClosestPoint { bvh, origin, slack }
     }
 
+    /// The surface point under `p`, for a point that moved a little from face `from`: where `p`'s
+    /// foot on that face lies inside it and within `near` of `p`, that foot (no search); else the
+    /// closest surface point. Another sheet of the surface nearer than `near` would be a fold
+    /// sharper than what the caller resolves, so the foot is then the closest point it cares about.
+    pub fn query_near(&self, surface: &Surface, p: DVec3, from: u32, near: f64) -> SurfacePoint {
+        if (from as usize) < surface.triangles.len() {
+            let (q, bary) = closest_on_triangle(p, surface.corners(from as usize));
+            if bary.iter().all(|&b| b > 0.0) && q.distance_squared(p) < near * near {
+                return surface.point(from, bary);
+            }
+        }
+        self.query(surface, p, Some(from))
+    }
+
     /// The closest surface point to `p`. `hint` (a face near `p`, such as the one a point was on
     /// before it moved) only speeds the search up.
     pub fn query(&self, surface: &Surface, p: DVec3, hint: Option<u32>) -> SurfacePoint {

@@ -168,7 +168,14 @@ fn the_root_scales_the_layout_unit_to_metres() {
     let (doc, _) = chunks(&gltf_eye(&layout, &GltfOptions::DEFAULT).unwrap());
     assert_eq!(doc["nodes"][0]["scale"], json!([1e-3, 1e-3, 1e-3]));
     let o = layout.origin * 1e-3;
-    assert_eq!(doc["nodes"][0]["translation"], json!([o.x, o.y, o.z]));
+    // serde_json's default float parser may miss the last bit of what its writer wrote.
+    let t: [f64; 3] = serde_json::from_value(doc["nodes"][0]["translation"].clone()).unwrap();
+    for (got, want) in t.iter().zip(o.to_array()) {
+        assert!(
+            (got - want).abs() <= 1e-15 * want.abs(),
+            "{t:?} against {o}"
+        );
+    }
 }
 
 #[test]
