@@ -7,7 +7,7 @@
 //! 100,128-triangle mesh of `cargo bench -p placement`. Run it under `/usr/bin/time -v` for peak memory.
 
 use anyhow::Context;
-use placement::{bake_mesh, procedural, BakeOptions, Placement};
+use placement::{bake_mesh, procedural, BakeOptions, Placement, Section};
 use std::time::Instant;
 
 fn main() -> anyhow::Result<()> {
@@ -45,6 +45,16 @@ fn main() -> anyhow::Result<()> {
             "  relaxation: {} iterations, {} evaluations, {} restarts, rms {:.2e}, converged {}",
             h.iterations, h.evaluations, h.restarts, h.last_rms, h.converged
         );
+    }
+    // The largest sections, against the 128 MiB storage binding every wgpu adapter offers.
+    for section in [
+        Section::Lenses,
+        Section::Orientations,
+        Section::HashSlots,
+        Section::HashIds,
+    ] {
+        let mib = baked.layout.section_bytes(section).len() as f64 / (1u64 << 20) as f64;
+        println!("  {:>12} {mib:7.1} MiB", section.name());
     }
     if let Some(out) = args.get(3) {
         let start = Instant::now();

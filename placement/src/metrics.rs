@@ -2,13 +2,9 @@
 //!
 #![doc = include_str!("../METRICS.md")]
 
-use crate::grid::PointGrid;
 use crate::sites::Sites;
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
-use crate::voronoi::{tangent_basis, to_tangent};
-use glam::DVec3;
 use rayon::prelude::*;
-use spade::{DelaunayTriangulation, Point2, Triangulation};
 
 /// The packing figures of a lens set; see the module docs for each.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -49,7 +45,7 @@ fn measure_each(
     (0..points.len())
         .into_par_iter()
         .map(|i| {
-            let (p, normal) = (sites.positions[i], sites.normals[i]);
+            let p = sites.positions[i];
             let nearest = sites.nearest(i, extent).unwrap_or(0.0);
             let interior = boundary.is_none_or(|b| b.distance_within(p, 2.0 * a).is_none());
             if !interior {
@@ -61,7 +57,9 @@ fn measure_each(
                 };
             }
             let cell = sites.cell(i, boundary, search);
-            let valence = delaunay_valence(&sites.positions, i, normal, &sites.grid, search);
+            // By duality a site's Voronoi neighbours are its Delaunay neighbours: the cell already
+            // names them, so no triangulation is built (a test checks the two agree).
+            let valence = cell.neighbours().count();
             LensMeasure {
                 nearest,
                 interior,
@@ -126,38 +124,15 @@ pub fn lens_valences(
         .collect()
 }
 
-/// Number of Delaunay neighbours of site `i` among its neighbours mapped into its tangent plane.
-fn delaunay_valence(
-    sites: &[DVec3],
-    i: usize,
-    normal: DVec3,
-    grid: &PointGrid,
-    search: f64,
-) -> usize {
-    let p = sites[i];
-    let (t1, t2) = tangent_basis(normal);
-    let mut triangulation: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::new();
-    let Ok(centre) = triangulation.insert(Point2::new(0.0, 0.0)) else {
-        return 0;
-    };
-    let mut ok = true;
-    grid.for_each_facing(sites, p, normal, search, |j, d| {
-        if j as usize != i && d > 0.0 {
-            let q = to_tangent(sites[j as usize] - p, t1, t2);
-            ok &= triangulation.insert(Point2::new(q.x, q.y)).is_ok();
-        }
-    });
-    if !ok {
-        return 0;
-    }
-    triangulation.vertex(centre).out_edges().count()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::PointGrid;
     use crate::mesh::Mesh;
     use crate::surface::{ClosestPoint, SurfaceOptions};
+    use crate::voronoi::{tangent_basis, to_tangent};
+    use glam::DVec3;
+    use spade::{DelaunayTriangulation, Point2, Triangulation};
 
     #[test]
     fn perfect_hexagonal_lattice_scores_the_documented_ideal() {
@@ -202,5 +177,71 @@ mod tests {
         );
         assert_eq!(p.valence6, 1.0);
         assert!(p.interior_lenses > 0 && p.interior_lenses < points.len());
+    }
+
+    /// Independent of the cells: spade's Delaunay triangulation of the neighbourhood.
+    fn delaunay_valence(
+        sites: &[DVec3],
+        i: usize,
+        normal: DVec3,
+        grid: &PointGrid,
+        search: f64,
+    ) -> usize {
+        let p = sites[i];
+        let (t1, t2) = tangent_basis(normal);
+        let mut triangulation: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::new();
+        let Ok(centre) = triangulation.insert(Point2::new(0.0, 0.0)) else {
+            return 0;
+        };
+        let mut ok = true;
+        grid.for_each_facing(sites, p, normal, search, |j, d| {
+            if j as usize != i && d > 0.0 {
+                let q = to_tangent(sites[j as usize] - p, t1, t2);
+                ok &= triangulation.insert(Point2::new(q.x, q.y)).is_ok();
+            }
+        });
+        if !ok {
+            return 0;
+        }
+        triangulation.vertex(centre).out_edges().count()
+    }
+
+    #[test]
+    fn voronoi_valence_is_the_delaunay_valence() {
+        use rand::{RngExt, SeedableRng};
+        let mesh = Mesh {
+            positions: vec![
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(1.0, 0.0, 0.0),
+                DVec3::new(1.0, 1.0, 0.0),
+                DVec3::new(0.0, 1.0, 0.0),
+            ],
+            indices: vec![[0, 1, 2], [0, 2, 3]],
+            ..Mesh::default()
+        };
+        let surface = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
+        let closest = ClosestPoint::new(&surface);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let points: Vec<SurfacePoint> = (0..2000)
+            .map(|_| DVec3::new(rng.random(), rng.random(), 0.0))
+            .map(|p| closest.query(&surface, p, None))
+            .collect();
+        let a = surface.hex_spacing(points.len());
+        let boundary = BoundaryIndex::new(&surface, 0.25 * a, 2.5 * a);
+        let valences = lens_valences(&surface, Some(&boundary), &points);
+        let sites = Sites::new(&surface, &points, 2.5 * a);
+        let mut interior = 0;
+        for (i, v) in valences.iter().enumerate() {
+            if let Some(v) = v {
+                // Every site within reach: random points have cells whose neighbours lie beyond
+                // the 2.5 a a lattice needs (the cells' search widens for them; spade's must too).
+                let expected =
+                    delaunay_valence(&sites.positions, i, sites.normals[i], &sites.grid, 10.0 * a);
+                assert_eq!(*v, expected, "lens {i}");
+                interior += 1;
+            }
+        }
+        // Random points have many 4-, 5-, 7- and 8-valent sites: the check is not a lattice's.
+        assert!(interior > 1000, "{interior} interior lenses");
     }
 }

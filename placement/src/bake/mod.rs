@@ -359,6 +359,7 @@ fn bake_with(
                     },
                 );
                 hex_stats = Some(stats);
+                lap("relax", &mut seconds);
                 let relaxed = spread(
                     &surface,
                     &closest,
@@ -366,7 +367,7 @@ fn bake_with(
                     options.hex.spread_radius,
                     options.hex.spread_iterations,
                 );
-                lap("relax", &mut seconds);
+                lap("settle", &mut seconds);
                 relaxed
             }
         }

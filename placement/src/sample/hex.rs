@@ -45,9 +45,13 @@ pub struct HexOptions {
     ///
     /// Default value: `0.86`.
     pub spread_radius: f64,
-    /// Rounds of that spreading at most.
+    /// Rounds of that spreading at most (it stops early once no pair is too close). At 100,000
+    /// lenses on the hemisphere it settles within 30; at 1,000,000 the scars of 5–7 pairs that a
+    /// curved lattice needs are compressed over long rows, and spreading frees them slowly (about
+    /// 11,000 points still pushing at every round): rho 0.754 after 30 rounds, 0.857 after 150, for
+    /// 5.3 s of a 132 s bake (`cargo run --release -p placement --example scale -- 1000000 hex`).
     ///
-    /// Default value: `30`.
+    /// Default value: `150`.
     pub spread_iterations: usize,
 }
 
@@ -59,7 +63,7 @@ impl HexOptions {
         max_step: 1.0,
         growth_separation: 0.75,
         spread_radius: 0.86,
-        spread_iterations: 30,
+        spread_iterations: 150,
     };
 
     pub fn with_tolerance(mut self, tolerance: f64) -> Self {

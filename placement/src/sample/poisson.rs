@@ -124,17 +124,16 @@ pub fn eliminate(
 
     let normals = surface.normals_at(&candidates);
     let grid = PointGrid::new(&positions, d_max).with_normals(normals.clone());
-    // Neighbour lists in one flat array (CSR), built per chunk in parallel.
+    // Neighbour lists built per chunk of candidates in parallel and left in their chunks (CSR
+    // each): at a million lenses they hold 180 million pairs, which one merged copy would double.
     let ids: Vec<u32> = (0..positions.len() as u32).collect();
-    // Per chunk: its points' neighbour counts and their (neighbour, distance) lists.
-    type Chunk = (Vec<u32>, Vec<(u32, f32)>);
-    let chunks: Vec<Chunk> = ids
-        .par_chunks(4096)
+    let chunks: Vec<NeighbourChunk> = ids
+        .par_chunks(CHUNK)
         .map(|ids| {
-            let mut counts = Vec::with_capacity(ids.len());
-            let mut pairs = Vec::with_capacity(ids.len() * 20);
+            let mut offsets = Vec::with_capacity(ids.len() + 1);
+            offsets.push(0u32);
+            let mut pairs = Vec::with_capacity(ids.len() * 40);
             for &i in ids {
-                let start = pairs.len();
                 grid.for_each_facing(
                     &positions,
                     positions[i as usize],
@@ -146,21 +145,15 @@ pub fn eliminate(
                         }
                     },
                 );
-                counts.push((pairs.len() - start) as u32);
+                offsets.push(pairs.len() as u32);
             }
-            (counts, pairs)
+            NeighbourChunk { offsets, pairs }
         })
         .collect();
-    let mut offsets = Vec::with_capacity(positions.len() + 1);
-    offsets.push(0usize);
-    let mut pairs: Vec<(u32, f32)> = Vec::new();
-    for (counts, chunk) in chunks {
-        for c in counts {
-            offsets.push(offsets.last().expect("starts with 0") + c as usize);
-        }
-        pairs.extend(chunk);
-    }
-    let neighbours = |i: usize| &pairs[offsets[i]..offsets[i + 1]];
+    let neighbours = |i: usize| {
+        let (chunk, k) = (&chunks[i / CHUNK], i % CHUNK);
+        &chunk.pairs[chunk.offsets[k] as usize..chunk.offsets[k + 1] as usize]
+    };
     let weights: Vec<f64> = (0..positions.len())
         .map(|i| neighbours(i).iter().map(|e| e.1 as f64).sum())
         .collect();
@@ -180,6 +173,16 @@ pub fn eliminate(
         .filter(|&i| heap.contains(i))
         .map(|i| candidates[i as usize])
         .collect()
+}
+
+/// Candidates a neighbour-list chunk holds.
+const CHUNK: usize = 4096;
+
+/// The neighbour lists of [`CHUNK`] consecutive candidates: candidate `k`'s (neighbour, weight)
+/// pairs are `pairs[offsets[k]..offsets[k + 1]]`.
+struct NeighbourChunk {
+    offsets: Vec<u32>,
+    pairs: Vec<(u32, f32)>,
 }
 
 /// A binary max-heap over item weights with decrease-key; ties break toward the lower index so that
