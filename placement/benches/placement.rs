@@ -1,5 +1,8 @@
 //! `cargo bench -p placement`: 100,000 lenses on a 100,000-triangle hemisphere.
-//! Issue #2's targets on a 2-core machine: poisson <= 3 s (exact count), hex <= 20 s, hash <= 0.2 s.
+//! Issue #16's targets on a 2-core machine, whole bake: poisson <= 2.5 s (exact count), hex <= 8 s;
+//! hash build <= 0.2 s (issue #2). The machine's speed varies with its host's load (up to a fifth
+//! of its time stolen in one run): read the figures against one another, from one run. The million-
+//! lens check is by hand: `cargo run --release -p placement --example scale -- 1000000 hex`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use placement::{bake_mesh, procedural, BakeOptions, HashOptions, LensHash, Placement};

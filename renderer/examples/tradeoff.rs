@@ -3,11 +3,16 @@
 //!
 //! `cargo run --release -p renderer --example tradeoff [-- OUT_DIR [SIZE]]` (default `assets`, 512:
 //! lenses about 16 pixels across; the exact images take about 8 minutes on 2 cores)
+//!
+//! Then the trade's resolution axis, `tradeoff_sizes.csv`: the head-on hemisphere at 256² with as
+//! many lenses as make them about 6, 12 and 24 pixels across, every preset against the exact image
+//! (`-- OUT_DIR SIZE sizes` runs only this part, a few minutes).
 
+use placement::{bake_mesh, procedural, BakeOptions};
 use plotters::prelude::*;
 use renderer::{
-    jaccard, lens_stats, luminance_error, pupil, standard_scenes, Backend, CpuRenderer, Frame, Gpu,
-    HashedRenderer, Optics, Preset, StandardScene, STANDARD_LENSES,
+    jaccard, lens_stats, luminance_error, pupil, standard_scenes, Backend, Camera, CpuRenderer,
+    Frame, Gpu, HashedRenderer, Optics, Preset, StandardScene, STANDARD_LENSES,
 };
 use std::path::PathBuf;
 
@@ -192,12 +197,80 @@ fn plot(rows: &[Row], path: &std::path::Path, adapter: &str, size: u32) -> anyho
     Ok(())
 }
 
+/// Image size of the resolution axis, and the lens counts that make the head-on hemisphere's
+/// apex lenses about 6, 12 and 24 pixels across in it (the pixels each measures go in the table).
+const SIZES_IMAGE: u32 = 256;
+const SIZES_LENSES: [usize; 3] = [2_133, 533, 133];
+
+/// Pixels across the lens nearest the image centre, one spacing wide: its spacing over the width
+/// one pixel spans at its distance.
+fn apex_lens_pixels(scene: &StandardScene, size: u32) -> f64 {
+    let camera = &scene.camera;
+    let view = (camera.at - camera.from).normalize();
+    let origin = scene.layout.origin();
+    let (distance, spacing) = scene
+        .layout
+        .lenses()
+        .iter()
+        .map(|l| {
+            let to = origin + glam::Vec3::from(l.center).as_dvec3() - camera.from;
+            (to.normalize().dot(view), to.length(), l.spacing as f64)
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map_or((1.0, 0.0), |(_, d, s)| (d, s));
+    let pixel = 2.0 * distance * (0.5 * camera.fov.to_radians()).tan() / size as f64;
+    spacing / pixel
+}
+
+/// The resolution axis: every preset on the head-on hemisphere with lenses of three sizes.
+fn measure_sizes(gpu: &Gpu, hashed: &HashedRenderer, out: &std::path::Path) -> anyhow::Result<()> {
+    let mut csv = String::from(
+        "lenses,lens_pixels,preset,frame_ms,mean_abs_error,p99_abs_error,pupil_jaccard,dark_lenses\n",
+    );
+    for lenses in SIZES_LENSES {
+        let layout = bake_mesh(
+            &procedural::hemisphere(1.0, 48, 96),
+            &BakeOptions::DEFAULT.with_count(lenses),
+            &mut |_| {},
+        )?
+        .layout;
+        let scene = StandardScene {
+            name: "hemisphere head-on",
+            camera: Camera::framing(&layout, Camera::DEFAULT_FOV),
+            layout,
+        };
+        let across = apex_lens_pixels(&scene, SIZES_IMAGE);
+        eprintln!(
+            "{lenses} lenses, about {across:.1} pixels across: the exact image, then the presets"
+        );
+        for r in measure(gpu, hashed, &scene, SIZES_IMAGE)? {
+            csv += &format!(
+                "{lenses},{across:.1},{},{:.3},{:.5},{:.5},{:.3},{}\n",
+                r.preset.name(),
+                r.frame_ms,
+                r.mean,
+                r.p99,
+                r.jaccard,
+                r.dark
+            );
+        }
+    }
+    print!("{csv}");
+    std::fs::create_dir_all(out)?;
+    placement::write_atomically(&out.join("tradeoff_sizes.csv"), csv.as_bytes())?;
+    eprintln!("wrote {}", out.join("tradeoff_sizes.csv").display());
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let out = PathBuf::from(args.first().map_or("assets", String::as_str));
     let size: u32 = args.get(1).map_or(Ok(512), |s| s.parse())?;
     let gpu = Gpu::new()?;
     let hashed = HashedRenderer::new(&gpu);
+    if args.get(2).map(String::as_str) == Some("sizes") {
+        return measure_sizes(&gpu, &hashed, &out);
+    }
     let mut rows = Vec::new();
     for scene in standard_scenes(STANDARD_LENSES)? {
         eprintln!(
@@ -237,5 +310,5 @@ fn main() -> anyhow::Result<()> {
         out.join("tradeoff.csv").display(),
         out.join("tradeoff.png").display()
     );
-    Ok(())
+    measure_sizes(&gpu, &hashed, &out)
 }

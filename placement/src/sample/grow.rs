@@ -95,21 +95,19 @@ impl Lattice {
         (p / self.cell).floor().as_i64vec3()
     }
 
-    /// Whether a point facing the same way as `normal` lies within `radius` of `p`.
+    /// Whether a point facing the same way as `normal` lies within `radius` of `p`. Only the cells
+    /// the ball touches are looked up: for the growth check (0.75 spacings) at most 8, not 27.
     fn any_within(&self, p: DVec3, normal: DVec3, radius: f64) -> bool {
-        let c = self.cell(p);
-        let reach = (radius / self.cell).ceil() as i64;
-        (-reach..=reach).any(|dx| {
-            (-reach..=reach).any(|dy| {
-                (-reach..=reach).any(|dz| {
-                    self.cells
-                        .get(&cell_key(c.x + dx, c.y + dy, c.z + dz))
-                        .is_some_and(|list| {
-                            list.iter().any(|&j| {
-                                self.normals[j as usize].dot(normal) > 0.0
-                                    && self.points[j as usize].position.distance(p) < radius
-                            })
+        let (lo, hi) = (self.cell(p - radius), self.cell(p + radius));
+        (lo.x..=hi.x).any(|x| {
+            (lo.y..=hi.y).any(|y| {
+                (lo.z..=hi.z).any(|z| {
+                    self.cells.get(&cell_key(x, y, z)).is_some_and(|list| {
+                        list.iter().any(|&j| {
+                            self.normals[j as usize].dot(normal) > 0.0
+                                && self.points[j as usize].position.distance(p) < radius
                         })
+                    })
                 })
             })
         })
@@ -162,7 +160,7 @@ impl Lattice {
         for k in 0..6 {
             let angle = k as f64 * std::f64::consts::FRAC_PI_3;
             let aim = p.position + (d * angle.cos() + e * angle.sin()) * spacing;
-            let q = closest.query(surface, aim, Some(p.face));
+            let q = closest.query_near(surface, aim, p.face, OFF_SURFACE * spacing);
             if q.position.distance(aim) > OFF_SURFACE * spacing {
                 continue;
             }

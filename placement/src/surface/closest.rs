@@ -12,6 +12,10 @@ pub struct ClosestPoint {
     origin: DVec3,
     /// Slack on the f32 boxes, so rounding never prunes the true closest face.
     slack: f64,
+    /// The faces around each vertex (CSR: vertex `v`'s are `ring[ring_start[v]..ring_start[v + 1]]`),
+    /// where [`ClosestPoint::query_near`] looks when a point has left its face.
+    ring_start: Vec<u32>,
+    ring: Vec<u32>,
 }
 
 impl ClosestPoint {
@@ -35,18 +39,60 @@ impl ClosestPoint {
             &mut Default::default(),
         );
         let slack = 4.0 * f32::EPSILON as f64 * (hi - lo).max_element();
-        ClosestPoint { bvh, origin, slack }
+        let mut ring_start = vec![0u32; surface.positions.len() + 1];
+        for t in &surface.triangles {
+            for &v in t {
+                ring_start[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..surface.positions.len() {
+            ring_start[v + 1] += ring_start[v];
+        }
+        let mut ring = vec![0u32; 3 * surface.triangles.len()];
+        let mut fill = ring_start.clone();
+        for (f, t) in surface.triangles.iter().enumerate() {
+            for &v in t {
+                ring[fill[v as usize] as usize] = f as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        ClosestPoint {
+            bvh,
+            origin,
+            slack,
+            ring_start,
+            ring,
+        }
     }
 
     /// The surface point under `p`, for a point that moved a little from face `from`: where `p`'s
-    /// foot on that face lies inside it and within `near` of `p`, that foot (no search); else the
-    /// closest surface point. Another sheet of the surface nearer than `near` would be a fold
-    /// sharper than what the caller resolves, so the foot is then the closest point it cares about.
+    /// foot on that face, or else the nearest of its feet on the faces around `from`'s corners, lies
+    /// inside its face and within `near` of `p`, that foot (no search); else the closest surface
+    /// point. Another sheet of the surface nearer than `near` would be a fold sharper than what the
+    /// caller resolves, so the foot is then the closest point it cares about. (A lens moving across
+    /// a mesh about as fine as the lenses leaves its face at one step in three: the ring answers
+    /// those without the BVH.)
     pub fn query_near(&self, surface: &Surface, p: DVec3, from: u32, near: f64) -> SurfacePoint {
         if (from as usize) < surface.triangles.len() {
+            let inside = |bary: &[f64; 3]| bary.iter().all(|&b| b > 0.0);
             let (q, bary) = closest_on_triangle(p, surface.corners(from as usize));
-            if bary.iter().all(|&b| b > 0.0) && q.distance_squared(p) < near * near {
+            let d2 = q.distance_squared(p);
+            if inside(&bary) && d2 < near * near {
                 return surface.point(from, bary);
+            }
+            let mut best = (d2, from, bary);
+            for &v in &surface.triangles[from as usize] {
+                let (a, b) = (self.ring_start[v as usize], self.ring_start[v as usize + 1]);
+                for &f in &self.ring[a as usize..b as usize] {
+                    let (q, bary) = closest_on_triangle(p, surface.corners(f as usize));
+                    let d2 = q.distance_squared(p);
+                    if d2 < best.0 || (d2 == best.0 && f < best.1) {
+                        best = (d2, f, bary);
+                    }
+                }
+            }
+            if inside(&best.2) && best.0 < near * near {
+                return surface.point(best.1, best.2);
             }
         }
         self.query(surface, p, Some(from))

@@ -94,6 +94,44 @@ fn invalid_file_normals_fall_back_to_computed_ones() {
     assert!(s.repairs.iter().any(|r| r.contains("1 invalid normal")));
 }
 
+/// A point moved a little from its face along its tangent plane, as the relaxation moves lenses:
+/// the ring around the face answers most moves that leave it, and every answer is the closest point
+/// the BVH finds. (Below a faceted surface, a face's interior foot can be a local nearest point only:
+/// the caller's `near` bounds how far that can matter, and relaxation moves stay above the surface.)
+#[test]
+fn query_near_answers_as_the_full_query_for_small_moves() {
+    let s = Surface::new(
+        &procedural::ellipsoid_cap(DVec3::new(1.0, 0.7, 0.5), 24, 48),
+        &SurfaceOptions::DEFAULT,
+    )
+    .unwrap();
+    let cp = ClosestPoint::new(&s);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let edge = s.corners(0)[0].distance(s.corners(0)[1]);
+    let starts = s.sample_uniform(2000, &mut rng);
+    let mut left_face = 0;
+    for start in starts {
+        let step = DVec3::new(
+            rng.random::<f64>() - 0.5,
+            rng.random::<f64>() - 0.5,
+            rng.random::<f64>() - 0.5,
+        ) * edge;
+        let n = s.normal_at(start.face as usize, start.bary);
+        let aim = start.position + step - n * step.dot(n);
+        let near = cp.query_near(&s, aim, start.face, 0.3 * edge);
+        let full = cp.query(&s, aim, None);
+        assert!(
+            near.position.distance(full.position) < 1e-12,
+            "from face {} to {aim}: {} vs {}",
+            start.face,
+            near.position,
+            full.position
+        );
+        left_face += usize::from(full.face != start.face);
+    }
+    assert!(left_face > 200, "only {left_face} moves left their face");
+}
+
 #[test]
 fn closest_point_matches_brute_force() {
     let s = Surface::new(
