@@ -128,7 +128,6 @@ pub fn lens_valences(
 mod tests {
     use super::*;
     use crate::grid::PointGrid;
-    use crate::mesh::Mesh;
     use crate::surface::{ClosestPoint, SurfaceOptions};
     use crate::voronoi::{tangent_basis, to_tangent};
     use glam::DVec3;
@@ -141,16 +140,7 @@ mod tests {
         let a = 0.05;
         let (nx, ny) = (40, 46);
         let (w, h) = (nx as f64 * a, ny as f64 * a * 3f64.sqrt() / 2.0);
-        let mesh = Mesh {
-            positions: vec![
-                DVec3::new(0.0, 0.0, 0.0),
-                DVec3::new(w, 0.0, 0.0),
-                DVec3::new(w, h, 0.0),
-                DVec3::new(0.0, h, 0.0),
-            ],
-            indices: vec![[0, 1, 2], [0, 2, 3]],
-            ..Mesh::default()
-        };
+        let mesh = crate::procedural::rectangle(w, h);
         let surface = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
         let closest = ClosestPoint::new(&surface);
         let points: Vec<SurfacePoint> = (0..ny)
@@ -209,16 +199,7 @@ mod tests {
     #[test]
     fn voronoi_valence_is_the_delaunay_valence() {
         use rand::{RngExt, SeedableRng};
-        let mesh = Mesh {
-            positions: vec![
-                DVec3::new(0.0, 0.0, 0.0),
-                DVec3::new(1.0, 0.0, 0.0),
-                DVec3::new(1.0, 1.0, 0.0),
-                DVec3::new(0.0, 1.0, 0.0),
-            ],
-            indices: vec![[0, 1, 2], [0, 2, 3]],
-            ..Mesh::default()
-        };
+        let mesh = crate::procedural::rectangle(1.0, 1.0);
         let surface = Surface::new(&mesh, &SurfaceOptions::DEFAULT).unwrap();
         let closest = ClosestPoint::new(&surface);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);

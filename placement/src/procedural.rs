@@ -58,6 +58,21 @@ fn sphere_point(radii: DVec3, polar: f64, azimuth: f64) -> DVec3 {
     ) * radii
 }
 
+/// A flat `width` × `height` rectangle in the z = 0 plane, corner at the origin, as two triangles:
+/// the domain where tangent-plane cells are exact Voronoi cells, for tests.
+pub fn rectangle(width: f64, height: f64) -> Mesh {
+    Mesh {
+        positions: vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(width, 0.0, 0.0),
+            DVec3::new(width, height, 0.0),
+            DVec3::new(0.0, height, 0.0),
+        ],
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        ..Mesh::default()
+    }
+}
+
 /// The upper half of a sphere (pole on +z, open rim at z = 0), UVs by longitude and latitude with a
 /// seam at azimuth 0.
 pub fn hemisphere(radius: f64, rings: usize, segments: usize) -> Mesh {

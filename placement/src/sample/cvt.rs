@@ -332,36 +332,48 @@ mod tests {
     use crate::surface::SurfaceOptions;
     use crate::{procedural, Surface};
 
-    fn setup(mesh: &Mesh, count: usize) -> (Surface, ClosestPoint, Vec<SurfacePoint>) {
-        let surface = Surface::new(mesh, &SurfaceOptions::DEFAULT).unwrap();
-        let closest = ClosestPoint::new(&surface);
-        let points = eliminate(&surface, count, 1, &PoissonOptions::DEFAULT);
-        (surface, closest, points)
+    /// `count` Poisson points on `mesh`, with what a [`Domain`] over them borrows.
+    struct Setup {
+        surface: Surface,
+        closest: ClosestPoint,
+        boundary: BoundaryIndex,
+        points: Vec<SurfacePoint>,
+        spacing: f64,
+    }
+
+    impl Setup {
+        fn new(mesh: &Mesh, count: usize) -> Setup {
+            let surface = Surface::new(mesh, &SurfaceOptions::DEFAULT).unwrap();
+            let closest = ClosestPoint::new(&surface);
+            let points = eliminate(&surface, count, 1, &PoissonOptions::DEFAULT);
+            let spacing = surface.hex_spacing(points.len());
+            let boundary = BoundaryIndex::new(&surface, 0.25 * spacing, 2.5 * spacing);
+            Setup {
+                surface,
+                closest,
+                boundary,
+                points,
+                spacing,
+            }
+        }
+
+        fn domain(&self) -> Domain<'_> {
+            Domain {
+                surface: &self.surface,
+                closest: &self.closest,
+                boundary: Some(&self.boundary),
+                spacing: self.spacing,
+            }
+        }
     }
 
     #[test]
     fn gradient_is_the_derivative_of_the_energy() {
         // A flat square, where the tangent-plane cells are the exact Voronoi cells.
-        let mesh = Mesh {
-            positions: vec![
-                DVec3::new(0.0, 0.0, 0.0),
-                DVec3::new(1.0, 0.0, 0.0),
-                DVec3::new(1.0, 1.0, 0.0),
-                DVec3::new(0.0, 1.0, 0.0),
-            ],
-            indices: vec![[0, 1, 2], [0, 2, 3]],
-            ..Mesh::default()
-        };
-        let (surface, closest, points) = setup(&mesh, 400);
-        let a = surface.hex_spacing(points.len());
-        let boundary = BoundaryIndex::new(&surface, 0.25 * a, 2.5 * a);
-        let domain = Domain {
-            surface: &surface,
-            closest: &closest,
-            boundary: Some(&boundary),
-            spacing: a,
-        };
-        let g = domain.evaluate(&points, &mut None).gradient;
+        let mesh = crate::procedural::rectangle(1.0, 1.0);
+        let setup = Setup::new(&mesh, 400);
+        let (points, a, domain) = (&setup.points, setup.spacing, setup.domain());
+        let g = domain.evaluate(points, &mut None).gradient;
         // Sites inside and at the boundary, whose cells the square clips.
         for target in [DVec3::new(0.5, 0.5, 0.0), DVec3::new(0.5, 0.0, 0.0)] {
             let i = (0..points.len())
@@ -390,15 +402,8 @@ mod tests {
 
     #[test]
     fn lbfgs_converges_where_lloyd_at_the_same_cost_has_not() {
-        let (surface, closest, points) = setup(&procedural::hemisphere(1.0, 48, 96), 10_000);
-        let a = surface.hex_spacing(points.len());
-        let boundary = BoundaryIndex::new(&surface, 0.25 * a, 2.5 * a);
-        let domain = Domain {
-            surface: &surface,
-            closest: &closest,
-            boundary: Some(&boundary),
-            spacing: a,
-        };
+        let setup = Setup::new(&procedural::hemisphere(1.0, 48, 96), 10_000);
+        let (points, a, domain) = (setup.points.clone(), setup.spacing, setup.domain());
         let options = Minimiser {
             tolerance: 1e-3,
             max_iterations: 200,

@@ -42,13 +42,7 @@ pub fn spread(
             drift = 0.0;
         }
         let grid = grid.as_ref().expect("built above");
-        let near = Near {
-            grid,
-            sites: &sites,
-            normals: &normals,
-            target,
-            reach: target + slack,
-        };
+        let near = Near::new(grid, &sites, &normals, target, slack);
         let pushes: Vec<(u32, DVec3)> = active
             .par_iter()
             .filter_map(|&i| {
@@ -88,13 +82,7 @@ pub fn spread(
         }
         // Next round: the pushed points and every point now too close to one.
         let mut next = vec![false; points.len()];
-        let near = Near {
-            grid,
-            sites: &sites,
-            normals: &normals,
-            target,
-            reach: target + slack,
-        };
+        let near = Near::new(grid, &sites, &normals, target, slack);
         for &(i, _) in &moved {
             next[i as usize] = true;
             near.each(i, |j, _| next[j as usize] = true);
@@ -116,7 +104,23 @@ struct Near<'a> {
     reach: f64,
 }
 
-impl Near<'_> {
+impl<'a> Near<'a> {
+    fn new(
+        grid: &'a PointGrid,
+        sites: &'a [DVec3],
+        normals: &'a [DVec3],
+        target: f64,
+        slack: f64,
+    ) -> Near<'a> {
+        Near {
+            grid,
+            sites,
+            normals,
+            target,
+            reach: target + slack,
+        }
+    }
+
     /// Calls `f(j, distance)` for every point facing `i` and closer to it than the target.
     fn each(&self, i: u32, mut f: impl FnMut(u32, f64)) {
         let p = self.sites[i as usize];
