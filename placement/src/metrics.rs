@@ -4,6 +4,7 @@
 
 use crate::sites::Sites;
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
+use crate::voronoi::EdgeSource;
 use rayon::prelude::*;
 
 /// The packing figures of a lens set; see the module docs for each.
@@ -57,9 +58,17 @@ fn measure_each(
                 };
             }
             let cell = sites.cell(i, boundary, search);
-            // By duality a site's Voronoi neighbours are its Delaunay neighbours: the cell already
-            // names them, so no triangulation is built (a test checks the two agree).
-            let valence = cell.neighbours().count();
+            // By duality a site's Voronoi neighbours are its Delaunay neighbours: the cell names
+            // them, so no triangulation is built (a test checks the two agree). The valence counts
+            // the lens's neighbours, not where the surface ends: where a boundary edge within the
+            // search cut the cell (on a scanned eye's ragged rim, a far edge seen in the tangent
+            // plane can cut it away whole), the cell without the boundary names them.
+            let cut = cell.vertices.is_empty() || cell.edges.contains(&EdgeSource::Boundary);
+            let valence = if cut {
+                sites.cell(i, None, search).neighbours().count()
+            } else {
+                cell.neighbours().count()
+            };
             LensMeasure {
                 nearest,
                 interior,
