@@ -97,6 +97,14 @@ impl PointGrid {
         &self.order
     }
 
+    /// This grid's points renumbered in its cell order (new point `k` is old point
+    /// `cell_order()[k]`): exactly what [`PointGrid::new`] would build on the reordered points,
+    /// without binning and sorting them again.
+    pub fn into_cell_ordered(mut self) -> PointGrid {
+        self.order = (0..self.order.len() as u32).collect();
+        self
+    }
+
     /// Gives the points normals, so that facing queries skip points on the far side of a thin
     /// shell: two sheets of a surface closer than the lens spacing face opposite ways.
     pub fn with_normals(mut self, normals: Vec<DVec3>) -> PointGrid {

@@ -106,7 +106,8 @@ pub fn eliminate(
     // Candidates in cell order: each query's neighbours, and their heap entries, then lie near
     // each other in memory (twice as fast at 500,000 candidates as the faces' order).
     let positions: Vec<DVec3> = candidates.iter().map(|c| c.position).collect();
-    let candidates: Vec<SurfacePoint> = PointGrid::new(&positions, d_max)
+    let grid = PointGrid::new(&positions, d_max);
+    let candidates: Vec<SurfacePoint> = grid
         .cell_order()
         .iter()
         .map(|&i| candidates[i as usize])
@@ -123,7 +124,7 @@ pub fn eliminate(
     };
 
     let normals = surface.normals_at(&candidates);
-    let grid = PointGrid::new(&positions, d_max).with_normals(normals.clone());
+    let grid = grid.into_cell_ordered().with_normals(normals.clone());
     // Neighbour lists built per chunk of candidates in parallel and left in their chunks (CSR
     // each): at a million lenses they hold 180 million pairs, which one merged copy would double.
     let ids: Vec<u32> = (0..positions.len() as u32).collect();
