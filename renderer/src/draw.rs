@@ -1,5 +1,6 @@
-//! One draw: its render targets, its passes recorded, and its readback (colour, the info target's
-//! first lens and tests, GPU timestamps) into a [`Frame`].
+//! One method's frame: the render targets of one view size (made once and kept), the passes
+//! recorded into a command encoder, and the readback (colour, the info target's first lens and
+//! tests, GPU timestamps) into a [`Frame`].
 
 use crate::frame::{Frame, PassSeconds, NO_LENS};
 use crate::gpu::{gpu_error, Gpu, RenderError, WAIT};
@@ -19,8 +20,6 @@ pub(crate) struct Draw<'a> {
     pub indices: Option<&'a wgpu::Buffer>,
     pub count: u32,
     pub background: [f32; 3],
-    /// What the info target's first channel names.
-    pub spheres: Spheres,
     /// A pass drawn first (timed with the draw), whose targets the draw's bind group reads.
     pub prepass: Option<Prepass<'a>>,
 }
@@ -32,8 +31,8 @@ pub(crate) struct Prepass<'a> {
     pub bind_group: &'a wgpu::BindGroup,
     pub vertices: u32,
     pub instances: u32,
-    pub target: &'a wgpu::Texture,
-    pub depth: &'a wgpu::Texture,
+    pub target: &'a wgpu::TextureView,
+    pub depth: &'a wgpu::TextureView,
 }
 
 /// The spheres a shader's info target names per pixel.
@@ -51,7 +50,7 @@ pub(crate) fn render_target(
     width: u32,
     height: u32,
 ) -> wgpu::Texture {
-    gpu.device.create_texture(&wgpu::TextureDescriptor {
+    gpu.create_texture(&wgpu::TextureDescriptor {
         label: None,
         size: wgpu::Extent3d {
             width,
@@ -67,27 +66,61 @@ pub(crate) fn render_target(
     })
 }
 
-/// The render targets of one view size: colour (sRGB), info (first lens and tests per pixel) and
-/// depth.
+/// The render targets of one view size: colour (sRGB; drawn into unless the caller gives its own
+/// target, and sampled or read back from), info (first lens and tests per pixel) and depth; the
+/// GPU timer where the device has timestamp queries, and the readback buffers once a frame is
+/// first read back.
 pub(crate) struct Targets {
     width: u32,
     height: u32,
     color: wgpu::Texture,
+    color_view: wgpu::TextureView,
     info: wgpu::Texture,
-    depth: wgpu::Texture,
+    info_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    timer: Option<Timer>,
+    readback: Option<[Readback; 2]>,
 }
 
 impl Targets {
-    fn new(gpu: &Gpu, width: u32, height: u32) -> Targets {
+    /// Targets for a draw with or without a `prepass` (which the timer also times).
+    pub fn new(gpu: &Gpu, width: u32, height: u32, prepass: bool) -> Targets {
         let target = |format, usage| render_target(gpu, format, usage, width, height);
         let readable = wgpu::TextureUsages::COPY_SRC;
+        let color = target(
+            COLOR_FORMAT,
+            readable | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let info = target(INFO_FORMAT, readable);
+        let depth = target(DEPTH_FORMAT, wgpu::TextureUsages::empty());
         Targets {
             width,
             height,
-            color: target(COLOR_FORMAT, readable),
-            info: target(INFO_FORMAT, readable),
-            depth: target(DEPTH_FORMAT, wgpu::TextureUsages::empty()),
+            color_view: gpu.create_view(&color),
+            color,
+            info_view: gpu.create_view(&info),
+            info,
+            depth_view: gpu.create_view(&depth),
+            timer: gpu
+                .device
+                .features()
+                .contains(wgpu::Features::TIMESTAMP_QUERY)
+                .then(|| Timer::new(gpu, prepass)),
+            readback: None,
         }
+    }
+
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// The colour target ([`COLOR_FORMAT`]; it can be sampled and copied from).
+    pub fn color(&self) -> &wgpu::Texture {
+        &self.color
+    }
+
+    pub fn color_view(&self) -> &wgpu::TextureView {
+        &self.color_view
     }
 
     fn extent(&self) -> wgpu::Extent3d {
@@ -97,22 +130,113 @@ impl Targets {
             depth_or_array_layers: 1,
         }
     }
+
+    /// Records one draw (its targets cleared first) into `color` (a caller's target of this size),
+    /// or this colour target; `timed` writes the GPU timestamps [`Targets::read`] reports.
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        d: &Draw<'_>,
+        color: Option<&wgpu::TextureView>,
+        timed: bool,
+    ) {
+        let timestamps = self.timer.as_ref().filter(|_| timed).map(|t| &t.queries);
+        encode(
+            encoder,
+            d,
+            color.unwrap_or(&self.color_view),
+            &self.info_view,
+            &self.depth_view,
+            timestamps,
+        );
+    }
+
+    /// Records the copies of the colour and info targets (and the timestamps) that
+    /// [`Targets::read`] reads, after a draw into this colour target.
+    pub fn record_readback(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder) {
+        let extent = self.extent();
+        let [color, info] = self.readback.get_or_insert_with(|| {
+            [
+                Readback::new(gpu, 4, extent),
+                Readback::new(gpu, 16, extent),
+            ]
+        });
+        color.record(encoder, &self.color, extent);
+        info.record(encoder, &self.info, extent);
+        if let Some(t) = &self.timer {
+            t.resolve(encoder);
+        }
+    }
+
+    /// Submits `encoder` (with a draw and [`Targets::record_readback`] in it), waits, and reads the
+    /// frame back; `spheres` says what the info target names.
+    pub fn submit_and_read(
+        &self,
+        gpu: &Gpu,
+        encoder: wgpu::CommandEncoder,
+        spheres: Spheres,
+    ) -> Result<Frame, RenderError> {
+        let Some([color_rows, info_rows]) = &self.readback else {
+            unreachable!("the readback is recorded before it is read");
+        };
+        let start = std::time::Instant::now();
+        gpu.queue.submit([encoder.finish()]);
+        gpu.device.poll(WAIT).map_err(gpu_error)?;
+        let idle = std::time::Instant::now();
+        let rgba = color_rows.read(&gpu.device)?;
+        let wall_seconds = start.elapsed().as_secs_f64();
+        let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(&gpu.device)?);
+        let readback_seconds = idle.elapsed().as_secs_f64();
+        let (gpu_seconds, passes) = match &self.timer {
+            Some(t) => {
+                let (total, passes) = t.seconds(gpu)?;
+                (total, Some(passes))
+            }
+            None => (wall_seconds, None),
+        };
+        let facets: Vec<u32> = info.chunks_exact(4).map(|p| p[0]).collect();
+        let packed: Vec<u32> = info.chunks_exact(4).map(|p| p[1]).collect();
+        let disk_tests: Vec<u32> = info.chunks_exact(4).map(|p| p[2]).collect();
+        let lens_ids = match spheres {
+            Spheres::LayoutLenses => facets.clone(),
+            Spheres::GridCells => vec![NO_LENS; facets.len()],
+        };
+        let walk_tests: Vec<u32> = packed.iter().map(|t| t & WALK_TESTS_MASK).collect();
+        let tests = packed
+            .iter()
+            .map(|t| {
+                (t & WALK_TESTS_MASK) + ((t >> REFLECTION_TESTS_SHIFT) & REFLECTION_TESTS_MASK)
+            })
+            .collect();
+        let non_finite_pixels = packed.iter().filter(|&&t| t & NON_FINITE_BIT != 0).count();
+        Ok(Frame {
+            width: self.width,
+            height: self.height,
+            rgba,
+            lens_ids,
+            facets,
+            tests,
+            walk_tests,
+            disk_tests,
+            non_finite_pixels,
+            timestamps: self.timer.is_some(),
+            gpu_seconds,
+            passes,
+            readback_seconds,
+            convergence: None,
+        })
+    }
 }
 
-/// Records one draw into `targets` (cleared first).
+/// Records one draw into the given targets (cleared first).
 fn encode(
     encoder: &mut wgpu::CommandEncoder,
     d: &Draw<'_>,
-    targets: &Targets,
+    color_view: &wgpu::TextureView,
+    info_view: &wgpu::TextureView,
+    depth_view: &wgpu::TextureView,
     timestamps: Option<&wgpu::QuerySet>,
 ) {
-    let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-    let (color_view, info_view, depth_view) = (
-        view(&targets.color),
-        view(&targets.info),
-        view(&targets.depth),
-    );
-    let prepass_views = d.prepass.as_ref().map(|p| (view(p.target), view(p.depth)));
     // Integer targets clear to exact values: no lens, no tests.
     let no_lens = wgpu::Color {
         r: NO_LENS as f64,
@@ -143,11 +267,11 @@ fn encode(
     };
     // Timestamps 0 and 1 bracket the prepass, then the draw; without a prepass, the draw.
     let draw_queries = if d.prepass.is_some() { 2 } else { 0 };
-    if let (Some(p), Some((target, depth))) = (&d.prepass, &prepass_views) {
+    if let Some(p) = &d.prepass {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: None,
-            color_attachments: &[attachment(target, no_lens)],
-            depth_stencil_attachment: depth_attachment(depth),
+            color_attachments: &[attachment(p.target, no_lens)],
+            depth_stencil_attachment: depth_attachment(p.depth),
             timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
                 query_set,
                 beginning_of_pass_write_index: Some(0),
@@ -164,10 +288,10 @@ fn encode(
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: None,
         color_attachments: &[
-            attachment(&color_view, wgpu::Color { r, g, b, a: 1.0 }),
-            attachment(&info_view, no_lens),
+            attachment(color_view, wgpu::Color { r, g, b, a: 1.0 }),
+            attachment(info_view, no_lens),
         ],
-        depth_stencil_attachment: depth_attachment(&depth_view),
+        depth_stencil_attachment: depth_attachment(depth_view),
         timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
             query_set,
             beginning_of_pass_write_index: Some(draw_queries),
@@ -211,70 +335,18 @@ pub(crate) fn check_image_size(gpu: &Gpu, width: u32, height: u32) -> Result<(),
 
 /// Draws once into fresh `width × height` targets (sized within [`check_image_size`], which the
 /// caller checks before making anything) and reads both back.
-pub(crate) fn draw(gpu: &Gpu, d: &Draw<'_>, width: u32, height: u32) -> Result<Frame, RenderError> {
-    let device = &gpu.device;
-    let targets = Targets::new(gpu, width, height);
-    let extent = targets.extent();
-    let mut encoder = device.create_command_encoder(&Default::default());
-    let timer = device
-        .features()
-        .contains(wgpu::Features::TIMESTAMP_QUERY)
-        .then(|| Timer::new(device, d.prepass.is_some()));
-    encode(
-        &mut encoder,
-        d,
-        &targets,
-        timer.as_ref().map(|t| &t.queries),
-    );
-    let color_rows = Readback::new(device, &mut encoder, &targets.color, 4, extent);
-    let info_rows = Readback::new(device, &mut encoder, &targets.info, 16, extent);
-    if let Some(t) = &timer {
-        t.resolve(&mut encoder);
-    }
-    let start = std::time::Instant::now();
-    gpu.queue.submit([encoder.finish()]);
-    gpu.device.poll(WAIT).map_err(gpu_error)?;
-    let idle = std::time::Instant::now();
-    let rgba = color_rows.read(device)?;
-    let wall_seconds = start.elapsed().as_secs_f64();
-    let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(device)?);
-    let readback_seconds = idle.elapsed().as_secs_f64();
-    let (gpu_seconds, passes) = match &timer {
-        Some(t) => {
-            let (total, passes) = t.seconds(gpu)?;
-            (total, Some(passes))
-        }
-        None => (wall_seconds, None),
-    };
-    let facets: Vec<u32> = info.chunks_exact(4).map(|p| p[0]).collect();
-    let packed: Vec<u32> = info.chunks_exact(4).map(|p| p[1]).collect();
-    let disk_tests: Vec<u32> = info.chunks_exact(4).map(|p| p[2]).collect();
-    let lens_ids = match d.spheres {
-        Spheres::LayoutLenses => facets.clone(),
-        Spheres::GridCells => vec![NO_LENS; facets.len()],
-    };
-    let walk_tests: Vec<u32> = packed.iter().map(|t| t & WALK_TESTS_MASK).collect();
-    let tests = packed
-        .iter()
-        .map(|t| (t & WALK_TESTS_MASK) + ((t >> REFLECTION_TESTS_SHIFT) & REFLECTION_TESTS_MASK))
-        .collect();
-    let non_finite_pixels = packed.iter().filter(|&&t| t & NON_FINITE_BIT != 0).count();
-    Ok(Frame {
-        width,
-        height,
-        rgba,
-        lens_ids,
-        facets,
-        tests,
-        walk_tests,
-        disk_tests,
-        non_finite_pixels,
-        timestamps: timer.is_some(),
-        gpu_seconds,
-        passes,
-        readback_seconds,
-        convergence: None,
-    })
+pub(crate) fn draw(
+    gpu: &Gpu,
+    d: &Draw<'_>,
+    spheres: Spheres,
+    width: u32,
+    height: u32,
+) -> Result<Frame, RenderError> {
+    let mut targets = Targets::new(gpu, width, height, d.prepass.is_some());
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    targets.encode(&mut encoder, d, None, true);
+    targets.record_readback(gpu, &mut encoder);
+    targets.submit_and_read(gpu, encoder, spheres)
 }
 
 /// GPU timestamps around each pass (the prepass's, then the draw's), resolved into a mappable
@@ -287,10 +359,10 @@ struct Timer {
 }
 
 impl Timer {
-    fn new(device: &wgpu::Device, prepass: bool) -> Timer {
+    fn new(gpu: &Gpu, prepass: bool) -> Timer {
         let count = Self::count(prepass);
         let buffer = |usage| {
-            device.create_buffer(&wgpu::BufferDescriptor {
+            gpu.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("timestamps"),
                 size: 8 * count as u64,
                 usage,
@@ -298,7 +370,7 @@ impl Timer {
             })
         };
         Timer {
-            queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+            queries: gpu.create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("passes"),
                 ty: wgpu::QueryType::Timestamp,
                 count,
@@ -328,6 +400,7 @@ impl Timer {
         gpu.device.poll(WAIT).map_err(gpu_error)?;
         let ticks: Vec<u64> =
             bytemuck::pod_collect_to_vec(&slice.get_mapped_range().map_err(gpu_error)?);
+        self.readable.unmap();
         let period_ns = gpu.queue.get_timestamp_period() as f64;
         let between =
             |a: usize, b: usize| ticks[b].saturating_sub(ticks[a]) as f64 * period_ns * 1e-9;
@@ -347,7 +420,7 @@ impl Timer {
     }
 }
 
-/// A texture copied into a mappable buffer (rows padded to wgpu's alignment).
+/// A mappable buffer a texture of one size is copied into (rows padded to wgpu's alignment).
 struct Readback {
     buffer: wgpu::Buffer,
     row: u32,
@@ -356,39 +429,17 @@ struct Readback {
 }
 
 impl Readback {
-    fn new(
-        device: &wgpu::Device,
-        encoder: &mut wgpu::CommandEncoder,
-        texture: &wgpu::Texture,
-        texel: u32,
-        extent: wgpu::Extent3d,
-    ) -> Readback {
+    /// For `extent`-sized textures of `texel` bytes a texel.
+    fn new(gpu: &Gpu, texel: u32, extent: wgpu::Extent3d) -> Readback {
         let unpadded = texel * extent.width;
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let row = unpadded.div_ceil(align) * align;
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        let buffer = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: row as u64 * extent.height as u64,
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: Some(extent.height),
-                },
-            },
-            extent,
-        );
         Readback {
             buffer,
             row,
@@ -397,8 +448,35 @@ impl Readback {
         }
     }
 
-    /// Waits for the GPU and returns the rows without their padding.
-    fn read(self, device: &wgpu::Device) -> Result<Vec<u8>, RenderError> {
+    /// Records the copy of `texture` into the buffer.
+    fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        extent: wgpu::Extent3d,
+    ) {
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.row),
+                    rows_per_image: Some(extent.height),
+                },
+            },
+            extent,
+        );
+    }
+
+    /// Waits for the GPU and returns the rows without their padding (the buffer unmapped again
+    /// for the next frame).
+    fn read(&self, device: &wgpu::Device) -> Result<Vec<u8>, RenderError> {
         let (tx, rx) = std::sync::mpsc::channel();
         self.buffer
             .slice(..)
@@ -407,16 +485,19 @@ impl Readback {
             });
         device.poll(WAIT).map_err(gpu_error)?;
         rx.recv().map_err(gpu_error)?.map_err(gpu_error)?;
-        let mapped = self
-            .buffer
-            .slice(..)
-            .get_mapped_range()
-            .map_err(gpu_error)?;
         let mut out = Vec::with_capacity((self.unpadded * self.height) as usize);
-        for y in 0..self.height as usize {
-            let at = y * self.row as usize;
-            out.extend_from_slice(&mapped[at..at + self.unpadded as usize]);
+        {
+            let mapped = self
+                .buffer
+                .slice(..)
+                .get_mapped_range()
+                .map_err(gpu_error)?;
+            for y in 0..self.height as usize {
+                let at = y * self.row as usize;
+                out.extend_from_slice(&mapped[at..at + self.unpadded as usize]);
+            }
         }
+        self.buffer.unmap();
         Ok(out)
     }
 }

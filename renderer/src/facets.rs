@@ -20,11 +20,12 @@ pub(crate) struct FacetPass {
     layout: wgpu::BindGroupLayout,
 }
 
-/// One frame's facet targets: each pixel's facet (read by the shading pass), the depth test's
-/// target, and each pixel's test count.
+/// One view size's facet targets: each pixel's facet (read by the shading pass), the depth
+/// test's target, and each pixel's test count (cleared by [`FacetTargets::clear`] before each
+/// frame).
 pub(crate) struct FacetTargets {
-    pub facets: wgpu::Texture,
-    depth: wgpu::Texture,
+    pub facets: wgpu::TextureView,
+    depth: wgpu::TextureView,
     pub tests: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     lenses: u32,
@@ -40,6 +41,11 @@ impl FacetTargets {
             target: &self.facets,
             depth: &self.depth,
         }
+    }
+
+    /// Records the zeroing of the test counts, which the pass adds to.
+    pub fn clear(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.clear_buffer(&self.tests, 0, None);
     }
 }
 
@@ -103,7 +109,7 @@ impl FacetPass {
         FacetPass { pipeline, layout }
     }
 
-    /// Targets for a `width × height` frame of `lenses` lenses, with the view's uniforms.
+    /// Targets for `width × height` frames of `lenses` lenses, with the view's uniforms.
     pub fn targets(
         &self,
         gpu: &Gpu,
@@ -116,14 +122,13 @@ impl FacetPass {
         let texture = |format, usage| render_target(gpu, format, usage, width, height);
         let facets = texture(FACET_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING);
         let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::empty());
-        // New buffers start zeroed: no counts to upload.
-        let tests = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        let tests = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("facet tests"),
             size: 4 * width as u64 * height as u64,
-            usage: wgpu::BufferUsages::STORAGE,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("facets"),
             layout: &self.layout,
             entries: &[globals, lenses, &tests]
@@ -136,8 +141,8 @@ impl FacetPass {
                 .collect::<Vec<_>>(),
         });
         FacetTargets {
-            facets,
-            depth,
+            facets: gpu.create_view(&facets),
+            depth: gpu.create_view(&depth),
             tests,
             bind_group,
             lenses: lens_count,

@@ -5,6 +5,7 @@
 //! any further work ([`RenderError::DeviceLost`]), and errors outside any scope are logged rather
 //! than left to wgpu's default handler, which panics.
 
+use crate::created::Counts;
 use std::sync::{Arc, Mutex};
 
 /// What can go wrong on the GPU side.
@@ -56,6 +57,9 @@ pub enum RenderError {
         "{path}: the mesh has no UVs, which the UV-grid method needs (the hashed method does not)"
     )]
     NoUvs { path: String },
+    /// [`crate::EyeRenderer::encode`] before any [`crate::EyeRenderer::prepare`].
+    #[error("the eye renderer was asked to encode a frame before it was prepared")]
+    NotPrepared,
     /// A GPU error caught in a render's error scope, or a readback that failed.
     #[error("the GPU failed while rendering: {0}")]
     Gpu(#[source] Box<dyn std::error::Error + Send + Sync>),
@@ -73,16 +77,20 @@ pub(crate) fn gpu_error(e: impl std::error::Error + Send + Sync + 'static) -> Re
     RenderError::Gpu(Box::new(e))
 }
 
-/// An adapter, device and queue.
+/// A device and queue: opened here ([`Gpu::new`]) or a host application's ([`Gpu::from_device`]).
 pub struct Gpu {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
-    /// Kept for a window's surface configuration.
-    pub adapter: wgpu::Adapter,
-    /// Why the device was lost, once it has been.
+    /// The adapter, where this GPU opened the device itself (kept for a window's surface
+    /// configuration); `None` for a host's device.
+    pub adapter: Option<wgpu::Adapter>,
+    /// Why the device was lost, once it has been (only recorded on a device opened here: a host's
+    /// device keeps the host's own lost callback).
     lost: Arc<Mutex<Option<String>>>,
+    /// What the renderer has made on this device (`created.rs`).
+    pub(crate) counts: Arc<Counts>,
 }
 
 impl Gpu {
@@ -151,9 +159,27 @@ impl Gpu {
             queue,
             info: adapter.get_info(),
             limits,
-            adapter,
+            adapter: Some(adapter),
             lost,
+            counts: Arc::default(),
         })
+    }
+
+    /// A host application's device and queue, to draw the eye into its own frames. Its limits and
+    /// features are the host's: `--bench`'s per-pass timings need `TIMESTAMP_QUERY`, and a large
+    /// layout needs storage bindings as large as its sections (the renderer refuses one that does
+    /// not fit, by name). The host's error handler and lost callback are left as they are; renders
+    /// still catch their own errors in scopes.
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue) -> Gpu {
+        Gpu {
+            info: device.adapter_info(),
+            limits: device.limits(),
+            device,
+            queue,
+            adapter: None,
+            lost: Arc::default(),
+            counts: Arc::default(),
+        }
     }
 
     /// Why the device was lost, if it has been.

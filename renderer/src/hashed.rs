@@ -2,19 +2,17 @@
 //! `hashed.wgsl` tracing each pixel through the baked hash.
 
 use crate::camera::Camera;
-use crate::draw::{check_image_size, draw, Draw, Spheres};
+use crate::draw::{check_image_size, COLOR_FORMAT};
+use crate::eye_renderer::Bound;
 use crate::facets::FacetPass;
 use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
-use crate::neighbours::neighbour_lists;
 use crate::optics::Optics;
-use crate::pipeline::{
-    bind_group, buffer, environment_entries, storage_entry, uniform_entry, Pipelines,
-};
-use crate::quality::{Quality, Stages};
+use crate::pipeline::{environment_entries, storage_entry, uniform_entry, Pipelines};
+use crate::quality::Quality;
 use crate::raw::GlobalsRaw;
-use crate::wgsl::MAX_LENSES;
-use placement::{LensLayout, Section};
+use crate::upload::UploadedLayout;
+use placement::LensLayout;
 
 /// The hashed method's shader: [`crate::COMMON_WGSL`], then the method.
 pub static HASHED_WGSL: std::sync::LazyLock<String> =
@@ -98,87 +96,30 @@ impl HashedRenderer {
         self.render_uploaded(gpu, &uploaded, &view)
     }
 
-    /// Renders a layout uploaded once (for many views, as a window draws them).
+    /// Renders a layout uploaded once (for many views), into targets made for this frame: for a
+    /// frame now and then. A window or benchmark drawing frame after frame keeps an
+    /// [`crate::EyeRenderer`], which makes its targets once.
     pub fn render_uploaded(
         &self,
         gpu: &Gpu,
         uploaded: &UploadedLayout,
         view: &View<'_>,
     ) -> Result<Frame, RenderError> {
-        let (v, u) = (view, uploaded);
         // Before any target is made: an image too large is refused as such, not as a GPU error.
-        check_image_size(gpu, v.width, v.height)?;
+        check_image_size(gpu, view.width, view.height)?;
         gpu.scoped(|| {
-            let uniform = buffer(
-                gpu,
-                "globals",
-                bytemuck::bytes_of(&globals(
-                    &uploaded.frame,
-                    v.camera,
-                    v.optics,
-                    v.quality,
-                    v.width,
-                    v.height,
-                )),
-                wgpu::BufferUsages::UNIFORM,
-            );
-            let facets =
-                self.facets
-                    .targets(gpu, &uniform, &u.lenses, u.lens_count, v.width, v.height);
-            let facet_view = facets.facets.create_view(&Default::default());
-            let bind_group = bind_group(
-                gpu,
-                self.pipelines.bind_group_layout(),
-                "hashed",
-                &[
-                    &uniform,
-                    &u.lenses,
-                    &u.slots,
-                    &u.ids,
-                    &facets.tests,
-                    &u.neighbours,
-                ],
-                &[&facet_view],
-                &[&u.orientations],
-                v.optics,
-            );
-            let pipeline = self
-                .pipelines
-                .get(gpu, &Stages::of(v.quality, v.optics, v.camera));
-            // A focusing camera's samples spread the eye's image past the proxy's outline (out of
-            // focus, each point is a disk): it shades every pixel.
-            let screen = v.camera.thin_lens.map(|_| {
-                let [a, b, c] = screen_triangle(&uploaded.frame, v.camera, v.width, v.height);
-                let bytes: Vec<u8> = [a, b, c, [0.0; 3], [0.0; 3], [0.0; 3]]
-                    .iter()
-                    .flat_map(|p| bytemuck::cast_slice::<f32, u8>(p).to_vec())
-                    .collect();
-                let usage = wgpu::BufferUsages::VERTEX;
-                (
-                    buffer(gpu, "screen positions", &bytes[..36], usage),
-                    buffer(gpu, "screen normals", &bytes[36..], usage),
-                )
-            });
-            let (vertex_buffers, indices, count) = match &screen {
-                Some((positions, normals)) => (vec![positions, normals], None, 3),
-                None => (
-                    vec![&u.positions, &u.normals],
-                    Some(&u.indices),
-                    u.index_count,
-                ),
-            };
-            let d = Draw {
-                pipeline,
-                bind_group: &bind_group,
-                vertex_buffers,
-                indices,
-                count,
-                background: v.optics.background,
-                spheres: Spheres::LayoutLenses,
-                prepass: Some(facets.prepass(&self.facets)),
-            };
-            draw(gpu, &d, v.width, v.height)
+            let mut bound = Bound::new(gpu, self, uploaded, view);
+            bound.prepare(gpu, self, view, COLOR_FORMAT);
+            bound.render(gpu, self)
         })
+    }
+
+    pub(crate) fn facet_pass(&self) -> &FacetPass {
+        &self.facets
+    }
+
+    pub(crate) fn pipelines(&self) -> &Pipelines {
+        &self.pipelines
     }
 }
 
@@ -189,21 +130,6 @@ pub struct View<'a> {
     pub quality: &'a Quality,
     pub width: u32,
     pub height: u32,
-}
-
-/// A layout's sections in GPU buffers, uploaded once and drawn from many views.
-pub struct UploadedLayout {
-    lenses: wgpu::Buffer,
-    neighbours: wgpu::Buffer,
-    orientations: wgpu::Buffer,
-    slots: wgpu::Buffer,
-    ids: wgpu::Buffer,
-    positions: wgpu::Buffer,
-    normals: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    index_count: u32,
-    lens_count: u32,
-    frame: LayoutFrame,
 }
 
 /// What the uniforms need from a layout: where it sits and its hash grid, not its sections.
@@ -224,100 +150,9 @@ impl LayoutFrame {
     }
 }
 
-/// Refuses more lenses than a facet id can name ([`MAX_LENSES`]).
-fn check_lens_count(path: &str, count: usize) -> Result<(), RenderError> {
-    if count > MAX_LENSES as usize {
-        return Err(RenderError::TooManyLenses {
-            path: path.into(),
-            count,
-            limit: MAX_LENSES,
-        });
-    }
-    Ok(())
-}
-
-impl UploadedLayout {
-    /// Uploads `layout`'s sections as they are; refuses a section larger than one storage binding
-    /// may hold (`path` names the layout in the error).
-    pub fn new(gpu: &Gpu, layout: &LensLayout, path: &str) -> Result<UploadedLayout, RenderError> {
-        check_lens_count(path, layout.lenses().len())?;
-        let count = layout.hash().grid.max_cell_count;
-        if count > MAX_CELL_LENSES {
-            return Err(RenderError::TooDense {
-                path: path.into(),
-                count,
-                limit: MAX_CELL_LENSES,
-            });
-        }
-        let limits = &gpu.limits;
-        let storage_limit = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size);
-        let checks = [
-            (Section::Lenses, "storage binding limit", storage_limit),
-            (
-                Section::Orientations,
-                "storage binding limit",
-                storage_limit,
-            ),
-            (Section::HashSlots, "storage binding limit", storage_limit),
-            (Section::HashIds, "storage binding limit", storage_limit),
-            (
-                Section::Positions,
-                "buffer size limit",
-                limits.max_buffer_size,
-            ),
-            (
-                Section::Normals,
-                "buffer size limit",
-                limits.max_buffer_size,
-            ),
-            (
-                Section::Indices,
-                "buffer size limit",
-                limits.max_buffer_size,
-            ),
-        ];
-        for (section, limit_name, limit) in checks {
-            let size = layout.section_bytes(section).len() as u64;
-            if size > limit {
-                return Err(RenderError::TooLarge {
-                    path: path.into(),
-                    section: section.name(),
-                    size,
-                    limit_name,
-                    limit,
-                });
-            }
-        }
-        let section = |s: Section, usage| buffer(gpu, s.name(), layout.section_bytes(s), usage);
-        let storage = wgpu::BufferUsages::STORAGE;
-        // As large as the lenses section (8 ids a lens against 8 floats), so within the same limit.
-        let neighbours = neighbour_lists(layout);
-        Ok(UploadedLayout {
-            lenses: section(Section::Lenses, storage),
-            orientations: section(Section::Orientations, storage),
-            neighbours: buffer(
-                gpu,
-                "neighbours",
-                bytemuck::cast_slice(&neighbours),
-                storage,
-            ),
-            slots: section(Section::HashSlots, storage),
-            ids: section(Section::HashIds, storage),
-            positions: section(Section::Positions, wgpu::BufferUsages::VERTEX),
-            normals: section(Section::Normals, wgpu::BufferUsages::VERTEX),
-            indices: section(Section::Indices, wgpu::BufferUsages::INDEX),
-            index_count: 3 * layout.mesh().indices.len() as u32,
-            lens_count: layout.lenses().len() as u32,
-            frame: LayoutFrame::of(layout),
-        })
-    }
-}
-
 /// A triangle covering the whole image just beyond the near end of the view's depth range (as
 /// [`globals`] sets it), relative to the layout origin.
-fn screen_triangle(
+pub(crate) fn screen_triangle(
     layout: &LayoutFrame,
     camera: &Camera,
     width: u32,
@@ -388,27 +223,5 @@ pub fn globals(
         grid: layout.grid,
         focus: camera.thin_lens.map_or(0.0, |l| l.focus) as f32,
         ..Default::default()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::wgsl::{FLOOR_FACET, NO_LENS};
-
-    #[test]
-    fn the_lens_count_limit_is_what_the_facet_ids_can_name() {
-        // The last lens id, even marked as a floor facet, is not NO_LENS; one more lens would be.
-        let last = MAX_LENSES - 1;
-        assert_ne!(last | FLOOR_FACET, NO_LENS);
-        assert_eq!(MAX_LENSES | FLOOR_FACET, NO_LENS);
-        assert!(check_lens_count("eye.lens", MAX_LENSES as usize).is_ok());
-        let refused = check_lens_count("eye.lens", MAX_LENSES as usize + 1).unwrap_err();
-        assert!(
-            matches!(refused, RenderError::TooManyLenses { count, limit, .. }
-                if count == MAX_LENSES as usize + 1 && limit == MAX_LENSES),
-            "{refused}"
-        );
-        assert!(refused.to_string().starts_with("eye.lens: "));
     }
 }

@@ -4,17 +4,20 @@ use crate::axis_pupil::{predicted_pupil, pupil_shape};
 use crate::camera::{Camera, ThinLens};
 use crate::compare::jaccard;
 use crate::cpu::CpuRenderer;
+use crate::eye_renderer::EyeRenderer;
 use crate::frame::{Frame, PassSeconds};
 use crate::gpu::{Gpu, RenderError};
-use crate::hashed::HashedRenderer;
+use crate::hashed::View;
 use crate::optics::{Optics, RhabdomPattern};
 use crate::output::{write_file, write_png, OutputError};
 use crate::quality::{Backend, Preset, Quality};
 use crate::stats::{lens_stats, mean_tests_per_pixel, pupil, side_pupil};
 use crate::sweep::{axes_convergence, pose_camera, pose_path, truth_path, Sweep};
+use crate::upload::UploadedLayout;
 use crate::uv_grid::UvGridRenderer;
 use glam::DVec3;
 use placement::{LayoutError, LensLayout};
+use std::cell::RefCell;
 use std::path::PathBuf;
 
 /// Which renderer draws the eye.
@@ -151,7 +154,8 @@ fn median_min(mut seconds: Vec<f64>) -> (f64, f64) {
 
 enum Renderer {
     Cpu(CpuRenderer),
-    Hashed(HashedRenderer, Gpu),
+    /// Kept between frames (a bench's frames make no GPU objects), over the layout uploaded once.
+    Hashed(RefCell<EyeRenderer>, UploadedLayout, Gpu),
     UvGrid(UvGridRenderer, Option<(u32, u32)>, Gpu),
 }
 
@@ -159,7 +163,7 @@ impl Renderer {
     fn describe(&self) -> String {
         match self {
             Renderer::Cpu(_) => format!("CPU tracer ({} threads)", rayon::current_num_threads()),
-            Renderer::Hashed(_, gpu) | Renderer::UvGrid(_, _, gpu) => gpu.describe(),
+            Renderer::Hashed(_, _, gpu) | Renderer::UvGrid(_, _, gpu) => gpu.describe(),
         }
     }
 }
@@ -226,7 +230,8 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         (Backend::Cpu, Method::Hashed) => Renderer::Cpu(CpuRenderer::new(&layout, optics)),
         (Backend::Gpu, Method::Hashed) => {
             let gpu = Gpu::new()?;
-            Renderer::Hashed(HashedRenderer::new(&gpu), gpu)
+            let uploaded = gpu.scoped(|| UploadedLayout::new(&gpu, &layout, &name))?;
+            Renderer::Hashed(RefCell::new(EyeRenderer::new(&gpu)), uploaded, gpu)
         }
         (Backend::Gpu, Method::UvGrid { cells }) => {
             let gpu = Gpu::new()?;
@@ -246,8 +251,15 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
                 r.without_rhabdoms()
                     .render(layout.origin(), camera, &judging, w, h)
             }
-            Renderer::Hashed(r, gpu) => {
-                r.render(gpu, &layout, &name, camera, optics, quality, w, h)?
+            Renderer::Hashed(r, uploaded, gpu) => {
+                let view = View {
+                    camera,
+                    optics,
+                    quality,
+                    width: w,
+                    height: h,
+                };
+                r.borrow_mut().render(gpu, uploaded, &view)?
             }
             Renderer::UvGrid(r, cells, gpu) => {
                 r.render(gpu, &layout, &name, camera, optics, quality, *cells, w, h)?
@@ -267,21 +279,28 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
     let frame: Frame = draw()?;
     let mut bench = serde_json::Value::Null;
     if let Some(frames) = job.bench.filter(|&n| n > 0) {
+        let gpu = match &renderer {
+            Renderer::Cpu(_) => None,
+            Renderer::Hashed(_, _, gpu) | Renderer::UvGrid(_, _, gpu) => Some(gpu),
+        };
+        let before = gpu.map(Gpu::created);
         // Each frame's timings, not the frame: a thousand 4K frames would not fit in memory.
         let timed: Vec<(f64, Option<PassSeconds>, f64)> = (0..frames)
             .map(|_| draw().map(|f| (f.gpu_seconds, f.passes, f.readback_seconds)))
             .collect::<Result<_, _>>()?;
+        // GPU objects the timed frames made (the hashed method keeps its own: none; the UV grid,
+        // a baseline drawn one frame at a time, makes its targets each frame).
+        let created = gpu.zip(before).map(|(g, b)| g.created().since(&b));
         let (median, min) = median_min(timed.iter().map(|t| t.0).collect());
         let median_ms = |v: Vec<f64>| (!v.is_empty()).then(|| 1e3 * median_min(v).0);
         let passes: Vec<PassSeconds> = timed.iter().filter_map(|t| t.1).collect();
-        let empty_frames = match &renderer {
-            Renderer::Cpu(_) => None,
-            Renderer::Hashed(_, gpu) | Renderer::UvGrid(_, _, gpu) => Some(
+        let empty_frames = gpu
+            .map(|gpu| {
                 (0..frames)
                     .map(|_| gpu.empty_frame_seconds())
-                    .collect::<Result<Vec<_>, _>>()?,
-            ),
-        };
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .transpose()?;
         bench = serde_json::json!({
             "frames": frames,
             "median_ms": 1e3 * median,
@@ -301,6 +320,13 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             })),
             "readback_ms": median_ms(timed.iter().map(|t| t.2).collect()),
             "empty_frame_ms": empty_frames.and_then(median_ms),
+            "gpu_objects_made": created.map(|c| serde_json::json!({
+                "total": c.total(),
+                "buffers": c.buffers,
+                "textures": c.textures,
+                "texture_views": c.texture_views,
+                "bind_groups": c.bind_groups,
+            })),
         });
     }
     let stats = lens_stats(&frame, &layout, &camera);

@@ -90,7 +90,9 @@ mod camera;
 mod color;
 mod compare;
 mod cpu;
+mod created;
 mod draw;
+mod eye_renderer;
 mod facets;
 mod frame;
 mod gpu;
@@ -109,6 +111,7 @@ mod seam_image;
 mod stats;
 pub mod sweep;
 pub mod theory;
+mod upload;
 mod uv_grid;
 mod wgsl;
 
@@ -117,12 +120,12 @@ pub use camera::{Camera, PixelRays, ThinLens};
 pub use color::{decode_srgb, encode_srgb, linear_luminance, luminance};
 pub use compare::{jaccard, luminance_error, LuminanceError};
 pub use cpu::CpuRenderer;
+pub use created::Created;
+pub use eye_renderer::EyeRenderer;
 pub use facets::FACETS_WGSL;
 pub use frame::{Convergence, Frame, PassSeconds, NO_LENS};
 pub use gpu::{Gpu, RenderError};
-pub use hashed::{
-    globals, HashedRenderer, LayoutFrame, UploadedLayout, View, HASHED_WGSL, MAX_CELL_LENSES,
-};
+pub use hashed::{globals, HashedRenderer, LayoutFrame, View, HASHED_WGSL, MAX_CELL_LENSES};
 pub use job::{run, Aperture, Focus, FocusAt, JobError, JobSummary, Method, RenderJob};
 pub use neighbours::{neighbour_lists, NEIGHBOUR_REACH, NEIGHBOUR_SLOTS};
 pub use optics::Optics;
@@ -137,6 +140,7 @@ pub use stats::{
     lens_stats, mean_tests_per_pixel, pupil, side_pupil, LensStat, Pupil, SidePupil, TestsPerPixel,
     BETWEEN_NEIGHBOURS, FACING_NEIGHBOUR,
 };
+pub use upload::UploadedLayout;
 pub use uv_grid::{default_cells, uv_grid_centres, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};
 pub use wgsl::{
     ShaderValue, COMMON_WGSL, CROSSTALK_REACH, DISK_TESTS_SHIFT, FLOOR_FACET, FLOOR_REACH,

@@ -1,12 +1,11 @@
 //! The pipeline shape every method shares: its bind-group layout entries, the environment texture,
 //! buffers, and a method's pipelines compiled once for each set of stages.
 
-use crate::draw::{COLOR_FORMAT, DEPTH_FORMAT, INFO_FORMAT};
+use crate::draw::{DEPTH_FORMAT, INFO_FORMAT};
 use crate::gpu::Gpu;
 use crate::quality::Stages;
 use std::collections::HashMap;
-use std::sync::Mutex;
-use wgpu::util::DeviceExt as _;
+use std::sync::{Arc, Mutex};
 
 pub(crate) fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
@@ -56,47 +55,65 @@ pub(crate) fn environment_entries() -> [wgpu::BindGroupLayoutEntry; 2] {
     ]
 }
 
-/// The environment map's texture view and sampler: the image (sRGB, so samples are linear), or
-/// one white texel.
-pub(crate) fn environment(
-    gpu: &Gpu,
-    map: Option<&image::RgbaImage>,
-) -> (wgpu::TextureView, wgpu::Sampler) {
-    let white = image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4]));
-    let img = map.unwrap_or(&white);
-    let texture = gpu.device.create_texture_with_data(
-        &gpu.queue,
-        &wgpu::TextureDescriptor {
-            label: Some("environment"),
-            size: wgpu::Extent3d {
-                width: img.width(),
-                height: img.height(),
-                depth_or_array_layers: 1,
+/// The environment map on the GPU: its texture view and sampler, and the image they hold (the
+/// optics' map, or one white texel), so that a renderer keeping its bind group knows when the
+/// optics name another map.
+pub(crate) struct Environment {
+    view: wgpu::TextureView,
+    sampler: wgpu::Sampler,
+    map: Option<Arc<image::RgbaImage>>,
+}
+
+impl Environment {
+    /// Uploads `map` (sRGB, so samples are linear), or one white texel.
+    pub fn new(gpu: &Gpu, map: Option<&Arc<image::RgbaImage>>) -> Environment {
+        let white = image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4]));
+        let img = map.map_or(&white, |m| m.as_ref());
+        let texture = gpu.create_texture_with_data(
+            &wgpu::TextureDescriptor {
+                label: Some("environment"),
+                size: wgpu::Extent3d {
+                    width: img.width(),
+                    height: img.height(),
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
             },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        img.as_raw(),
-    );
-    let sampler = gpu.device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("environment"),
-        address_mode_u: wgpu::AddressMode::Repeat,
-        address_mode_v: wgpu::AddressMode::ClampToEdge,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        ..Default::default()
-    });
-    (texture.create_view(&Default::default()), sampler)
+            img.as_raw(),
+        );
+        let sampler = gpu.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("environment"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        Environment {
+            view: gpu.create_view(&texture),
+            sampler,
+            map: map.cloned(),
+        }
+    }
+
+    /// Whether this is `map` (the same image, not only equal pixels).
+    pub fn holds(&self, map: Option<&Arc<image::RgbaImage>>) -> bool {
+        match (&self.map, map) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        }
+    }
 }
 
 /// A bind group of `buffers` at bindings 0, 1, ..., then `textures` at the next bindings, then
-/// `more` buffers after them, and the environment map of `optics` at 8 and 9, as every method's
-/// layout has them.
+/// `more` buffers after them, and the environment map at 8 and 9, as every method's layout has
+/// them.
 pub(crate) fn bind_group(
     gpu: &Gpu,
     layout: &wgpu::BindGroupLayout,
@@ -104,9 +121,8 @@ pub(crate) fn bind_group(
     buffers: &[&wgpu::Buffer],
     textures: &[&wgpu::TextureView],
     more: &[&wgpu::Buffer],
-    optics: &crate::Optics,
+    environment: &Environment,
 ) -> wgpu::BindGroup {
-    let (view, sampler) = environment(gpu, optics.environment_map.as_deref());
     let mut entries: Vec<wgpu::BindGroupEntry<'_>> = buffers
         .iter()
         .enumerate()
@@ -130,13 +146,13 @@ pub(crate) fn bind_group(
     }));
     entries.push(wgpu::BindGroupEntry {
         binding: 8,
-        resource: wgpu::BindingResource::TextureView(&view),
+        resource: wgpu::BindingResource::TextureView(&environment.view),
     });
     entries.push(wgpu::BindGroupEntry {
         binding: 9,
-        resource: wgpu::BindingResource::Sampler(&sampler),
+        resource: wgpu::BindingResource::Sampler(&environment.sampler),
     });
-    gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+    gpu.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some(label),
         layout,
         entries: &entries,
@@ -163,7 +179,7 @@ pub(crate) fn buffer(
             .next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT as usize),
         0,
     );
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+    let buffer = gpu.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size: contents.len() as u64,
         usage: usage | wgpu::BufferUsages::COPY_DST,
@@ -193,16 +209,16 @@ pub(crate) fn nearest_kept() -> Option<wgpu::DepthStencilState> {
 }
 
 /// A method's pipelines: one shader drawing triangles from its vertex buffers into the colour and
-/// info targets, with one bind group layout, compiled once for each set of [`Stages`] it is drawn
-/// with (a preset changed in the viewer compiles once). The entry points are `vs_main` and
-/// `fs_main`.
+/// info targets, with one bind group layout, compiled once for each set of [`Stages`] and colour
+/// target format it is drawn with (a preset changed in the viewer compiles once; a host's
+/// swapchain may be BGRA). The entry points are `vs_main` and `fs_main`.
 pub(crate) struct Pipelines {
     label: &'static str,
     shader: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
     bind_group_layout: wgpu::BindGroupLayout,
     vertex_buffers: Vec<wgpu::VertexBufferLayout<'static>>,
-    compiled: Mutex<HashMap<Stages, wgpu::RenderPipeline>>,
+    compiled: Mutex<HashMap<(Stages, wgpu::TextureFormat), wgpu::RenderPipeline>>,
 }
 
 impl Pipelines {
@@ -241,16 +257,27 @@ impl Pipelines {
         &self.bind_group_layout
     }
 
-    /// The pipeline compiled for `stages` (compiled now if it was not yet).
-    pub fn get(&self, gpu: &Gpu, stages: &Stages) -> wgpu::RenderPipeline {
+    /// The pipeline compiled for `stages`, drawing colour into `format` (compiled now if it was
+    /// not yet).
+    pub fn get(
+        &self,
+        gpu: &Gpu,
+        stages: &Stages,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::RenderPipeline {
         let mut compiled = self.compiled.lock().unwrap_or_else(|e| e.into_inner());
         compiled
-            .entry(*stages)
-            .or_insert_with(|| self.compile(gpu, stages))
+            .entry((*stages, format))
+            .or_insert_with(|| self.compile(gpu, stages, format))
             .clone()
     }
 
-    fn compile(&self, gpu: &Gpu, stages: &Stages) -> wgpu::RenderPipeline {
+    fn compile(
+        &self,
+        gpu: &Gpu,
+        stages: &Stages,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::RenderPipeline {
         let constants = stages.constants();
         let options = wgpu::PipelineCompilationOptions {
             constants: &constants,
@@ -276,7 +303,7 @@ impl Pipelines {
                     module: &self.shader,
                     entry_point: Some("fs_main"),
                     compilation_options: options,
-                    targets: &[Some(COLOR_FORMAT.into()), Some(INFO_FORMAT.into())],
+                    targets: &[Some(format.into()), Some(INFO_FORMAT.into())],
                 }),
                 multiview_mask: None,
                 cache: None,

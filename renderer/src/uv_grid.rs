@@ -2,12 +2,14 @@
 //! `uv_grid.wgsl`). It needs the mesh's UVs, and breaks where they do.
 
 use crate::camera::Camera;
-use crate::draw::{check_image_size, draw, Draw, Spheres};
+use crate::draw::{check_image_size, draw, Draw, Spheres, COLOR_FORMAT};
 use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
 use crate::hashed::{globals, LayoutFrame};
 use crate::optics::Optics;
-use crate::pipeline::{bind_group, buffer, environment_entries, uniform_entry, Pipelines};
+use crate::pipeline::{
+    bind_group, buffer, environment_entries, uniform_entry, Environment, Pipelines,
+};
 use crate::quality::{Quality, Stages};
 use crate::raw::UvGridRaw;
 use glam::{Vec2, Vec3};
@@ -220,21 +222,22 @@ impl UvGridRenderer {
                 &[&uniform, &grid_buffer],
                 &[],
                 &[],
-                optics,
+                &Environment::new(gpu, optics.environment_map.as_ref()),
             );
             let d = Draw {
-                pipeline: self
-                    .pipelines
-                    .get(gpu, &Stages::of(quality, optics, camera)),
+                pipeline: self.pipelines.get(
+                    gpu,
+                    &Stages::of(quality, optics, camera),
+                    COLOR_FORMAT,
+                ),
                 bind_group: &bind_group,
                 vertex_buffers: vec![&vertex_buffer],
                 indices: None,
                 count: vertices.len() as u32,
                 background: optics.background,
-                spheres: Spheres::GridCells,
                 prepass: None,
             };
-            draw(gpu, &d, width, height)
+            draw(gpu, &d, Spheres::GridCells, width, height)
         })
     }
 }

@@ -149,6 +149,7 @@ fn a_validation_error_inside_a_render_is_an_error_not_a_panic() {
     let gpu = gpu_with(|_| {});
     let result = gpu.scoped(|| {
         // Mapping for reading is not allowed together with storage use.
+        #[allow(clippy::disallowed_methods)]
         let _invalid = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("invalid"),
             size: 16,

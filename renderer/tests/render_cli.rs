@@ -275,6 +275,9 @@ fn report_lens_stats_and_bench() {
             "{bench}"
         );
     }
+    // The timed frames draw through the renderer's kept targets and bind groups: they make no GPU
+    // object at all.
+    assert_eq!(bench["gpu_objects_made"]["total"], 0, "{bench}");
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("an empty frame takes"), "{stderr}");
     let text = std::fs::read_to_string(&csv).unwrap();

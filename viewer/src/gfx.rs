@@ -57,12 +57,16 @@ impl Gfx {
             .create_surface(window.clone())
             .map_err(|e| ViewerError::Window(e.to_string()))?;
         let gpu = Gpu::from_instance(&instance, Some(&surface))?;
+        let adapter = gpu
+            .adapter
+            .clone()
+            .ok_or_else(|| ViewerError::Window("the GPU has no adapter to present with".into()))?;
         let size = window.inner_size();
         let mut config = surface
-            .get_default_config(&gpu.adapter, size.width.max(1), size.height.max(1))
+            .get_default_config(&adapter, size.width.max(1), size.height.max(1))
             .ok_or_else(|| ViewerError::Window("the GPU cannot present to this window".into()))?;
         // egui expects an sRGB target.
-        let caps = surface.get_capabilities(&gpu.adapter);
+        let caps = surface.get_capabilities(&adapter);
         if let Some(format) = caps.formats.iter().find(|f| f.is_srgb()) {
             config.format = *format;
         }

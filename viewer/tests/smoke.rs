@@ -66,6 +66,46 @@ fn under_xvfb_the_screenshot_matches_render_of_the_same_view() {
     );
 }
 
+/// The embedding example (`examples/embed.rs`: its own winit window, wgpu device and swapchain,
+/// the renderer recording into them) draws under Xvfb what `render` draws for the same view.
+#[test]
+fn the_embedding_example_draws_renders_image_into_its_own_swapchain() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("embed.png");
+    // Cargo builds the examples beside the test binaries' `deps` directory.
+    let exe = std::env::current_exe().unwrap();
+    let example = exe
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("examples/embed");
+    let command = [example.to_str().unwrap(), "4", shot.to_str().unwrap()];
+    let (code, _, stderr) = under_xvfb(&["-s", "-screen 0 800x600x24"], &command, &[]);
+    assert_eq!(code, Some(0), "the embedding example failed: {stderr}");
+    let shot = image::open(&shot).unwrap().to_rgba8();
+    let layout = LensLayout::read(&default_layout()).unwrap();
+    let gpu = Gpu::new().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
+    let (w, h) = shot.dimensions();
+    let expected = HashedRenderer::new(&gpu)
+        .render(
+            &gpu,
+            &layout,
+            "default",
+            &Camera::framing(&layout, Camera::DEFAULT_FOV),
+            &Optics::DEFAULT,
+            &renderer::Quality::DEFAULT,
+            w,
+            h,
+        )
+        .unwrap();
+    let diff = mean_difference(shot.as_raw(), &expected.rgba);
+    assert!(
+        diff <= 1.0,
+        "the example's frame differs from render by {diff:.3} levels on average"
+    );
+}
+
 /// Mean absolute difference of two images' bytes, in levels.
 fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
     assert_eq!(a.len(), b.len());

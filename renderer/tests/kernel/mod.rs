@@ -1,6 +1,8 @@
 //! Runs WGSL functions in a compute kernel on the GPU adapter: the kernel source follows
 //! `renderer::COMMON_WGSL` (the shaders' shared constants and optics), reads its cases from
 //! binding 1, writes one output per case to binding 2, and sees the globals at binding 0.
+// The kernel's buffers are this test's, not the renderer's: they need no counting.
+#![allow(clippy::disallowed_methods)]
 
 use renderer::raw::GlobalsRaw;
 use renderer::Gpu;

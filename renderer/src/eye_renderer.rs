@@ -1,0 +1,283 @@
+//! The renderer another wgpu app embeds: it keeps one view size's targets, uniforms and bind
+//! groups between frames (made again only when the size or the layout changes, or the optics
+//! name another environment map), writes the view's uniforms with `queue.write_buffer`, and
+//! records its passes into the caller's command encoder and colour target. Pixels come back to
+//! the CPU only when asked ([`EyeRenderer::render`]).
+
+use crate::draw::{check_image_size, Draw, Spheres, Targets, COLOR_FORMAT};
+use crate::facets::FacetTargets;
+use crate::frame::Frame;
+use crate::gpu::{Gpu, RenderError};
+use crate::hashed::{globals, screen_triangle, HashedRenderer, View};
+use crate::pipeline::{bind_group, buffer, Environment};
+use crate::quality::Stages;
+use crate::raw::GlobalsRaw;
+use crate::upload::UploadedLayout;
+
+/// The hashed method drawing frame after frame: build once with [`EyeRenderer::new`], then for
+/// each frame [`EyeRenderer::prepare`] and [`EyeRenderer::encode`] into your own target (as the
+/// wgpu examples draw), or [`EyeRenderer::render`] for a [`Frame`] read back.
+///
+/// ```no_run
+/// # fn frame(gpu: &renderer::Gpu, layout: &placement::LensLayout, target: &wgpu::TextureView,
+/// #          format: wgpu::TextureFormat, view: &renderer::View) -> Result<(), renderer::RenderError> {
+/// let mut eye = renderer::EyeRenderer::new(gpu);
+/// let uploaded = renderer::UploadedLayout::new(gpu, layout, "eye.lens")?;
+/// // Each frame:
+/// eye.prepare(gpu, &uploaded, view, format)?;
+/// let mut encoder = gpu.device.create_command_encoder(&Default::default());
+/// eye.encode(&mut encoder, target)?;
+/// gpu.queue.submit([encoder.finish()]);
+/// # Ok(()) }
+/// ```
+pub struct EyeRenderer {
+    hashed: HashedRenderer,
+    bound: Option<Bound>,
+}
+
+impl EyeRenderer {
+    /// The colour format of the renderer's own target ([`EyeRenderer::texture`]), which
+    /// [`EyeRenderer::render`] draws into and reads back. A caller's target may have any
+    /// renderable colour format; the shader writes linear colour, which an sRGB target encodes as
+    /// `render`'s PNG does.
+    pub const TEXTURE_FORMAT: wgpu::TextureFormat = COLOR_FORMAT;
+
+    /// Compiles the method's shaders for `gpu` (pipelines for other stage sets and target
+    /// formats compile when first drawn).
+    pub fn new(gpu: &Gpu) -> EyeRenderer {
+        EyeRenderer {
+            hashed: HashedRenderer::new(gpu),
+            bound: None,
+        }
+    }
+
+    /// Gets ready to draw `uploaded` as `view` says into a target of `format` and the view's size:
+    /// writes the uniforms, and makes the targets and bind groups only where the size or the
+    /// layout changed since the last frame (or the environment map did).
+    pub fn prepare(
+        &mut self,
+        gpu: &Gpu,
+        uploaded: &UploadedLayout,
+        view: &View<'_>,
+        format: wgpu::TextureFormat,
+    ) -> Result<(), RenderError> {
+        check_image_size(gpu, view.width, view.height)?;
+        gpu.scoped(|| {
+            let fits = self.bound.as_ref().is_some_and(|b| {
+                b.layout.id == uploaded.id && b.targets.size() == (view.width, view.height)
+            });
+            if !fits {
+                self.bound = Some(Bound::new(gpu, &self.hashed, uploaded, view));
+            }
+            let bound = self.bound.as_mut().expect("made above");
+            bound.prepare(gpu, &self.hashed, view, format);
+            Ok(())
+        })
+    }
+
+    /// Records the prepared frame into `encoder`, drawing into `target` (of the size and format
+    /// last prepared; cleared to the optics' background first).
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let bound = self.bound.as_ref().ok_or(RenderError::NotPrepared)?;
+        bound.encode(&self.hashed, encoder, Some(target), false);
+        Ok(())
+    }
+
+    /// The renderer's own colour target of the last prepared size ([`Self::TEXTURE_FORMAT`],
+    /// usable as a texture binding and a copy source), for a host that shows the eye as a texture
+    /// (the viewer registers it with egui): prepare with [`Self::TEXTURE_FORMAT`] and encode
+    /// into [`EyeRenderer::texture_view`]. `None` before the first prepare.
+    pub fn texture(&self) -> Option<&wgpu::Texture> {
+        self.bound.as_ref().map(|b| b.targets.color())
+    }
+
+    /// The view of [`EyeRenderer::texture`].
+    pub fn texture_view(&self) -> Option<&wgpu::TextureView> {
+        self.bound.as_ref().map(|b| b.targets.color_view())
+    }
+
+    /// Draws `view` into the renderer's own target and reads it back, with what the shader said
+    /// about each pixel and the GPU's timings: prepare, encode, submit and wait.
+    pub fn render(
+        &mut self,
+        gpu: &Gpu,
+        uploaded: &UploadedLayout,
+        view: &View<'_>,
+    ) -> Result<Frame, RenderError> {
+        self.prepare(gpu, uploaded, view, COLOR_FORMAT)?;
+        let bound = self.bound.as_mut().expect("prepared above");
+        gpu.scoped(|| bound.render(gpu, &self.hashed))
+    }
+}
+
+/// What a frame of one size and one layout needs, made once: the uniforms, the facet pass's
+/// targets, the shading pass's targets and bind group, and the vertex buffers of a focusing
+/// camera's screen triangle.
+pub(crate) struct Bound {
+    layout: UploadedLayout,
+    globals: wgpu::Buffer,
+    facets: FacetTargets,
+    targets: Targets,
+    environment: Environment,
+    bind_group: wgpu::BindGroup,
+    /// The screen triangle's positions and normals (written for a focusing camera).
+    screen: [wgpu::Buffer; 2],
+    /// What the last prepare chose.
+    drawn: Option<Prepared>,
+}
+
+/// The pipeline and the draw's few settings for one view.
+struct Prepared {
+    pipeline: wgpu::RenderPipeline,
+    background: [f32; 3],
+    /// A focusing camera draws the screen triangle, not the proxy.
+    screen: bool,
+}
+
+impl Bound {
+    pub fn new(
+        gpu: &Gpu,
+        hashed: &HashedRenderer,
+        uploaded: &UploadedLayout,
+        view: &View<'_>,
+    ) -> Bound {
+        let (w, h) = (view.width, view.height);
+        let globals = buffer(
+            gpu,
+            "globals",
+            &[0; size_of::<GlobalsRaw>()],
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let u = uploaded;
+        let facets = hashed
+            .facet_pass()
+            .targets(gpu, &globals, &u.lenses, u.lens_count, w, h);
+        let environment = Environment::new(gpu, view.optics.environment_map.as_ref());
+        let bind_group = Self::bind_group(gpu, hashed, u, &globals, &facets, &environment);
+        let vertices = |label| buffer(gpu, label, &[0; 36], wgpu::BufferUsages::VERTEX);
+        Bound {
+            layout: uploaded.clone(),
+            targets: Targets::new(gpu, w, h, true),
+            globals,
+            facets,
+            environment,
+            bind_group,
+            screen: [vertices("screen positions"), vertices("screen normals")],
+            drawn: None,
+        }
+    }
+
+    fn bind_group(
+        gpu: &Gpu,
+        hashed: &HashedRenderer,
+        u: &UploadedLayout,
+        globals: &wgpu::Buffer,
+        facets: &FacetTargets,
+        environment: &Environment,
+    ) -> wgpu::BindGroup {
+        bind_group(
+            gpu,
+            hashed.pipelines().bind_group_layout(),
+            "hashed",
+            &[
+                globals,
+                &u.lenses,
+                &u.slots,
+                &u.ids,
+                &facets.tests,
+                &u.neighbours,
+            ],
+            &[&facets.facets],
+            &[&u.orientations],
+            environment,
+        )
+    }
+
+    /// Writes the view's uniforms (and a focusing camera's screen triangle), and picks the
+    /// pipeline for its stages and `format`.
+    pub fn prepare(
+        &mut self,
+        gpu: &Gpu,
+        hashed: &HashedRenderer,
+        v: &View<'_>,
+        format: wgpu::TextureFormat,
+    ) {
+        let map = v.optics.environment_map.as_ref();
+        if !self.environment.holds(map) {
+            self.environment = Environment::new(gpu, map);
+            self.bind_group = Self::bind_group(
+                gpu,
+                hashed,
+                &self.layout,
+                &self.globals,
+                &self.facets,
+                &self.environment,
+            );
+        }
+        let frame = &self.layout.frame;
+        let g = globals(frame, v.camera, v.optics, v.quality, v.width, v.height);
+        gpu.queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
+        // A focusing camera's samples spread the eye's image past the proxy's outline (out of
+        // focus, each point is a disk): it shades every pixel.
+        let screen = v.camera.thin_lens.is_some();
+        if screen {
+            let corners = screen_triangle(frame, v.camera, v.width, v.height);
+            gpu.queue
+                .write_buffer(&self.screen[0], 0, bytemuck::cast_slice(&corners));
+            gpu.queue.write_buffer(&self.screen[1], 0, &[0; 36]);
+        }
+        let stages = Stages::of(v.quality, v.optics, v.camera);
+        self.drawn = Some(Prepared {
+            pipeline: hashed.pipelines().get(gpu, &stages, format),
+            background: v.optics.background,
+            screen,
+        });
+    }
+
+    /// Records the prepared frame into `color` (else the own colour target); `timed` writes the
+    /// GPU timestamps.
+    fn encode(
+        &self,
+        hashed: &HashedRenderer,
+        encoder: &mut wgpu::CommandEncoder,
+        color: Option<&wgpu::TextureView>,
+        timed: bool,
+    ) {
+        let p = self.drawn.as_ref().expect("prepared before it is encoded");
+        let u = &self.layout;
+        let (vertex_buffers, indices, count) = if p.screen {
+            (self.screen.iter().collect(), None, 3)
+        } else {
+            (
+                vec![&u.positions, &u.normals],
+                Some(&u.indices),
+                u.index_count,
+            )
+        };
+        let d = Draw {
+            pipeline: p.pipeline.clone(),
+            bind_group: &self.bind_group,
+            vertex_buffers,
+            indices,
+            count,
+            background: p.background,
+            prepass: Some(self.facets.prepass(hashed.facet_pass())),
+        };
+        self.facets.clear(encoder);
+        self.targets.encode(encoder, &d, color, timed);
+    }
+
+    /// Draws the prepared frame into the own target and reads it back.
+    pub fn render(&mut self, gpu: &Gpu, hashed: &HashedRenderer) -> Result<Frame, RenderError> {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        self.encode(hashed, &mut encoder, None, true);
+        self.targets.record_readback(gpu, &mut encoder);
+        self.targets
+            .submit_and_read(gpu, encoder, Spheres::LayoutLenses)
+    }
+}
