@@ -155,7 +155,7 @@ fn median_min(mut seconds: Vec<f64>) -> (f64, f64) {
 enum Renderer {
     Cpu(CpuRenderer),
     /// Kept between frames (a bench's frames make no GPU objects), over the layout uploaded once.
-    Hashed(RefCell<EyeRenderer>, UploadedLayout, Gpu),
+    Hashed(Box<RefCell<EyeRenderer>>, UploadedLayout, Gpu),
     UvGrid(UvGridRenderer, Option<(u32, u32)>, Gpu),
 }
 
@@ -231,7 +231,11 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         (Backend::Gpu, Method::Hashed) => {
             let gpu = Gpu::new()?;
             let uploaded = gpu.scoped(|| UploadedLayout::new(&gpu, &layout, &name))?;
-            Renderer::Hashed(RefCell::new(EyeRenderer::new(&gpu)), uploaded, gpu)
+            Renderer::Hashed(
+                Box::new(RefCell::new(EyeRenderer::new(&gpu))),
+                uploaded,
+                gpu,
+            )
         }
         (Backend::Gpu, Method::UvGrid { cells }) => {
             let gpu = Gpu::new()?;
