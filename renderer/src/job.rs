@@ -152,10 +152,12 @@ fn median_min(mut seconds: Vec<f64>) -> (f64, f64) {
     (seconds[seconds.len() / 2], seconds[0])
 }
 
+// One a run: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 enum Renderer {
     Cpu(CpuRenderer),
     /// Kept between frames (a bench's frames make no GPU objects), over the layout uploaded once.
-    Hashed(Box<RefCell<EyeRenderer>>, UploadedLayout, Gpu),
+    Hashed(RefCell<EyeRenderer>, UploadedLayout, Gpu),
     UvGrid(UvGridRenderer, Option<(u32, u32)>, Gpu),
 }
 
