@@ -233,11 +233,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         (Backend::Gpu, Method::Hashed) => {
             let gpu = Gpu::new()?;
             let uploaded = gpu.scoped(|| UploadedLayout::new(&gpu, &layout, &name))?;
-            Renderer::Hashed(
-                Box::new(RefCell::new(EyeRenderer::new(&gpu))),
-                uploaded,
-                gpu,
-            )
+            Renderer::Hashed(RefCell::new(EyeRenderer::new(&gpu)), uploaded, gpu)
         }
         (Backend::Gpu, Method::UvGrid { cells }) => {
             let gpu = Gpu::new()?;
