@@ -22,6 +22,10 @@ pub(crate) struct Draw<'a> {
     pub background: [f32; 3],
     /// A pass drawn first (timed with the draw), whose targets the draw's bind group reads.
     pub prepass: Option<Prepass<'a>>,
+    /// Only these rows of the image (both passes scissored; the targets cleared only where the
+    /// band starts at the top, so that bands drawn one after another make up the whole image),
+    /// or all of it.
+    pub rows: Option<std::ops::Range<u32>>,
 }
 
 /// A pass before the draw: `vertices` vertices for each of `instances` instances, no vertex
@@ -50,6 +54,18 @@ pub(crate) fn render_target(
     width: u32,
     height: u32,
 ) -> wgpu::Texture {
+    render_target_viewed_as(gpu, format, &[], usage, width, height)
+}
+
+/// [`render_target`], its texels also viewable as `view_formats`.
+fn render_target_viewed_as(
+    gpu: &Gpu,
+    format: wgpu::TextureFormat,
+    view_formats: &[wgpu::TextureFormat],
+    usage: wgpu::TextureUsages,
+    width: u32,
+    height: u32,
+) -> wgpu::Texture {
     gpu.create_texture(&wgpu::TextureDescriptor {
         label: None,
         size: wgpu::Extent3d {
@@ -62,7 +78,7 @@ pub(crate) fn render_target(
         dimension: wgpu::TextureDimension::D2,
         format,
         usage: usage | wgpu::TextureUsages::RENDER_ATTACHMENT,
-        view_formats: &[],
+        view_formats,
     })
 }
 
@@ -79,6 +95,8 @@ pub(crate) struct Targets {
     info_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
     timer: Option<Timer>,
+    /// Whether the last draw wrote the timer's timestamps.
+    timed: std::cell::Cell<bool>,
     readback: Option<[Readback; 2]>,
 }
 
@@ -106,6 +124,7 @@ impl Targets {
                 .features()
                 .contains(wgpu::Features::TIMESTAMP_QUERY)
                 .then(|| Timer::new(gpu, prepass)),
+            timed: Default::default(),
             readback: None,
         }
     }
@@ -114,7 +133,8 @@ impl Targets {
         (self.width, self.height)
     }
 
-    /// The colour target ([`COLOR_FORMAT`]; it can be sampled and copied from).
+    /// The colour target ([`COLOR_FORMAT`], also viewable without the sRGB suffix; it can be
+    /// sampled and copied from).
     pub fn color(&self) -> &wgpu::Texture {
         &self.color
     }
@@ -141,6 +161,7 @@ impl Targets {
         timed: bool,
     ) {
         let timestamps = self.timer.as_ref().filter(|_| timed).map(|t| &t.queries);
+        self.timed.set(timestamps.is_some());
         encode(
             encoder,
             d,
@@ -151,8 +172,8 @@ impl Targets {
         );
     }
 
-    /// Records the copies of the colour and info targets (and the timestamps) that
-    /// [`Targets::read`] reads, after a draw into this colour target.
+    /// Records the copies of the colour and info targets (and the last draw's timestamps, if it
+    /// wrote them) that [`Targets::submit_and_read`] reads, after drawing into this colour target.
     pub fn record_readback(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder) {
         let extent = self.extent();
         let [color, info] = self.readback.get_or_insert_with(|| {
@@ -163,7 +184,7 @@ impl Targets {
         });
         color.record(encoder, &self.color, extent);
         info.record(encoder, &self.info, extent);
-        if let Some(t) = &self.timer {
+        if let Some(t) = self.timer.as_ref().filter(|_| self.timed.get()) {
             t.resolve(encoder);
         }
     }
@@ -187,7 +208,8 @@ impl Targets {
         let wall_seconds = start.elapsed().as_secs_f64();
         let info: Vec<u32> = bytemuck::pod_collect_to_vec(&info_rows.read(&gpu.device)?);
         let readback_seconds = idle.elapsed().as_secs_f64();
-        let (gpu_seconds, passes) = match &self.timer {
+        let timer = self.timer.as_ref().filter(|_| self.timed.get());
+        let (gpu_seconds, passes) = match timer {
             Some(t) => {
                 let (total, passes) = t.seconds(gpu)?;
                 (total, Some(passes))
@@ -219,7 +241,7 @@ impl Targets {
             walk_tests,
             disk_tests,
             non_finite_pixels,
-            timestamps: self.timer.is_some(),
+            timestamps: timer.is_some(),
             gpu_seconds,
             passes,
             readback_seconds,
@@ -244,16 +266,29 @@ fn encode(
         b: 0.0,
         a: 0.0,
     };
-    let attachment = |view, clear| {
+    // A band below the top keeps what the bands above it drew. (The prepass's target is cleared
+    // whole each time: a band reads only its own rows of it.)
+    let keep = d.rows.as_ref().is_some_and(|r| r.start > 0);
+    let attachment = |view, clear, keep: bool| {
         Some(wgpu::RenderPassColorAttachment {
             view,
             depth_slice: None,
             resolve_target: None,
             ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(clear),
+                load: if keep {
+                    wgpu::LoadOp::Load
+                } else {
+                    wgpu::LoadOp::Clear(clear)
+                },
                 store: wgpu::StoreOp::Store,
             },
         })
+    };
+    let scissor = |pass: &mut wgpu::RenderPass<'_>| {
+        if let Some(rows) = &d.rows {
+            let width = color_view.texture().width();
+            pass.set_scissor_rect(0, rows.start, width, rows.end - rows.start);
+        }
     };
     let depth_attachment = |view| {
         Some(wgpu::RenderPassDepthStencilAttachment {
@@ -270,7 +305,7 @@ fn encode(
     if let Some(p) = &d.prepass {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: None,
-            color_attachments: &[attachment(p.target, no_lens)],
+            color_attachments: &[attachment(p.target, no_lens, false)],
             depth_stencil_attachment: depth_attachment(p.depth),
             timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
                 query_set,
@@ -280,6 +315,7 @@ fn encode(
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        scissor(&mut pass);
         pass.set_pipeline(p.pipeline);
         pass.set_bind_group(0, p.bind_group, &[]);
         pass.draw(0..p.vertices, 0..p.instances);
@@ -288,8 +324,8 @@ fn encode(
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: None,
         color_attachments: &[
-            attachment(color_view, wgpu::Color { r, g, b, a: 1.0 }),
-            attachment(info_view, no_lens),
+            attachment(color_view, wgpu::Color { r, g, b, a: 1.0 }, keep),
+            attachment(info_view, no_lens, keep),
         ],
         depth_stencil_attachment: depth_attachment(depth_view),
         timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
@@ -300,6 +336,7 @@ fn encode(
         occlusion_query_set: None,
         multiview_mask: None,
     });
+    scissor(&mut pass);
     pass.set_pipeline(&d.pipeline);
     pass.set_bind_group(0, d.bind_group, &[]);
     for (slot, vb) in d.vertex_buffers.iter().enumerate() {

@@ -83,14 +83,49 @@ impl EyeRenderer {
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
         let bound = self.bound.as_ref().ok_or(RenderError::NotPrepared)?;
-        bound.encode(&self.hashed, encoder, Some(target), false);
+        bound.encode(&self.hashed, encoder, Some(target), None, false);
         Ok(())
     }
 
+    /// Records only `rows` of the prepared frame (clamped to its height) into `target`. Bands
+    /// drawn one after another from the top make up exactly the frame [`EyeRenderer::encode`]
+    /// draws, each pixel computed as there: a host spreads a slow frame over several of its own
+    /// and stays responsive (the viewer does, once the view holds still).
+    pub fn encode_rows(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        rows: std::ops::Range<u32>,
+    ) -> Result<(), RenderError> {
+        let bound = self.bound.as_ref().ok_or(RenderError::NotPrepared)?;
+        let height = bound.targets.size().1;
+        let rows = rows.start.min(height)..rows.end.min(height);
+        if !rows.is_empty() {
+            bound.encode(&self.hashed, encoder, Some(target), Some(rows), false);
+        }
+        Ok(())
+    }
+
+    /// Reads back what was last drawn into the renderer's own texture
+    /// ([`EyeRenderer::texture_view`]), with its info target: a frame drawn in bands, read once
+    /// it is complete. (Its GPU time is the wall time of the copy.)
+    pub fn read(&mut self, gpu: &Gpu) -> Result<Frame, RenderError> {
+        let bound = self.bound.as_mut().ok_or(RenderError::NotPrepared)?;
+        gpu.scoped(|| {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            bound.targets.record_readback(gpu, &mut encoder);
+            bound
+                .targets
+                .submit_and_read(gpu, encoder, Spheres::LayoutLenses)
+        })
+    }
+
     /// The renderer's own colour target of the last prepared size ([`Self::TEXTURE_FORMAT`],
-    /// usable as a texture binding and a copy source), for a host that shows the eye as a texture
-    /// (the viewer registers it with egui): prepare with [`Self::TEXTURE_FORMAT`] and encode
-    /// into [`EyeRenderer::texture_view`]. `None` before the first prepare.
+    /// also viewable as `Rgba8Unorm` for a host that samples the encoded bytes; usable as a texture
+    /// binding and a copy source), for a host that shows the eye as a texture (the viewer
+    /// registers it with egui): prepare with [`Self::TEXTURE_FORMAT`] and encode into
+    /// [`EyeRenderer::texture_view`]. `None` before the first prepare. It is made again when the
+    /// size or the layout changes.
     pub fn texture(&self) -> Option<&wgpu::Texture> {
         self.bound.as_ref().map(|b| b.targets.color())
     }
@@ -239,13 +274,14 @@ impl Bound {
         });
     }
 
-    /// Records the prepared frame into `color` (else the own colour target); `timed` writes the
-    /// GPU timestamps.
+    /// Records the prepared frame (or its `rows`) into `color` (else the own colour target);
+    /// `timed` writes the GPU timestamps.
     fn encode(
         &self,
         hashed: &HashedRenderer,
         encoder: &mut wgpu::CommandEncoder,
         color: Option<&wgpu::TextureView>,
+        rows: Option<std::ops::Range<u32>>,
         timed: bool,
     ) {
         let p = self.drawn.as_ref().expect("prepared before it is encoded");
@@ -267,6 +303,7 @@ impl Bound {
             count,
             background: p.background,
             prepass: Some(self.facets.prepass(hashed.facet_pass())),
+            rows,
         };
         self.facets.clear(encoder);
         self.targets.encode(encoder, &d, color, timed);
@@ -275,7 +312,7 @@ impl Bound {
     /// Draws the prepared frame into the own target and reads it back.
     pub fn render(&mut self, gpu: &Gpu, hashed: &HashedRenderer) -> Result<Frame, RenderError> {
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        self.encode(hashed, &mut encoder, None, true);
+        self.encode(hashed, &mut encoder, None, None, true);
         self.targets.record_readback(gpu, &mut encoder);
         self.targets
             .submit_and_read(gpu, encoder, Spheres::LayoutLenses)

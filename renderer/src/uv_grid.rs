@@ -236,6 +236,7 @@ impl UvGridRenderer {
                 count: vertices.len() as u32,
                 background: optics.background,
                 prepass: None,
+                rows: None,
             };
             draw(gpu, &d, Spheres::GridCells, width, height)
         })

@@ -206,3 +206,36 @@ fn encoding_before_preparing_is_an_error() {
     let refused = eye.encode(&mut encoder, &texture.create_view(&Default::default()));
     assert!(matches!(refused, Err(RenderError::NotPrepared)));
 }
+
+#[test]
+fn bands_drawn_one_after_another_make_up_the_whole_frame() {
+    let gpu = Gpu::new().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
+    let layout = default_layout();
+    let uploaded = UploadedLayout::new(&gpu, &layout, "default.lens").unwrap();
+    let camera = orbit(&layout, 2);
+    let optics = Optics::DEFAULT;
+    for preset in [Preset::Balanced, Preset::High] {
+        let quality = preset.quality();
+        let v = view(&camera, &optics, &quality, 90);
+        let mut eye = EyeRenderer::new(&gpu);
+        let whole = eye.render(&gpu, &uploaded, &v).unwrap();
+        // Another camera drawn first, so that nothing of the whole frame is left to show through.
+        let other = orbit(&layout, 5);
+        eye.render(&gpu, &uploaded, &view(&other, &optics, &quality, 90))
+            .unwrap();
+        eye.prepare(&gpu, &uploaded, &v, EyeRenderer::TEXTURE_FORMAT)
+            .unwrap();
+        for rows in [0..7, 7..40, 40..41, 41..200] {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            eye.encode_rows(&mut encoder, eye.texture_view().unwrap(), rows)
+                .unwrap();
+            gpu.queue.submit([encoder.finish()]);
+        }
+        let banded = eye.read(&gpu).unwrap();
+        assert!(
+            banded.rgba == whole.rgba,
+            "{preset:?}: the bands' colours differ"
+        );
+        assert!(banded.lens_ids == whole.lens_ids && banded.tests == whole.tests);
+    }
+}
