@@ -105,9 +105,14 @@ impl Targets {
     pub fn new(gpu: &Gpu, width: u32, height: u32, prepass: bool) -> Targets {
         let target = |format, usage| render_target(gpu, format, usage, width, height);
         let readable = wgpu::TextureUsages::COPY_SRC;
-        let color = target(
+        // Also viewable as plain RGBA8 for a host that samples the encoded bytes (egui does).
+        let color = render_target_viewed_as(
+            gpu,
             COLOR_FORMAT,
+            &[COLOR_FORMAT.remove_srgb_suffix()],
             readable | wgpu::TextureUsages::TEXTURE_BINDING,
+            width,
+            height,
         );
         let info = target(INFO_FORMAT, readable);
         let depth = target(DEPTH_FORMAT, wgpu::TextureUsages::empty());

@@ -7,14 +7,14 @@ use crate::background_bake::{BackgroundBake, Polled};
 use crate::bake_dialog::{BakeDialog, BakeRequest, Outcome};
 use crate::command::vec3_text;
 use crate::exports;
-use crate::eye::{Drawing, Eye, PupilReading, Refreshed};
+use crate::eye::{Drawing, Eye, PupilReading, Refreshed, Shown};
 use crate::gfx::{Gfx, WindowOptions};
 use crate::microscope::{self, Microscope};
 use crate::options::{ViewerError, ViewerOptions};
 use crate::orbit::Orbit;
 use crate::panel::{side_panel, Action, Readout, Settings};
-use crate::script::Script;
-use crate::view_panel::ViewPanel;
+use crate::script::{FrameTime, Script, ORBIT_STEP};
+use crate::view_panel::{EyeImage, ViewPanel};
 use placement::LensLayout;
 use renderer::{Camera, Frame, RenderError, ThinLens};
 use std::path::{Path, PathBuf};
@@ -75,9 +75,14 @@ struct App {
     display: OwnedDisplayHandle,
     gfx: Option<Gfx>,
     egui_ctx: egui::Context,
+    /// Pixels read back and shown (debug views, the UV grid).
     texture: Option<egui::TextureHandle>,
+    /// What the renderer's own textures show, while they are what the view shows.
+    shown: Option<Shown>,
     view_size: (u32, u32),
     last: Instant,
+    /// When the last frame was presented.
+    presented: Instant,
     bake: Option<BackgroundBake>,
     /// The dialog asking how to bake an opened mesh.
     dialog: Option<BakeDialog>,
@@ -129,7 +134,9 @@ impl App {
             gfx: None,
             egui_ctx,
             texture: None,
+            shown: None,
             last: Instant::now(),
+            presented: Instant::now(),
             bake: None,
             dialog: None,
             baked_from: None,
@@ -402,15 +409,41 @@ impl App {
         if g.minimised() {
             return;
         }
+        let orbiting = self.script.orbiting();
+        if orbiting {
+            self.orbit.rotate(ORBIT_STEP, 0.0);
+            self.sync_camera_text();
+        }
         let camera = self.camera();
-        let (gpu, renderers) = (&g.gpu, &g.renderers);
-        match self
+        let drawn_size = self.view_size;
+        let g = self.gfx.as_mut().expect("checked above");
+        let (gpu, renderers) = (&g.gpu, &mut g.renderers);
+        let start = Instant::now();
+        let refreshed = self
             .eye
-            .refresh(gpu, renderers, &self.settings, self.view_size, &camera)
-        {
+            .refresh(gpu, renderers, &self.settings, drawn_size, &camera);
+        let eye_ms = 1e3 * start.elapsed().as_secs_f64();
+        let drew = match &refreshed {
+            Some(Ok(Refreshed::Drawn(_))) => "readback",
+            Some(Ok(Refreshed::Shown(Shown::Preview, _))) => "preview",
+            Some(Ok(Refreshed::Shown(Shown::Refined { rows, height }, _))) if rows == height => {
+                "full"
+            }
+            Some(Ok(Refreshed::Shown(..))) => "band",
+            Some(Ok(Refreshed::Pupil(_))) => "converged",
+            _ => "none",
+        };
+        let settled = self.eye.settled(renderers);
+        match refreshed {
             Some(Ok(Refreshed::Drawn(drawing))) => {
-                let size = [self.view_size.0 as usize, self.view_size.1 as usize];
+                let size = [drawn_size.0 as usize, drawn_size.1 as usize];
+                self.shown = None;
                 self.show_drawing(drawing, size);
+            }
+            Some(Ok(Refreshed::Shown(shown, ms))) => {
+                self.shown = Some(shown);
+                self.readout.frame_ms = ms;
+                self.readout.scale_top = None;
             }
             Some(Ok(Refreshed::Pupil(reading))) => self.show_pupil(reading),
             Some(Err(e)) => self.report(Err(e.into())),
@@ -426,12 +459,18 @@ impl App {
         self.readout.command = self.render_command();
 
         let g = self.gfx.as_mut().expect("checked above");
+        let image = match (self.shown, &self.texture) {
+            (Some(_), _) => EyeImage::Native { size: drawn_size },
+            (None, Some(t)) => EyeImage::Pixels(t),
+            (None, None) => EyeImage::Nothing,
+        };
         let input = g.egui_state.take_egui_input(&g.window);
         let mut actions = Vec::new();
         let mut wanted_size = self.view_size;
+        let mut eye_rect = None;
         let (settings, readout) = (&mut self.settings, &self.readout);
         let view = ViewPanel {
-            texture: self.texture.as_ref(),
+            image,
             debug: settings.debug,
             layout: self.eye.shown(),
             frame: self.eye.frame.as_ref(),
@@ -450,7 +489,11 @@ impl App {
                         actions = side_panel(ui, settings, readout);
                     });
                 });
-            egui::CentralPanel::default().show(ui, |ui| wanted_size = view.show(ui, orbit));
+            // No fill: the eye beneath shows through (filling a million pixels costs a software
+            // driver about 40 ms a frame).
+            egui::CentralPanel::default()
+                .frame(egui::Frame::NONE)
+                .show(ui, |ui| (wanted_size, eye_rect) = view.show(ui, orbit));
         });
         let dragged = self.egui_ctx.egui_is_using_pointer();
         self.view_size = wanted_size;
@@ -469,25 +512,44 @@ impl App {
             self.sync_camera_text();
         }
         let baking = self.bake.is_some();
-        let capture = self.script.capture_now(baking).map(Path::to_owned);
+        let capture = self.script.capture_now(baking, settled).map(Path::to_owned);
         let g = self.gfx.as_mut().expect("checked above");
-        if let Err(e) = g.present(&self.egui_ctx, output, capture.as_deref()) {
+        let eye = (eye_rect, self.shown);
+        if let Err(e) = g.present(&self.egui_ctx, output, eye.0, eye.1, capture.as_deref()) {
             self.result = Err(e);
         }
+        let now = Instant::now();
+        let interval = now.duration_since(self.presented).as_secs_f64();
+        g.renderers
+            .progressive
+            .set_rest_of_frame(interval - 1e-3 * eye_ms);
+        self.script.record(FrameTime {
+            interval_ms: 1e3 * interval,
+            eye_ms,
+            drew,
+            orbiting,
+        });
+        self.presented = now;
         if let Some((w, h)) = self.script.frame_drawn(baking) {
             let _ = g
                 .window
                 .request_inner_size(winit::dpi::LogicalSize::new(w, h));
         }
-        if self.script.finished() {
+        if self.script.finished(settled) {
             // The run ends once the window has drawn its frames at its final size; a failed one
             // writes nothing.
             let (command, n) = (self.render_command(), self.settings.turntable_frames);
+            // The settled view as the window shows it, read back, where it is the final view.
+            let shown = self
+                .eye
+                .frame
+                .as_ref()
+                .filter(|f| (f.width, f.height) == self.view_size);
             let finished = match self.failure.take() {
                 Some(e) => Err(e),
                 None => self
                     .script
-                    .finish(&self.orbit, n, &command, |c| self.draw(c)),
+                    .finish(&self.orbit, n, &command, shown, |c| self.draw(c)),
             };
             if let Err(e) = finished {
                 self.result = Err(e);

@@ -1,10 +1,12 @@
 //! The eye the window shows: the layout as opened and as shown (radii scaled), uploaded to the
-//! GPU, drawn only when something it depends on changed, and what the panel reads off the drawing
-//! (the pupil, the side pupils, the frame time).
+//! GPU, drawn only when something it depends on changed (straight into the window's textures,
+//! progressively: `progressive.rs`; read back for the debug views and the UV-grid baseline), and
+//! what the panel reads off the drawing (the pupil, the side pupils, the frame time).
 
 use crate::options::ViewerError;
 use crate::overlay::{self, DebugView};
 use crate::panel::Settings;
+use crate::progressive::{Progressive, Step};
 use placement::LensLayout;
 use renderer::{
     lens_stats, pupil, side_pupil, Camera, Frame, Gpu, HashedRenderer, Optics, Quality,
@@ -13,6 +15,9 @@ use renderer::{
 
 /// The renderers, built once per GPU.
 pub struct Renderers {
+    /// The eye as the window shows it.
+    pub progressive: Progressive,
+    /// Frames read back now and then: debug views, exports.
     pub hashed: HashedRenderer,
     pub uv_grid: UvGridRenderer,
 }
@@ -20,6 +25,7 @@ pub struct Renderers {
 impl Renderers {
     pub fn new(gpu: &Gpu) -> Renderers {
         Renderers {
+            progressive: Progressive::new(gpu),
             hashed: HashedRenderer::new(gpu),
             uv_grid: UvGridRenderer::new(gpu),
         }
@@ -56,10 +62,22 @@ pub struct PupilReading {
 
 /// What [`Eye::refresh`] did this frame.
 pub enum Refreshed {
-    /// The view changed: drawn again (its pupil is read once the view holds still).
+    /// The view changed: drawn again and read back (its pupil is read once the view holds
+    /// still).
     Drawn(Drawing),
+    /// Drawn into the window's textures: what they now show, and the milliseconds it took.
+    Shown(Shown, f64),
     /// The view held still: its pupil read.
     Pupil(PupilReading),
+}
+
+/// What the window's eye textures show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shown {
+    /// The preview of the current view.
+    Preview,
+    /// The full view down to `rows` (the preview, if any, below them).
+    Refined { rows: u32, height: u32 },
 }
 
 pub struct Eye {
@@ -160,14 +178,94 @@ impl Eye {
         renderers.hashed.render_uploaded(gpu, uploaded, &view)
     }
 
-    /// Draws the eye again if anything it depends on changed since the last drawing; once the view
-    /// holds still for a frame, reads its pupil against the same view drawn without rhabdoms (as
-    /// `render` judges it), so that moving the view costs one drawing a frame, not two. `None`:
+    /// Whether the current view is drawn as its settings say and its pupil read: nothing is left
+    /// to draw until something changes.
+    pub fn settled(&self, renderers: &Renderers) -> bool {
+        match &self.drawn {
+            Some(key) if Self::progressive(key) => renderers.progressive.converged(),
+            Some(_) => !self.pupil_due,
+            None => false,
+        }
+    }
+
+    /// Whether `key` is drawn straight into the window (else read back).
+    fn progressive(key: &EyeKey) -> bool {
+        !key.uv_grid && !key.debug.reads_pixels()
+    }
+
+    /// Draws this frame's share of the view, straight into the window's textures: a preview when
+    /// it moved, then the full view band by band, then its pupil read ([`Progressive`]). `None`:
     /// nothing to do.
+    fn refresh_progressive(
+        &mut self,
+        gpu: &Gpu,
+        progressive: &mut Progressive,
+        settings: &Settings,
+        size: (u32, u32),
+        camera: &Camera,
+        moved: bool,
+    ) -> Option<Result<Refreshed, RenderError>> {
+        let uploaded = self
+            .uploaded
+            .as_ref()
+            .expect("uploaded when the GPU came up");
+        let view = View {
+            camera,
+            optics: &settings.optics,
+            quality: &settings.quality,
+            width: size.0,
+            height: size.1,
+        };
+        let start = std::time::Instant::now();
+        let step = match progressive.step(gpu, uploaded, &view, moved) {
+            Ok(step) => step,
+            Err(e) => return Some(Err(e)),
+        };
+        let ms = 1e3 * start.elapsed().as_secs_f64();
+        match step {
+            Step::Preview => Some(Ok(Refreshed::Shown(Shown::Preview, ms))),
+            Step::Refined { rows, height } => {
+                Some(Ok(Refreshed::Shown(Shown::Refined { rows, height }, ms)))
+            }
+            Step::Judged | Step::Idle => None,
+            Step::Converged {
+                frame,
+                without_rhabdoms,
+            } => {
+                let reading = self.pupil_reading(&frame, &without_rhabdoms, camera, settings);
+                self.frame = Some(*frame);
+                Some(Ok(Refreshed::Pupil(reading)))
+            }
+        }
+    }
+
+    /// The pupil of `frame`, judged against `without_rhabdoms` (as `render` judges it).
+    fn pupil_reading(
+        &self,
+        frame: &Frame,
+        without_rhabdoms: &Frame,
+        camera: &Camera,
+        settings: &Settings,
+    ) -> PupilReading {
+        let off_rhabdom = lens_stats(without_rhabdoms, &self.shown, camera);
+        let stats = lens_stats(frame, &self.shown, camera);
+        let p = pupil(&stats, &off_rhabdom, &self.shown, camera);
+        PupilReading {
+            dark_lenses: p.dark_lenses.len(),
+            pupil_angle: p.angle_to_camera,
+            side_pupil: side_pupil(&stats, &self.shown, camera, &settings.optics),
+        }
+    }
+
+    /// Draws the eye again if anything it depends on changed since the last drawing. The eye view
+    /// goes straight into the window ([`Eye::refresh_progressive`]); a debug view reading pixels,
+    /// or the UV grid, is drawn and read back, and once the view holds still for a frame its pupil
+    /// is read against the same view drawn without rhabdoms (as `render` judges it), so that moving
+    /// the view costs one drawing a frame, not two. `None`: nothing to do.
     pub fn refresh(
         &mut self,
         gpu: &Gpu,
-        renderers: &Renderers,
+        renderers: &mut Renderers,
         settings: &Settings,
         size: (u32, u32),
         camera: &Camera,
@@ -181,7 +279,13 @@ impl Eye {
             debug: settings.debug,
             layout: self.generation,
         };
-        if self.drawn.as_ref() != Some(&key) {
+        let moved = self.drawn.as_ref() != Some(&key);
+        if Self::progressive(&key) {
+            self.drawn = Some(key);
+            let p = &mut renderers.progressive;
+            return self.refresh_progressive(gpu, p, settings, size, camera, moved);
+        }
+        if moved {
             self.drawn = Some(key);
             let frame = match self.draw(gpu, renderers, settings, size, camera, &settings.optics) {
                 Ok(frame) => frame,
@@ -203,17 +307,12 @@ impl Eye {
         self.pupil_due = false;
         let frame = self.frame.as_ref()?;
         let without = settings.optics.without_rhabdoms();
-        let off_rhabdom = match self.draw(gpu, renderers, settings, size, camera, &without) {
-            Ok(off) => lens_stats(&off, &self.shown, camera),
-            Err(e) => return Some(Err(e)),
-        };
-        let stats = lens_stats(frame, &self.shown, camera);
-        let p = pupil(&stats, &off_rhabdom, &self.shown, camera);
-        Some(Ok(Refreshed::Pupil(PupilReading {
-            dark_lenses: p.dark_lenses.len(),
-            pupil_angle: p.angle_to_camera,
-            side_pupil: side_pupil(&stats, &self.shown, camera, &settings.optics),
-        })))
+        match self.draw(gpu, renderers, settings, size, camera, &without) {
+            Ok(off) => Some(Ok(Refreshed::Pupil(
+                self.pupil_reading(frame, &off, camera, settings),
+            ))),
+            Err(e) => Some(Err(e)),
+        }
     }
 }
 
@@ -221,8 +320,14 @@ impl Eye {
 mod tests {
     use super::*;
 
-    #[test]
-    fn a_moved_view_is_drawn_at_once_and_its_pupil_read_when_it_holds_still() {
+    struct Setup {
+        gpu: Gpu,
+        renderers: Renderers,
+        eye: Eye,
+        camera: Camera,
+    }
+
+    fn setup() -> Setup {
         let gpu = Gpu::new().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
         let renderers = Renderers::new(&gpu);
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/default.lens");
@@ -230,29 +335,147 @@ mod tests {
         let camera = Camera::framing(&layout, Camera::DEFAULT_FOV);
         let mut eye = Eye::new(layout, path.into());
         eye.rescale(1.0, Some(&gpu)).unwrap();
-        let settings = Settings::new(renderer::Preset::Fast, false);
+        Setup {
+            gpu,
+            renderers,
+            eye,
+            camera,
+        }
+    }
+
+    fn moved(camera: &Camera, k: f64) -> Camera {
+        Camera::toward(
+            camera.at,
+            camera.from - camera.at + camera.up * (0.3 * k),
+            3.0,
+            30.0,
+        )
+    }
+
+    /// Framed from its mean axis, the default eye shows its central pupil facing the camera.
+    fn assert_central_pupil(p: &PupilReading) {
+        assert!(p.dark_lenses > 3, "{} dark lenses", p.dark_lenses);
+        assert!(p.pupil_angle.unwrap() < 5.0);
+    }
+
+    #[test]
+    fn a_debug_view_is_drawn_and_read_back_at_once_and_its_pupil_read_when_it_holds_still() {
+        let Setup {
+            gpu,
+            mut renderers,
+            mut eye,
+            camera,
+        } = setup();
+        let mut settings = Settings::new(renderer::Preset::Fast, false);
+        settings.debug = DebugView::TestsPerPixel;
         let mut refresh = |camera: &Camera| {
-            eye.refresh(&gpu, &renderers, &settings, (96, 96), camera)
+            eye.refresh(&gpu, &mut renderers, &settings, (96, 96), camera)
                 .map(|r| r.unwrap())
         };
         assert!(
             matches!(refresh(&camera), Some(Refreshed::Drawn(d)) if d.pixels.len() == 4 * 96 * 96)
         );
-        // Framed from its mean axis, the default eye shows its central pupil facing the camera.
         match refresh(&camera) {
-            Some(Refreshed::Pupil(p)) => {
-                assert!(p.dark_lenses > 3, "{} dark lenses", p.dark_lenses);
-                assert!(p.pupil_angle.unwrap() < 5.0);
-            }
+            Some(Refreshed::Pupil(p)) => assert_central_pupil(&p),
             _ => panic!("the pupil is read once the view holds still"),
         }
         assert!(refresh(&camera).is_none(), "then nothing is drawn");
-        let moved = Camera::toward(
-            camera.at,
-            camera.from - camera.at + camera.up * 0.3,
-            3.0,
-            30.0,
+        assert!(matches!(
+            refresh(&moved(&camera, 1.0)),
+            Some(Refreshed::Drawn(_))
+        ));
+    }
+
+    /// Refreshes until the view converges; returns what each frame showed and the reading.
+    fn converge(
+        s: &mut Setup,
+        settings: &Settings,
+        camera: &Camera,
+        size: (u32, u32),
+    ) -> (Vec<Shown>, PupilReading) {
+        let mut shown = Vec::new();
+        for _ in 0..10_000 {
+            match s
+                .eye
+                .refresh(&s.gpu, &mut s.renderers, settings, size, camera)
+            {
+                Some(Ok(Refreshed::Shown(what, _))) => shown.push(what),
+                Some(Ok(Refreshed::Pupil(reading))) => return (shown, reading),
+                Some(Ok(Refreshed::Drawn(_))) => panic!("the eye view is not read back"),
+                Some(Err(e)) => panic!("{e}"),
+                None => assert!(!s.eye.settled(&s.renderers)),
+            }
+        }
+        panic!("the view did not converge");
+    }
+
+    #[test]
+    fn the_eye_view_previews_then_converges_band_by_band_to_renders_image() {
+        let mut s = setup();
+        let settings = Settings::new(renderer::Preset::Balanced, false);
+        let size = (150, 120);
+        let camera = s.camera;
+        let (shown, reading) = converge(&mut s, &settings, &camera, size);
+        assert!(s.eye.settled(&s.renderers));
+        // First the preview, then bands growing down to the whole view.
+        assert_eq!(shown[0], Shown::Preview);
+        let rows: Vec<u32> = shown[1..]
+            .iter()
+            .map(|s| match s {
+                Shown::Refined { rows, height } if *height == size.1 => *rows,
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        assert!(rows.windows(2).all(|w| w[0] < w[1]) && rows.last() == Some(&size.1));
+        // What the window shows, read back, is what `render` draws.
+        let expected = s
+            .renderers
+            .hashed
+            .render(
+                &s.gpu,
+                s.eye.shown(),
+                "default",
+                &camera,
+                &settings.optics,
+                &settings.quality,
+                size.0,
+                size.1,
+            )
+            .unwrap();
+        let frame = s.eye.frame.as_ref().unwrap();
+        assert!(
+            frame.rgba == expected.rgba,
+            "the converged view differs from render"
         );
-        assert!(matches!(refresh(&moved), Some(Refreshed::Drawn(_))));
+        // And its pupil is read as `render` reads it, against the view without rhabdoms.
+        let without = s
+            .renderers
+            .hashed
+            .render(
+                &s.gpu,
+                s.eye.shown(),
+                "default",
+                &camera,
+                &settings.optics.without_rhabdoms(),
+                &settings.quality,
+                size.0,
+                size.1,
+            )
+            .unwrap();
+        let judged = s.eye.pupil_reading(&expected, &without, &camera, &settings);
+        assert_eq!(reading.dark_lenses, judged.dark_lenses);
+        assert!(reading.dark_lenses > 3 && reading.pupil_angle == judged.pupil_angle);
+        let refreshed = s
+            .eye
+            .refresh(&s.gpu, &mut s.renderers, &settings, size, &camera);
+        assert!(refreshed.is_none(), "then nothing is drawn");
+
+        // Moving and converging again makes no GPU object: every renderer keeps its own.
+        let made = s.gpu.created();
+        for k in 1..4 {
+            let (shown, reading) = converge(&mut s, &settings, &moved(&camera, k as f64), size);
+            assert!(!shown.is_empty() && reading.dark_lenses > 0);
+        }
+        assert_eq!(s.gpu.created().since(&made).total(), 0);
     }
 }

@@ -1,9 +1,12 @@
 //! The window and what draws into it: the wgpu surface on the viewer's GPU, the renderers, and the
-//! egui pass that presents each frame (the eye is an egui image in it).
+//! egui pass that presents each frame (the eye is put into the window by its own pass beneath
+//! egui's, or, read back as pixels, is an egui image).
 
 use crate::capture::WindowReadback;
-use crate::eye::Renderers;
+use crate::eye::{Renderers, Shown};
+use crate::eye_blit::{EyeBlit, EyeInWindow};
 use crate::options::ViewerError;
+use crate::progressive::Progressive;
 use renderer::Gpu;
 use std::path::Path;
 use std::sync::Arc;
@@ -18,6 +21,8 @@ pub struct Gfx {
     pub renderers: Renderers,
     pub egui_state: egui_winit::State,
     egui_renderer: egui_wgpu::Renderer,
+    /// The pass that puts the eye into the window.
+    eye_blit: EyeBlit,
 }
 
 /// What the window needs to know to open.
@@ -71,6 +76,13 @@ impl Gfx {
             config.format = *format;
         }
         config.present_mode = present_mode(o.vsync);
+        // egui and the eye's pass draw into the surface's bytes as they are (no sRGB view): egui's
+        // shader then blends in gamma space without converting each fragment (a third of its cost
+        // on a software driver), and the eye's pass copies the renderer's encoded bytes.
+        let raw = config.format.remove_srgb_suffix();
+        if raw != config.format {
+            config.view_formats.push(raw);
+        }
         if o.capture {
             if !caps.usages.contains(wgpu::TextureUsages::COPY_SRC) {
                 return Err(ViewerError::Window(
@@ -88,8 +100,8 @@ impl Gfx {
             None,
             Some(gpu.limits.max_texture_dimension_2d as usize),
         );
-        let egui_renderer =
-            egui_wgpu::Renderer::new(&gpu.device, config.format, Default::default());
+        let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, raw, Default::default());
+        let eye_blit = EyeBlit::new(&gpu.device, raw);
         Ok(Gfx {
             renderers: Renderers::new(&gpu),
             window,
@@ -98,6 +110,7 @@ impl Gfx {
             gpu,
             egui_state,
             egui_renderer,
+            eye_blit,
         })
     }
 
@@ -120,13 +133,16 @@ impl Gfx {
         self.surface.configure(&self.gpu.device, &self.config);
     }
 
-    /// Draws egui's `output` into the window and presents it; with `capture`, the window's pixels
-    /// are written there too. A surface that cannot give a texture this frame (outdated, lost,
+    /// Draws the `eye` (where the window shows the renderer's own textures), then egui's `output`
+    /// over it, into the window and presents it; with `capture`, the window's pixels are written
+    /// there too. A surface that cannot give a texture this frame (outdated, lost,
     /// timed out) is reconfigured and the frame skipped.
     pub fn present(
         &mut self,
         egui_ctx: &egui::Context,
         output: egui::FullOutput,
+        eye: Option<[u32; 4]>,
+        shown: Option<Shown>,
         capture: Option<&Path>,
     ) -> Result<(), ViewerError> {
         self.egui_state
@@ -166,7 +182,22 @@ impl Gfx {
             &primitives,
             &screen,
         );
-        let view = surface_texture.texture.create_view(&Default::default());
+        let view = surface_texture
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor {
+                format: Some(self.config.format.remove_srgb_suffix()),
+                ..Default::default()
+            });
+        let in_window = eye
+            .zip(shown)
+            .map(|(rect, shown)| eye_in_window(&self.renderers.progressive, rect, shown));
+        self.eye_blit.encode(
+            device,
+            &self.gpu.queue,
+            &mut encoder,
+            &view,
+            in_window.as_ref(),
+        );
         {
             let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("egui"),
@@ -174,8 +205,9 @@ impl Gfx {
                     view: &view,
                     depth_slice: None,
                     resolve_target: None,
+                    // Over the eye the blit drew (and the window it cleared).
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        load: wgpu::LoadOp::Load,
                         store: wgpu::StoreOp::Store,
                     },
                 })],
@@ -207,5 +239,22 @@ impl Gfx {
             self.egui_renderer.free_texture(id);
         }
         saved
+    }
+}
+
+/// The progressive renderer's view as the window shows it: its rectangle (`rect`, pixels)
+/// and `shown`, what of it is drawn.
+fn eye_in_window(p: &Progressive, rect: [u32; 4], shown: Shown) -> EyeInWindow<'_> {
+    let rows = match shown {
+        Shown::Preview => 0,
+        Shown::Refined { rows, .. } => rows,
+    };
+    EyeInWindow {
+        rect,
+        full: p.full_texture().map(|t| (t, rows)),
+        preview: p
+            .preview_texture()
+            .filter(|_| rows < rect[3])
+            .map(|t| (t, Progressive::PREVIEW_DIVISOR)),
     }
 }

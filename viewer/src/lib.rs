@@ -20,6 +20,7 @@ mod capture;
 mod command;
 mod exports;
 mod eye;
+mod eye_blit;
 mod gfx;
 mod guard;
 mod microscope;
@@ -27,6 +28,7 @@ mod options;
 mod orbit;
 mod overlay;
 mod panel;
+mod progressive;
 mod script;
 mod view_panel;
 

@@ -75,6 +75,17 @@ struct Args {
     /// The light: ortho (from outside) or antidromic (from inside the head: the tips glow).
     #[arg(long, default_value = "ortho", value_parser = ["ortho", "antidromic"])]
     light: String,
+    /// The window's inner size in logical pixels.
+    #[arg(long, value_parser = parse::parse_size, value_name = "WxH", default_value = "1200x800")]
+    window: (u32, u32),
+    /// A scripted orbit: turn the view a little each of N frames, then hold still until the view
+    /// is drawn whole and its pupil read, and exit.
+    #[arg(long, value_name = "N")]
+    orbit_frames: Option<u64>,
+    /// With --orbit-frames: write every frame's time, the orbit's frame rate and the time the
+    /// view took to settle after it, as JSON.
+    #[arg(long, requires = "orbit_frames", value_name = "JSON")]
+    timings: Option<PathBuf>,
     /// Fault injection for tests: destroy the GPU device before frame N.
     #[arg(long, hide = true, value_name = "N")]
     lose_device_at_frame: Option<u64>,
@@ -113,7 +124,9 @@ fn main() -> ExitCode {
         na: args.na,
         rhabdom: RhabdomPattern::from_name(&args.rhabdom).expect("clap checks the name"),
         light: Light::from_name(&args.light).expect("clap checks the name"),
-        ..ViewerOptions::DEFAULT
+        window: args.window,
+        orbit_frames: args.orbit_frames,
+        timings: args.timings,
     };
     match viewer::run(options) {
         Ok(()) => ExitCode::SUCCESS,

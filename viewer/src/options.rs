@@ -89,6 +89,16 @@ pub struct ViewerOptions {
     ///
     /// Default value: [`Light::Ortho`].
     pub light: Light,
+    /// A scripted orbit: turn the view a step ([`crate::script::ORBIT_STEP`]) each of this many
+    /// frames, then hold still until the view settles, and exit.
+    ///
+    /// Default value: `None`.
+    pub orbit_frames: Option<u64>,
+    /// Write every frame's time (and the orbit's frame rate, and the time the view took to settle
+    /// after it) here as JSON when exiting after `frames` or `orbit_frames`.
+    ///
+    /// Default value: `None`.
+    pub timings: Option<PathBuf>,
 }
 
 impl ViewerOptions {
@@ -114,6 +124,8 @@ impl ViewerOptions {
         na: renderer::ThinLens::DEFAULT_NA,
         rhabdom: RhabdomPattern::Disk,
         light: Light::Ortho,
+        orbit_frames: None,
+        timings: None,
     };
 }
 

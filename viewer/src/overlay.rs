@@ -28,6 +28,15 @@ impl DebugView {
         DebugView::UvSeams,
     ];
 
+    /// Whether the view is drawn from each frame's pixels read back (a heat map, or marks placed
+    /// from the frame's lenses): the others are drawn straight into the window.
+    pub fn reads_pixels(self) -> bool {
+        matches!(
+            self,
+            DebugView::LensCentres | DebugView::HashOccupancy | DebugView::TestsPerPixel
+        )
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             DebugView::Eye => "eye",

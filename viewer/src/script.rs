@@ -1,5 +1,7 @@
-//! Scripted runs (`--frames N`, for scripts and tests): the frames counted, the faults injected, a
-//! resize halfway, and what is written when the run ends.
+//! Scripted runs (`--frames N` and `--orbit-frames N`, for scripts, tests and benchmarks): the
+//! frames counted (a run ends once they are drawn and the view has settled: drawn whole at its
+//! preset and its pupil read), an orbit turned a step a frame, each frame's time, the faults
+//! injected, a resize halfway, and what is written when the run ends.
 
 use crate::exports;
 use crate::options::{ViewerError, ViewerOptions};
@@ -7,11 +9,33 @@ use crate::orbit::Orbit;
 use renderer::{Camera, Frame, RenderError};
 use std::path::{Path, PathBuf};
 
+/// Radians the scripted orbit turns a frame.
+pub const ORBIT_STEP: f64 = 0.02;
+
+/// One presented frame, for `--timings`.
+#[derive(Clone, Debug)]
+pub struct FrameTime {
+    /// Milliseconds since the frame before was presented.
+    pub interval_ms: f64,
+    /// Milliseconds the eye's drawing took within it.
+    pub eye_ms: f64,
+    /// What the eye's drawing was: "preview", "band", "full" (the band that completed the view),
+    /// "readback", "converged" (the view and its judging frame read back, the pupil read) or
+    /// "none".
+    pub drew: &'static str,
+    /// Whether the scripted orbit turned the view this frame.
+    pub orbiting: bool,
+}
+
 pub struct Script {
     /// Frames to draw before ending, and those drawn (frames drawn while a bake runs do not
     /// count).
     frames: Option<u64>,
     drawn: u64,
+    /// Frames of the scripted orbit (counted among `frames`).
+    orbit_frames: u64,
+    timings: Option<PathBuf>,
+    times: Vec<FrameTime>,
     lose_device_at: Option<u64>,
     resize_to: Option<(u32, u32)>,
     screenshot: Option<PathBuf>,
@@ -23,8 +47,11 @@ pub struct Script {
 impl Script {
     pub fn new(options: &ViewerOptions) -> Script {
         Script {
-            frames: options.frames,
+            frames: options.frames.max(options.orbit_frames),
             drawn: 0,
+            orbit_frames: options.orbit_frames.unwrap_or(0),
+            timings: options.timings.clone(),
+            times: Vec::new(),
             lose_device_at: options.lose_device_at_frame,
             resize_to: options.resize_to,
             screenshot: options.screenshot.clone(),
@@ -39,9 +66,22 @@ impl Script {
         self.lose_device_at == Some(self.drawn)
     }
 
-    /// Where the window is to be captured this frame: the last, unless a bake still runs.
-    pub fn capture_now(&self, baking: bool) -> Option<&Path> {
-        let last = !baking && self.frames.is_some_and(|n| self.drawn + 1 >= n);
+    /// Whether the scripted orbit turns the view this frame.
+    pub fn orbiting(&self) -> bool {
+        self.drawn < self.orbit_frames
+    }
+
+    /// Records a presented frame's times.
+    pub fn record(&mut self, time: FrameTime) {
+        if self.timings.is_some() {
+            self.times.push(time);
+        }
+    }
+
+    /// Where the window is to be captured this frame: the last (its frames drawn and the view
+    /// `settled`), unless a bake still runs.
+    pub fn capture_now(&self, baking: bool, settled: bool) -> Option<&Path> {
+        let last = !baking && settled && self.frames.is_some_and(|n| self.drawn + 1 >= n);
         self.capture_window.as_deref().filter(|_| last)
     }
 
@@ -56,21 +96,32 @@ impl Script {
             .filter(|_| self.frames.is_some_and(|n| self.drawn == n / 2))
     }
 
-    pub fn finished(&self) -> bool {
-        self.frames.is_some_and(|n| self.drawn >= n)
+    /// Whether the run is over: its frames drawn and the view `settled`.
+    pub fn finished(&self, settled: bool) -> bool {
+        settled && self.frames.is_some_and(|n| self.drawn >= n)
     }
 
-    /// The end of a run, once the window has drawn its frames at its final size: the screenshot
-    /// and turntable asked for, and the `render` command printed if asked.
+    /// The end of a run, once the window has drawn its frames at its final size and the view
+    /// settled: the screenshot (`shown`, the view as the window shows it, read back, where it is
+    /// of the final view; else drawn), the turntable asked for, the frame times, and the `render`
+    /// command printed if asked.
     pub fn finish(
         &self,
         orbit: &Orbit,
         turntable_frames: u32,
         command: &str,
+        shown: Option<&Frame>,
         draw: impl Fn(&Camera) -> Result<Frame, RenderError>,
     ) -> Result<(), ViewerError> {
         if let Some(path) = &self.screenshot {
-            exports::screenshot(path, &orbit.camera(), &draw)?;
+            match shown {
+                Some(frame) => renderer::write_png(path, &frame.to_image())?,
+                None => exports::screenshot(path, &orbit.camera(), &draw)?,
+            }
+        }
+        if let Some(path) = &self.timings {
+            let json = timings_json(&self.times);
+            renderer::write_file(path, format!("{json:#}\n").as_bytes())?;
         }
         if let Some(dir) = &self.turntable {
             exports::turntable(dir, orbit, turntable_frames, &draw)?;
@@ -80,4 +131,47 @@ impl Script {
         }
         Ok(())
     }
+}
+
+/// The frame times as JSON: each frame's, the orbit's median and frames a second, and the
+/// milliseconds from the orbit's end to the full view shown and to the view settled (its pupil
+/// read).
+fn timings_json(times: &[FrameTime]) -> serde_json::Value {
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        (!v.is_empty()).then(|| v[v.len() / 2])
+    };
+    // The first frame opens the window and compiles the shaders: not part of the orbit.
+    let orbit: Vec<f64> = times
+        .iter()
+        .skip(1)
+        .filter(|t| t.orbiting)
+        .map(|t| t.interval_ms)
+        .collect();
+    let after = |last: &str| {
+        let mut ms = 0.0;
+        for t in times.iter().skip_while(|t| t.orbiting) {
+            ms += t.interval_ms;
+            if t.drew == last {
+                return Some(ms);
+            }
+        }
+        None
+    };
+    let orbit_median = median(orbit.clone());
+    serde_json::json!({
+        "orbit": {
+            "frames": orbit.len(),
+            "median_ms": orbit_median,
+            "fps": orbit_median.map(|m| 1e3 / m),
+        },
+        "full_view_after_orbit_ms": after("full"),
+        "settled_after_orbit_ms": after("converged"),
+        "frames": times.iter().map(|t| serde_json::json!({
+            "interval_ms": t.interval_ms,
+            "eye_ms": t.eye_ms,
+            "drew": t.drew,
+            "orbiting": t.orbiting,
+        })).collect::<Vec<_>>(),
+    })
 }

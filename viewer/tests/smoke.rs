@@ -106,6 +106,45 @@ fn the_embedding_example_draws_renders_image_into_its_own_swapchain() {
     );
 }
 
+/// A scripted orbit reports every frame's time: the orbit's frames preview the moving view, then
+/// the still view is refined band by band until it converges, and the run ends there.
+#[test]
+fn a_scripted_orbit_reports_every_frames_time_and_ends_once_the_view_converged() {
+    let dir = tempfile::tempdir().unwrap();
+    let timings = dir.path().join("timings.json");
+    viewer_under_xvfb(&[
+        "--orbit-frames",
+        "6",
+        "--timings",
+        timings.to_str().unwrap(),
+        "--window",
+        "640x480",
+    ]);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&timings).unwrap()).unwrap();
+    let frames = json["frames"].as_array().unwrap();
+    let drew = |f: &serde_json::Value| f["drew"].as_str().unwrap().to_string();
+    assert!(frames.len() > 6, "{json}");
+    // Each orbiting frame drew the moved view: a preview, or on a fast GPU the whole view.
+    for f in frames.iter().take(6) {
+        assert_eq!(f["orbiting"], true);
+        assert!(["preview", "full"].contains(&drew(f).as_str()), "{f}");
+        assert!(f["interval_ms"].as_f64().unwrap() > 0.0);
+    }
+    assert!(frames[6..].iter().all(|f| f["orbiting"] == false));
+    assert_eq!(drew(frames.last().unwrap()), "converged", "{json}");
+    assert_eq!(
+        json["orbit"]["frames"], 5,
+        "the first frame opens the window"
+    );
+    assert!(json["orbit"]["fps"].as_f64().unwrap() > 0.0);
+    let (full, settled) = (
+        json["full_view_after_orbit_ms"].as_f64().unwrap(),
+        json["settled_after_orbit_ms"].as_f64().unwrap(),
+    );
+    assert!(0.0 < full && full < settled, "{json}");
+}
+
 /// Mean absolute difference of two images' bytes, in levels.
 fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
     assert_eq!(a.len(), b.len());
