@@ -35,6 +35,8 @@ const DEFAULT_LAYOUT_PATH: &str = "assets/default.lens";
 const KEY_ORBIT: f64 = 0.08;
 /// Zoom factor of `+` (and, inverted, `-`).
 const KEY_ZOOM: f64 = 0.9;
+/// Seconds between updates of the panel's numbers that change every frame.
+const PANEL_REFRESH: f64 = 0.25;
 
 fn is_layout(path: &Path) -> bool {
     path.extension()
@@ -83,6 +85,15 @@ struct App {
     last: Instant,
     /// When the last frame was presented.
     presented: Instant,
+    /// The frame rate and the eye's last drawing time, as measured (the panel shows them a few
+    /// times a second: [`PANEL_REFRESH`]).
+    fps: f64,
+    frame_ms: f64,
+    /// When the panel's numbers were last brought up to date; whether the camera's text is
+    /// behind the camera; whether the view had settled last frame.
+    panel_at: Instant,
+    camera_text_due: bool,
+    was_settled: bool,
     bake: Option<BackgroundBake>,
     /// The dialog asking how to bake an opened mesh.
     dialog: Option<BakeDialog>,
@@ -137,6 +148,11 @@ impl App {
             shown: None,
             last: Instant::now(),
             presented: Instant::now(),
+            fps: 0.0,
+            frame_ms: 0.0,
+            panel_at: Instant::now(),
+            camera_text_due: false,
+            was_settled: false,
             bake: None,
             dialog: None,
             baked_from: None,
@@ -374,7 +390,7 @@ impl App {
     /// Shows a fresh drawing of the eye.
     fn show_drawing(&mut self, drawing: Drawing, size: [usize; 2]) {
         self.readout.scale_top = drawing.scale_top;
-        self.readout.frame_ms = drawing.frame_ms;
+        self.frame_ms = drawing.frame_ms;
         let image = egui::ColorImage::from_rgba_unmultiplied(size, &drawing.pixels);
         match &mut self.texture {
             Some(t) => t.set(image, egui::TextureOptions::NEAREST),
@@ -412,7 +428,7 @@ impl App {
         let orbiting = self.script.orbiting();
         if orbiting {
             self.orbit.rotate(ORBIT_STEP, 0.0);
-            self.sync_camera_text();
+            self.camera_text_due = true;
         }
         let camera = self.camera();
         let drawn_size = self.view_size;
@@ -426,7 +442,9 @@ impl App {
         let drew = match &refreshed {
             Some(Ok(Refreshed::Drawn(_))) => "readback",
             Some(Ok(Refreshed::Shown(Shown::Preview, _))) => "preview",
-            Some(Ok(Refreshed::Shown(Shown::Refined { rows, height }, _))) if rows == height => {
+            Some(Ok(Refreshed::Shown(Shown::Refined { rows, height, .. }, _)))
+                if rows == height =>
+            {
                 "full"
             }
             Some(Ok(Refreshed::Shown(..))) => "band",
@@ -434,6 +452,7 @@ impl App {
             _ => "none",
         };
         let settled = self.eye.settled(renderers);
+        let mut fresh = false;
         match refreshed {
             Some(Ok(Refreshed::Drawn(drawing))) => {
                 let size = [drawn_size.0 as usize, drawn_size.1 as usize];
@@ -441,8 +460,9 @@ impl App {
                 self.show_drawing(drawing, size);
             }
             Some(Ok(Refreshed::Shown(shown, ms))) => {
+                fresh = true;
                 self.shown = Some(shown);
-                self.readout.frame_ms = ms;
+                self.frame_ms = ms;
                 self.readout.scale_top = None;
             }
             Some(Ok(Refreshed::Pupil(reading))) => self.show_pupil(reading),
@@ -452,11 +472,26 @@ impl App {
         let now = Instant::now();
         let dt = now.duration_since(self.last).as_secs_f64().max(1e-6);
         self.last = now;
-        self.readout.fps = 0.9 * self.readout.fps + 0.1 / dt;
+        self.fps = 0.9 * self.fps + 0.1 / dt;
+        // What changes every frame while the view moves (the frame rate, the camera's numbers,
+        // the render command) reaches the panel a few times a second, and at once when the view
+        // settles: egui draws the window's panels again only when what they show changed.
+        let just_settled = settled && !self.was_settled;
+        self.was_settled = settled;
+        if just_settled || now.duration_since(self.panel_at).as_secs_f64() >= PANEL_REFRESH {
+            self.panel_at = now;
+            self.readout.fps = self.fps;
+            self.readout.frame_ms = self.frame_ms;
+            if std::mem::take(&mut self.camera_text_due) {
+                self.sync_camera_text();
+            }
+        }
         self.readout.view_size = self.view_size;
         self.readout.lenses = self.eye.shown().lenses().len();
         self.readout.layout = self.eye.path.clone();
-        self.readout.command = self.render_command();
+        if self.panel_at == now {
+            self.readout.command = self.render_command();
+        }
 
         let g = self.gfx.as_mut().expect("checked above");
         let image = match (self.shown, &self.texture) {
@@ -509,13 +544,13 @@ impl App {
             self.act(action);
         }
         if dragged {
-            self.sync_camera_text();
+            self.camera_text_due = true;
         }
         let baking = self.bake.is_some();
         let capture = self.script.capture_now(baking, settled).map(Path::to_owned);
         let g = self.gfx.as_mut().expect("checked above");
-        let eye = (eye_rect, self.shown);
-        if let Err(e) = g.present(&self.egui_ctx, output, eye.0, eye.1, capture.as_deref()) {
+        let (shown, capture) = (self.shown, capture.as_deref());
+        if let Err(e) = g.present(&self.egui_ctx, output, eye_rect, shown, fresh, capture) {
             self.result = Err(e);
         }
         let now = Instant::now();

@@ -76,8 +76,9 @@ pub enum Refreshed {
 pub enum Shown {
     /// The preview of the current view.
     Preview,
-    /// The full view down to `rows` (the preview, if any, below them).
-    Refined { rows: u32, height: u32 },
+    /// The full view down to `rows` (the preview, if any, below them); the rows from `from` are
+    /// new this frame.
+    Refined { from: u32, rows: u32, height: u32 },
 }
 
 pub struct Eye {
@@ -224,9 +225,10 @@ impl Eye {
         let ms = 1e3 * start.elapsed().as_secs_f64();
         match step {
             Step::Preview => Some(Ok(Refreshed::Shown(Shown::Preview, ms))),
-            Step::Refined { rows, height } => {
-                Some(Ok(Refreshed::Shown(Shown::Refined { rows, height }, ms)))
-            }
+            Step::Refined { from, rows, height } => Some(Ok(Refreshed::Shown(
+                Shown::Refined { from, rows, height },
+                ms,
+            ))),
             Step::Judged | Step::Idle => None,
             Step::Converged {
                 frame,
@@ -422,7 +424,7 @@ mod tests {
         let rows: Vec<u32> = shown[1..]
             .iter()
             .map(|s| match s {
-                Shown::Refined { rows, height } if *height == size.1 => *rows,
+                Shown::Refined { rows, height, .. } if *height == size.1 => *rows,
                 other => panic!("{other:?}"),
             })
             .collect();

@@ -126,7 +126,9 @@ impl EyeBlit {
         }
     }
 
-    /// Records the pass into `target` (the swapchain texture's view), clearing the window first.
+    /// Records the pass into `target` (the window's picture), clearing it first with `clear`
+    /// (else only the eye's `rows` change: those of its rectangle drawn anew).
+    #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &mut self,
         device: &wgpu::Device,
@@ -134,6 +136,8 @@ impl EyeBlit {
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
         eye: Option<&EyeInWindow<'_>>,
+        rows: std::ops::Range<u32>,
+        clear: bool,
     ) {
         let drawn = eye.and_then(|e| {
             // Where only one of them exists, it stands in for the other (never read).
@@ -141,6 +145,9 @@ impl EyeBlit {
             let preview = e.preview.unwrap_or((full.0, 1));
             Some((e, full, preview))
         });
+        if (drawn.is_none() || rows.is_empty()) && !clear {
+            return;
+        }
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("eye blit"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -148,7 +155,11 @@ impl EyeBlit {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    load: if clear {
+                        wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+                    } else {
+                        wgpu::LoadOp::Load
+                    },
                     store: wgpu::StoreOp::Store,
                 },
             })],
@@ -157,7 +168,7 @@ impl EyeBlit {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        let Some((e, (full, rows), (preview, divisor))) = drawn else {
+        let Some((e, (full, full_rows), (preview, divisor))) = drawn else {
             return;
         };
         let [x, y, w, h] = e.rect;
@@ -202,10 +213,15 @@ impl EyeBlit {
         let mut uniform = [0u8; 16];
         uniform[0..4].copy_from_slice(&(x as f32).to_le_bytes());
         uniform[4..8].copy_from_slice(&(y as f32).to_le_bytes());
-        uniform[8..12].copy_from_slice(&rows.to_le_bytes());
+        uniform[8..12].copy_from_slice(&full_rows.to_le_bytes());
         uniform[12..16].copy_from_slice(&divisor.max(1).to_le_bytes());
         queue.write_buffer(&self.uniform, 0, &uniform);
         pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
+        let rows = rows.start.min(h)..rows.end.min(h);
+        if rows.is_empty() {
+            return;
+        }
+        pass.set_scissor_rect(x, y + rows.start, w, rows.end - rows.start);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bound.as_ref().expect("made above").0, &[]);
         pass.draw(0..3, 0..1);

@@ -7,6 +7,7 @@ use crate::eye::{Renderers, Shown};
 use crate::eye_blit::{EyeBlit, EyeInWindow};
 use crate::options::ViewerError;
 use crate::progressive::Progressive;
+use crate::ui_layer::{over_eye, ui_hash, UiLayer};
 use renderer::Gpu;
 use std::path::Path;
 use std::sync::Arc;
@@ -23,6 +24,10 @@ pub struct Gfx {
     egui_renderer: egui_wgpu::Renderer,
     /// The pass that puts the eye into the window.
     eye_blit: EyeBlit,
+    /// The window's picture kept between frames (where the surface can be copied into).
+    layer: Option<UiLayer>,
+    /// Where the eye was last put into it.
+    eye_rect: Option<[u32; 4]>,
 }
 
 /// What the window needs to know to open.
@@ -91,7 +96,14 @@ impl Gfx {
             }
             config.usage |= wgpu::TextureUsages::COPY_SRC;
         }
+        // Where the surface can be copied into, the window's picture is kept and egui redrawn only
+        // when it changed.
+        let kept = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
+        if kept {
+            config.usage |= wgpu::TextureUsages::COPY_DST;
+        }
         surface.configure(&gpu.device, &config);
+        let layer = kept.then(|| UiLayer::new(&gpu.device, &config));
         let egui_state = egui_winit::State::new(
             o.egui_ctx.clone(),
             egui::ViewportId::ROOT,
@@ -111,6 +123,8 @@ impl Gfx {
             egui_state,
             egui_renderer,
             eye_blit,
+            layer,
+            eye_rect: None,
         })
     }
 
@@ -143,6 +157,7 @@ impl Gfx {
         output: egui::FullOutput,
         eye: Option<[u32; 4]>,
         shown: Option<Shown>,
+        fresh: bool,
         capture: Option<&Path>,
     ) -> Result<(), ViewerError> {
         self.egui_state
@@ -191,18 +206,49 @@ impl Gfx {
         let in_window = eye
             .zip(shown)
             .map(|(rect, shown)| eye_in_window(&self.renderers.progressive, rect, shown));
+        // Into the kept picture (egui only where it changed), then copied into the window; else
+        // straight into the window.
+        let layer = self.layer.as_mut().map(|layer| {
+            if !layer.fits(&self.config) {
+                *layer = UiLayer::new(device, &self.config);
+            }
+            let ui = ui_hash(&primitives, &screen);
+            let over = eye.is_some_and(|r| over_eye(&primitives, r, screen.pixels_per_point));
+            let fresh_textures = !output.textures_delta.set.is_empty();
+            let redraw = fresh_textures || layer.needs_ui(ui, eye, over);
+            if redraw {
+                layer.drew_ui(ui, eye);
+            }
+            (&*layer, redraw)
+        });
+        let (target, redraw_ui) = match &layer {
+            Some((layer, redraw)) => (layer.view(), *redraw),
+            None => (&view, true),
+        };
+        // The eye's rows to put in: all of them into a cleared picture or a moved rectangle, else
+        // those drawn anew this frame.
+        let moved = std::mem::replace(&mut self.eye_rect, eye) != eye;
+        let all = 0..eye.map_or(0, |r| r[3]);
+        let rows = match shown.filter(|_| fresh) {
+            _ if redraw_ui || moved => all,
+            Some(Shown::Refined { from, rows, .. }) => from..rows,
+            Some(Shown::Preview) => all,
+            None => 0..0,
+        };
         self.eye_blit.encode(
             device,
             &self.gpu.queue,
             &mut encoder,
-            &view,
+            target,
             in_window.as_ref(),
+            rows,
+            redraw_ui,
         );
-        {
+        if redraw_ui {
             let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("egui"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
+                    view: target,
                     depth_slice: None,
                     resolve_target: None,
                     // Over the eye the blit drew (and the window it cleared).
@@ -218,6 +264,9 @@ impl Gfx {
             });
             self.egui_renderer
                 .render(&mut pass.forget_lifetime(), &primitives, &screen);
+        }
+        if let Some((layer, _)) = &layer {
+            layer.copy_to(&mut encoder, &surface_texture.texture);
         }
         let readback = capture.map(|_| {
             WindowReadback::record(

@@ -30,6 +30,7 @@ mod overlay;
 mod panel;
 mod progressive;
 mod script;
+mod ui_layer;
 mod view_panel;
 
 pub use app::run;

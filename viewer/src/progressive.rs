@@ -13,8 +13,9 @@ use renderer::{EyeRenderer, Frame, Gpu, Preset, Quality, RenderError, UploadedLa
 pub enum Step {
     /// The moved view's preview, into [`Progressive::preview_texture`].
     Preview,
-    /// The full view, down to `rows` of its `height`, into [`Progressive::full_texture`].
-    Refined { rows: u32, height: u32 },
+    /// The full view, down to `rows` of its `height`, into [`Progressive::full_texture`] (this
+    /// step drew the rows from `from`).
+    Refined { from: u32, rows: u32, height: u32 },
     /// A band of the judging frame.
     Judged,
     /// The full view and its judging frame complete, read back.
@@ -58,7 +59,7 @@ impl Progressive {
     /// rest of the window's frame where that takes longer (a large window on a software driver
     /// spends 0.1 s a frame on its panels and presenting): the refinement gets at least half of
     /// each frame.
-    pub const FRAME_BUDGET: f64 = 0.03;
+    pub const FRAME_BUDGET: f64 = 0.05;
 
     pub fn new(gpu: &Gpu) -> Progressive {
         Progressive {
@@ -111,14 +112,15 @@ impl Progressive {
         }
         let without = view.optics.without_rhabdoms();
         match self.stage {
-            Stage::Refining { rows } => {
-                let rows = self.band(gpu, uploaded, view, Which::Full, rows)?;
+            Stage::Refining { rows: from } => {
+                let rows = self.band(gpu, uploaded, view, Which::Full, from)?;
                 self.stage = if rows < view.height {
                     Stage::Refining { rows }
                 } else {
                     Stage::Judging { rows: 0 }
                 };
                 Ok(Step::Refined {
+                    from,
                     rows,
                     height: view.height,
                 })

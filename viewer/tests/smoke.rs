@@ -498,13 +498,13 @@ const MANY_FRAMES: &str = "--frames 1000000 --no-vsync";
 #[test]
 fn minimising_and_restoring_the_window_mid_run_changes_nothing() {
     // Unmapped (what minimising does to an X window) and mapped again, then the screenshot. The
-    // steps start a second after the window appears; 80 frames (about 10 s on llvmpipe, 130 ms a
-    // frame for the window's panel) keep it drawing through them and end well inside the 30 s
-    // the helper waits (200 frames took 26-34 s, and failed under load).
+    // steps start a second after the window appears; 1500 frames (about 6 s on llvmpipe, 4 ms a
+    // frame once the view has settled and the panel is kept) keep it drawing through them and
+    // end inside the 30 s the helper waits, even at three times slower under load.
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("after.png");
     let args = format!(
-        "--frames 80 --no-vsync --size 64 --screenshot {}",
+        "--frames 1500 --no-vsync --size 64 --screenshot {}",
         shot.display()
     );
     let (code, stderr) = viewer_window_gets(
