@@ -63,6 +63,14 @@
 //! Rays nearly parallel to a lens's axis focus inside its rhabdom disk: those lenses look dark, and
 //! together they form the pseudopupil, which follows the viewer over the eye.
 //!
+//! ## Embedding
+//!
+//! [`EyeRenderer`] draws into another wgpu app's frames: [`Gpu::from_device`] wraps the app's
+//! device, [`EyeRenderer::prepare`] writes the view's uniforms (targets and bind groups are made
+//! once per size and layout), [`EyeRenderer::encode`] records into the app's encoder and colour
+//! target, [`EyeRenderer::encode_rows`] a band of it, and [`EyeRenderer::render`] reads a
+//! [`Frame`] back when asked. [`Gpu::created`] counts every GPU object the renderer makes.
+//!
 //! ## Backends, presets and the measured trade
 //!
 //! [`CpuRenderer`] (`render --backend cpu`, the `exact` preset) traces the same model exactly, in
