@@ -548,6 +548,11 @@ impl App {
         }
         let baking = self.bake.is_some();
         let capture = self.script.capture_now(baking, settled).map(Path::to_owned);
+        // egui asks for another frame soon (an animation, a text cursor blinking), or not at all.
+        let egui_wants = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_none_or(|v| v.repaint_delay < std::time::Duration::from_secs(1));
         let g = self.gfx.as_mut().expect("checked above");
         let (shown, capture) = (self.shown, capture.as_deref());
         if let Err(e) = g.present(&self.egui_ctx, output, eye_rect, shown, fresh, capture) {
@@ -592,17 +597,31 @@ impl App {
             event_loop.exit();
             return;
         }
-        g.window.request_redraw();
+        // Frame after frame while anything is still to draw; once the view has settled and
+        // nothing else moves, the window waits for an event (and the CPU rests).
+        let busy = !settled || baking || egui_wants || self.dialog.is_some();
+        if busy || self.script.active() {
+            g.window.request_redraw();
+        }
     }
 
     /// One window event (see [`ApplicationHandler::window_event`], which guards it).
     fn handle(&mut self, event_loop: &ActiveEventLoop, event: WindowEvent) {
         let Some(g) = &mut self.gfx else { return };
         let response = g.egui_state.on_window_event(&g.window, &event);
+        // The window's own events draw a frame (a settled view waits for them); egui counts a
+        // redraw among them, which would draw for ever.
+        let window = g.window.clone();
+        if response.repaint && !matches!(event, WindowEvent::RedrawRequested) {
+            window.request_redraw();
+        }
         match event {
             WindowEvent::CloseRequested | WindowEvent::Destroyed => event_loop.exit(),
             WindowEvent::Resized(size) => g.resize(size.width, size.height),
-            WindowEvent::DroppedFile(path) => self.open(path),
+            WindowEvent::DroppedFile(path) => {
+                self.open(path);
+                window.request_redraw();
+            }
             WindowEvent::KeyboardInput {
                 event:
                     KeyEvent {
@@ -612,7 +631,8 @@ impl App {
                     },
                 ..
             } if !response.consumed && !self.egui_ctx.egui_wants_keyboard_input() => {
-                self.key(&logical_key)
+                self.key(&logical_key);
+                window.request_redraw();
             }
             WindowEvent::RedrawRequested => self.redraw(event_loop),
             _ => {}

@@ -430,40 +430,29 @@ mod tests {
             .collect();
         assert!(rows.windows(2).all(|w| w[0] < w[1]) && rows.last() == Some(&size.1));
         // What the window shows, read back, is what `render` draws.
-        let expected = s
-            .renderers
-            .hashed
-            .render(
+        let render = |optics: &Optics| {
+            let q = &settings.quality;
+            let r = &s.renderers.hashed;
+            r.render(
                 &s.gpu,
                 s.eye.shown(),
                 "default",
                 &camera,
-                &settings.optics,
-                &settings.quality,
+                optics,
+                q,
                 size.0,
                 size.1,
             )
-            .unwrap();
+            .unwrap()
+        };
+        let expected = render(&settings.optics);
         let frame = s.eye.frame.as_ref().unwrap();
         assert!(
             frame.rgba == expected.rgba,
             "the converged view differs from render"
         );
         // And its pupil is read as `render` reads it, against the view without rhabdoms.
-        let without = s
-            .renderers
-            .hashed
-            .render(
-                &s.gpu,
-                s.eye.shown(),
-                "default",
-                &camera,
-                &settings.optics.without_rhabdoms(),
-                &settings.quality,
-                size.0,
-                size.1,
-            )
-            .unwrap();
+        let without = render(&settings.optics.without_rhabdoms());
         let judged = s.eye.pupil_reading(&expected, &without, &camera, &settings);
         assert_eq!(reading.dark_lenses, judged.dark_lenses);
         assert!(reading.dark_lenses > 3 && reading.pupil_angle == judged.pupil_angle);

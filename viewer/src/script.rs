@@ -66,6 +66,11 @@ impl Script {
         self.lose_device_at == Some(self.drawn)
     }
 
+    /// Whether this is a scripted run (it draws frame after frame until it ends).
+    pub fn active(&self) -> bool {
+        self.frames.is_some()
+    }
+
     /// Whether the scripted orbit turns the view this frame.
     pub fn orbiting(&self) -> bool {
         self.drawn < self.orbit_frames

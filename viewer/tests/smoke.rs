@@ -517,6 +517,27 @@ fn minimising_and_restoring_the_window_mid_run_changes_nothing() {
     assert_eq!((image.width(), image.height()), (64, 64));
 }
 
+/// Once its view has settled the viewer waits for events: it uses no CPU until something moves.
+/// (Read from the process's CPU ticks while it idles, then it is closed; a viewer drawing frame
+/// after frame uses a core.)
+#[test]
+fn a_settled_viewer_waits_for_events() {
+    let steps = r#"pid=$(xdotool getwindowpid "$w")
+ticks() { awk '{print $14 + $15}' /proc/$pid/stat; }
+for i in $(seq 1 30); do a=$(ticks); sleep 2; b=$(ticks); [ $((b - a)) -lt 10 ] && break; done
+echo "idle-ticks=$((b - a))" >> "$ERR"
+xdotool windowclose "$w""#;
+    let (code, stderr) = viewer_window_gets("--window 640x480", steps);
+    assert_eq!(code, Some(0), "{stderr}");
+    let ticks: u64 = stderr
+        .lines()
+        .find_map(|l| l.strip_prefix("idle-ticks="))
+        .and_then(|t| t.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no idle reading: {stderr}"));
+    // Two seconds idle: under 10 ticks (0.1 s of CPU); drawing flat out takes about 200.
+    assert!(ticks < 10, "{ticks} CPU ticks in two idle seconds");
+}
+
 #[test]
 fn closing_the_window_mid_frame_ends_the_viewer_quietly() {
     // The window destroyed under the viewer while it draws frame after frame.
