@@ -1,6 +1,8 @@
 //! One method's frame: the render targets of one view size (made once and kept), the passes
 //! recorded into a command encoder, and the readback (colour, the info target's first lens and
-//! tests, GPU timestamps) into a [`Frame`].
+//! tests, GPU timestamps) into a [`Frame`]. (Past 500 lines: the targets, the passes, the timer
+//! and the readback buffers are the one frame's parts, kept together so that a kept frame and a
+//! one-off one share every line.)
 
 use crate::frame::{Frame, PassSeconds, NO_LENS};
 use crate::gpu::{gpu_error, Gpu, RenderError, WAIT};

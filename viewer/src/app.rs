@@ -1,7 +1,9 @@
 //! The application: winit's events turned into the viewer's actions, and each frame put together
 //! from the eye (`eye.rs`), the panels (`panel.rs`, `view_panel.rs`) and the window (`gfx.rs`).
-//! (A little past 500 lines: the event dispatch, the actions and the frame's assembly all act on
-//! the one `App` state; everything they use has its own file.)
+//! (Past 500 lines, near 700: the event dispatch, the actions and the frame's assembly, with its
+//! bookkeeping for scripted runs, the panel's refresh and the wait when idle, all act on the one
+//! `App` state; everything they use has its own file. The frame's bookkeeping is the part to move
+//! out next.)
 
 use crate::background_bake::{BackgroundBake, Polled};
 use crate::bake_dialog::{BakeDialog, BakeRequest, Outcome};
