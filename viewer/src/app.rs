@@ -1,15 +1,15 @@
 //! The application: winit's events turned into the viewer's actions, and each frame put together
 //! from the eye (`eye.rs`), the panels (`panel.rs`, `view_panel.rs`) and the window (`gfx.rs`).
-//! (Past 500 lines, near 700: the event dispatch, the actions and the frame's assembly, with its
-//! bookkeeping for scripted runs, the panel's refresh and the wait when idle, all act on the one
-//! `App` state; everything they use has its own file. The frame's bookkeeping is the part to move
-//! out next.)
+//! (Past 500 lines: the event dispatch, the actions and the frame's assembly, with its bookkeeping
+//! for scripted runs and the wait when idle, all act on the one `App` state; everything they use
+//! has its own file, the clock between frames included: `frame_clock.rs`.)
 
 use crate::background_bake::{BackgroundBake, Polled};
 use crate::bake_dialog::{BakeDialog, BakeRequest, Outcome};
 use crate::command::vec3_text;
 use crate::exports;
 use crate::eye::{Drawing, Eye, PupilReading, Refreshed, Shown};
+use crate::frame_clock::FrameClock;
 use crate::gfx::{Gfx, WindowOptions};
 use crate::microscope::{self, Microscope};
 use crate::options::{ViewerError, ViewerOptions};
@@ -37,8 +37,6 @@ const DEFAULT_LAYOUT_PATH: &str = "assets/default.lens";
 const KEY_ORBIT: f64 = 0.08;
 /// Zoom factor of `+` (and, inverted, `-`).
 const KEY_ZOOM: f64 = 0.9;
-/// Seconds between updates of the panel's numbers that change every frame.
-const PANEL_REFRESH: f64 = 0.25;
 
 fn is_layout(path: &Path) -> bool {
     path.extension()
@@ -84,18 +82,9 @@ struct App {
     /// What the renderer's own textures show, while they are what the view shows.
     shown: Option<Shown>,
     view_size: (u32, u32),
-    last: Instant,
-    /// When the last frame was presented.
-    presented: Instant,
-    /// The frame rate and the eye's last drawing time, as measured (the panel shows them a few
-    /// times a second: [`PANEL_REFRESH`]).
-    fps: f64,
-    frame_ms: f64,
-    /// When the panel's numbers were last brought up to date; whether the camera's text is
-    /// behind the camera; whether the view had settled last frame.
-    panel_at: Instant,
+    clock: FrameClock,
+    /// Whether the camera's text is behind the camera (it catches up with the panel's numbers).
     camera_text_due: bool,
-    was_settled: bool,
     bake: Option<BackgroundBake>,
     /// The dialog asking how to bake an opened mesh.
     dialog: Option<BakeDialog>,
@@ -148,13 +137,8 @@ impl App {
             egui_ctx,
             texture: None,
             shown: None,
-            last: Instant::now(),
-            presented: Instant::now(),
-            fps: 0.0,
-            frame_ms: 0.0,
-            panel_at: Instant::now(),
+            clock: FrameClock::new(),
             camera_text_due: false,
-            was_settled: false,
             bake: None,
             dialog: None,
             baked_from: None,
@@ -392,7 +376,7 @@ impl App {
     /// Shows a fresh drawing of the eye.
     fn show_drawing(&mut self, drawing: Drawing, size: [usize; 2]) {
         self.readout.scale_top = drawing.scale_top;
-        self.frame_ms = drawing.frame_ms;
+        self.clock.set_frame_ms(drawing.frame_ms);
         let image = egui::ColorImage::from_rgba_unmultiplied(size, &drawing.pixels);
         match &mut self.texture {
             Some(t) => t.set(image, egui::TextureOptions::NEAREST),
@@ -464,36 +448,26 @@ impl App {
             Some(Ok(Refreshed::Shown(shown, ms))) => {
                 fresh = true;
                 self.shown = Some(shown);
-                self.frame_ms = ms;
+                self.clock.set_frame_ms(ms);
                 self.readout.scale_top = None;
             }
             Some(Ok(Refreshed::Pupil(reading))) => self.show_pupil(reading),
             Some(Err(e)) => self.report(Err(e.into())),
             None => {}
         }
-        let now = Instant::now();
-        let dt = now.duration_since(self.last).as_secs_f64().max(1e-6);
-        self.last = now;
-        self.fps = 0.9 * self.fps + 0.1 / dt;
         // What changes every frame while the view moves (the frame rate, the camera's numbers,
-        // the render command) reaches the panel a few times a second, and at once when the view
-        // settles: egui draws the window's panels again only when what they show changed.
-        let just_settled = settled && !self.was_settled;
-        self.was_settled = settled;
-        if just_settled || now.duration_since(self.panel_at).as_secs_f64() >= PANEL_REFRESH {
-            self.panel_at = now;
-            self.readout.fps = self.fps;
-            self.readout.frame_ms = self.frame_ms;
+        // the render command) reaches the panel when the clock says.
+        if let Some(numbers) = self.clock.eye_done(settled) {
+            self.readout.fps = numbers.fps;
+            self.readout.frame_ms = numbers.frame_ms;
             if std::mem::take(&mut self.camera_text_due) {
                 self.sync_camera_text();
             }
+            self.readout.command = self.render_command();
         }
         self.readout.view_size = self.view_size;
         self.readout.lenses = self.eye.shown().lenses().len();
         self.readout.layout = self.eye.path.clone();
-        if self.panel_at == now {
-            self.readout.command = self.render_command();
-        }
 
         let g = self.gfx.as_mut().expect("checked above");
         let image = match (self.shown, &self.texture) {
@@ -560,8 +534,7 @@ impl App {
         if let Err(e) = g.present(&self.egui_ctx, output, eye_rect, shown, fresh, capture) {
             self.result = Err(e);
         }
-        let now = Instant::now();
-        let interval = now.duration_since(self.presented).as_secs_f64();
+        let interval = self.clock.presented();
         g.renderers
             .progressive
             .set_rest_of_frame(interval - 1e-3 * eye_ms);
@@ -571,7 +544,6 @@ impl App {
             drew,
             orbiting,
         });
-        self.presented = now;
         if let Some((w, h)) = self.script.frame_drawn(baking) {
             let _ = g
                 .window

@@ -21,6 +21,7 @@ mod command;
 mod exports;
 mod eye;
 mod eye_blit;
+mod frame_clock;
 mod gfx;
 mod guard;
 mod microscope;
