@@ -13,6 +13,7 @@ use crate::pipeline::{bind_group, buffer, Environment};
 use crate::quality::Stages;
 use crate::raw::GlobalsRaw;
 use crate::upload::UploadedLayout;
+use std::sync::Arc;
 
 /// The hashed method drawing frame after frame: build once with [`EyeRenderer::new`], then for
 /// each frame [`EyeRenderer::prepare`] and [`EyeRenderer::encode`] into your own target (as the
@@ -31,7 +32,8 @@ use crate::upload::UploadedLayout;
 /// # Ok(()) }
 /// ```
 pub struct EyeRenderer {
-    hashed: HashedRenderer,
+    /// The compiled shaders, which several renderers of one GPU may share.
+    hashed: Arc<HashedRenderer>,
     bound: Option<Bound>,
 }
 
@@ -45,8 +47,14 @@ impl EyeRenderer {
     /// Compiles the method's shaders for `gpu` (pipelines for other stage sets and target
     /// formats compile when first drawn).
     pub fn new(gpu: &Gpu) -> EyeRenderer {
+        EyeRenderer::sharing(Arc::new(HashedRenderer::new(gpu)))
+    }
+
+    /// A renderer of its own targets over shaders already compiled (each pipeline compiles once
+    /// for all the renderers sharing them).
+    pub fn sharing(hashed: Arc<HashedRenderer>) -> EyeRenderer {
         EyeRenderer {
-            hashed: HashedRenderer::new(gpu),
+            hashed,
             bound: None,
         }
     }
@@ -262,9 +270,9 @@ impl Bound {
         let screen = v.camera.thin_lens.is_some();
         if screen {
             let corners = screen_triangle(frame, v.camera, v.width, v.height);
+            // (Its normals stay the zeros the buffer was made with.)
             gpu.queue
                 .write_buffer(&self.screen[0], 0, bytemuck::cast_slice(&corners));
-            gpu.queue.write_buffer(&self.screen[1], 0, &[0; 36]);
         }
         let stages = Stages::of(v.quality, v.optics, v.camera);
         self.drawn = Some(Prepared {

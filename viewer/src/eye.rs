@@ -12,21 +12,24 @@ use renderer::{
     lens_stats, pupil, side_pupil, Camera, Frame, Gpu, HashedRenderer, Optics, Quality,
     RenderError, SidePupil, UploadedLayout, UvGridRenderer, View,
 };
+use std::sync::Arc;
 
 /// The renderers, built once per GPU.
 pub struct Renderers {
     /// The eye as the window shows it.
     pub progressive: Progressive,
-    /// Frames read back now and then: debug views, exports.
-    pub hashed: HashedRenderer,
+    /// Frames read back now and then (debug views, exports), over the shaders the progressive
+    /// renderers share.
+    pub hashed: Arc<HashedRenderer>,
     pub uv_grid: UvGridRenderer,
 }
 
 impl Renderers {
     pub fn new(gpu: &Gpu) -> Renderers {
+        let hashed = Arc::new(HashedRenderer::new(gpu));
         Renderers {
-            progressive: Progressive::new(gpu),
-            hashed: HashedRenderer::new(gpu),
+            progressive: Progressive::new(&hashed),
+            hashed,
             uv_grid: UvGridRenderer::new(gpu),
         }
     }
@@ -165,18 +168,17 @@ impl Eye {
                 h,
             );
         }
-        let uploaded = self
-            .uploaded
+        let view = view(camera, optics, settings, size);
+        renderers
+            .hashed
+            .render_uploaded(gpu, self.uploaded(), &view)
+    }
+
+    /// The shown layout on the GPU (uploaded when the GPU came up, before any drawing).
+    fn uploaded(&self) -> &UploadedLayout {
+        self.uploaded
             .as_ref()
-            .expect("uploaded when the GPU came up");
-        let view = View {
-            camera,
-            optics,
-            quality: &settings.quality,
-            width: w,
-            height: h,
-        };
-        renderers.hashed.render_uploaded(gpu, uploaded, &view)
+            .expect("uploaded when the GPU came up")
     }
 
     /// Whether the current view is drawn as its settings say and its pupil read: nothing is left
@@ -206,19 +208,9 @@ impl Eye {
         camera: &Camera,
         moved: bool,
     ) -> Option<Result<Refreshed, RenderError>> {
-        let uploaded = self
-            .uploaded
-            .as_ref()
-            .expect("uploaded when the GPU came up");
-        let view = View {
-            camera,
-            optics: &settings.optics,
-            quality: &settings.quality,
-            width: size.0,
-            height: size.1,
-        };
+        let view = view(camera, &settings.optics, settings, size);
         let start = std::time::Instant::now();
-        let step = match progressive.step(gpu, uploaded, &view, moved) {
+        let step = match progressive.step(gpu, self.uploaded(), &view, moved) {
             Ok(step) => step,
             Err(e) => return Some(Err(e)),
         };
@@ -315,6 +307,22 @@ impl Eye {
             ))),
             Err(e) => Some(Err(e)),
         }
+    }
+}
+
+/// The view of `size` pixels from `camera` with `optics` and the panel's quality.
+fn view<'a>(
+    camera: &'a Camera,
+    optics: &'a Optics,
+    settings: &'a Settings,
+    size: (u32, u32),
+) -> View<'a> {
+    View {
+        camera,
+        optics,
+        quality: &settings.quality,
+        width: size.0,
+        height: size.1,
     }
 }
 

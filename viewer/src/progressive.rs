@@ -7,7 +7,10 @@
 //! frame, never shown), and both read back once for the pupil, the lens under the pointer and the
 //! screenshot.
 
-use renderer::{EyeRenderer, Frame, Gpu, Preset, Quality, RenderError, UploadedLayout, View};
+use renderer::{
+    EyeRenderer, Frame, Gpu, HashedRenderer, Preset, Quality, RenderError, UploadedLayout, View,
+};
+use std::sync::Arc;
 
 /// What one [`Progressive::step`] drew.
 pub enum Step {
@@ -61,11 +64,12 @@ impl Progressive {
     /// each frame.
     pub const FRAME_BUDGET: f64 = 0.05;
 
-    pub fn new(gpu: &Gpu) -> Progressive {
+    /// Three renderers over the shaders `hashed` holds.
+    pub fn new(hashed: &Arc<HashedRenderer>) -> Progressive {
         Progressive {
-            preview: EyeRenderer::new(gpu),
-            full: EyeRenderer::new(gpu),
-            judge: EyeRenderer::new(gpu),
+            preview: EyeRenderer::sharing(hashed.clone()),
+            full: EyeRenderer::sharing(hashed.clone()),
+            judge: EyeRenderer::sharing(hashed.clone()),
             stage: Stage::Converged,
             rows_per_frame: 1,
             row_seconds: None,

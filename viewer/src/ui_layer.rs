@@ -122,8 +122,9 @@ pub fn over_eye(
     };
     primitives.iter().any(|p| match &p.primitive {
         egui::epaint::Primitive::Mesh(m) => {
-            let points: Vec<egui::Pos2> = m.vertices.iter().map(|v| v.pos).collect();
-            into(egui::Rect::from_points(&points).intersect(p.clip_rect))
+            let mut bounds = egui::Rect::NOTHING;
+            m.vertices.iter().for_each(|v| bounds.extend_with(v.pos));
+            into(bounds.intersect(p.clip_rect))
         }
         egui::epaint::Primitive::Callback(c) => into(c.rect),
         egui::epaint::Primitive::Clear(r) => into(r.intersect(p.clip_rect)),
