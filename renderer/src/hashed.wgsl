@@ -434,11 +434,15 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // The first lens's reflections can be traced on as second paths: with one, the light
         // reflected back inside at its exit; with two, also the reflection at its surface.
         // Otherwise the surface reflection is taken to see the environment and the internal one
-        // is lost.
+        // is lost. The light reflected inside twice or more is taken to leave to the environment
+        // (near grazing entry it is most of what entered).
         let split = camera && event == 0u && TRACED_REFLECTIONS >= 1u;
         let trace_entry = split && TRACED_REFLECTIONS >= 2u;
         if (REFLECTIONS && !trace_entry) {
             out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
+        }
+        if (REFLECTIONS) {
+            out.color = out.color + weight * passage.multiple * environment(passage.multiple_dir);
         }
         if (split) {
             out.split_origin = passage.internal_origin;
@@ -623,6 +627,9 @@ fn shade_facet_lens(in: VertexOut) -> FragmentOut {
         }
         if (i == 0u) {
             first = hit.lens;
+            if (SPP > 1u && OUTLINE_SAMPLES && !APERTURE && !on_outline(pixel, facet)) {
+                spp = 1u;
+            }
             if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
                 // As for spheres: a facet many pixels wide is sampled once.
                 let size = 2.0 * globals.tan_half_fov / globals.height * hit.t;
@@ -646,6 +653,17 @@ fn fragment_out(rgb: vec3<f32>, first: u32, tests: u32, reflection_tests: u32, c
     let non_finite = select(0u, NON_FINITE_BIT, any(bits == vec3<u32>(0x7f800000u)));
     let packed = min(tests, WALK_TESTS_MASK) | (min(reflection_tests, REFLECTION_TESTS_MASK) << REFLECTION_TESTS_SHIFT) | non_finite;
     return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, centre_tests >> DISK_TESTS_SHIFT, 0u));
+}
+
+// Whether the facet pass met another lens (or none) at one of the pixel's four neighbours: the
+// pixel lies on a lens outline, where one sample aliases (OUTLINE_SAMPLES).
+fn on_outline(pixel: vec2<u32>, facet: u32) -> bool {
+    let last = vec2<u32>(u32(globals.width), u32(globals.height)) - 1u;
+    let left = textureLoad(facets, vec2<u32>(max(pixel.x, 1u) - 1u, pixel.y), 0).x;
+    let right = textureLoad(facets, vec2<u32>(min(pixel.x + 1u, last.x), pixel.y), 0).x;
+    let above = textureLoad(facets, vec2<u32>(pixel.x, max(pixel.y, 1u) - 1u), 0).x;
+    let below = textureLoad(facets, vec2<u32>(pixel.x, min(pixel.y + 1u, last.y)), 0).x;
+    return any(vec4<u32>(left, right, above, below) != vec4<u32>(facet));
 }
 
 // Every sample of the pixel, each the camera ray's path and then, where traced, the two
@@ -699,6 +717,9 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             on_eye = on_eye || path.on_eye;
             if (i == 0u) {
                 first = path.first;
+                if (SPP > 1u && OUTLINE_SAMPLES && !APERTURE && !on_outline(pixel, facet)) {
+                    spp = 1u;
+                }
                 if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
                     // A facet many pixels wide is smooth inside; sampling it more only sharpens
                     // its rim.

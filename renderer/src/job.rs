@@ -371,6 +371,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "neighbour_rhabdoms": quality.neighbour_rhabdoms,
             "traced_reflections": quality.traced_reflections,
             "facet_pixels": quality.facet_pixels,
+            "outline_samples": quality.outline_samples,
         },
         // The lens model, and a facet lens's optics with what the thick-lens formula gives (µm).
         "optics": {

@@ -17,7 +17,9 @@ pub enum Preset {
     /// First sphere only, its own rhabdom on its local pigment plane, no Fresnel, one sample.
     Fast,
     /// Neighbouring spheres up to 4 events, neighbouring rhabdoms, Fresnel with the first lens's
-    /// internal reflection traced, one sample.
+    /// internal reflection traced; 4 samples in pixels on a lens outline, one elsewhere (one
+    /// sample a pixel measured 0.054 against the converged exact tracer with lenses 6 pixels
+    /// across and 0.044 at 12, over the 0.04 budget; README, "The trade against lens size").
     #[default]
     Balanced,
     /// As balanced with up to 8 events, both first-lens reflections traced, 16 samples a pixel
@@ -55,7 +57,7 @@ impl Preset {
                 q.traced_reflections = 0;
                 q
             }
-            Preset::Balanced => q,
+            Preset::Balanced => q.with_spp(4).with_outline_samples(true),
             Preset::High => {
                 let mut q = q.with_max_events(8).with_spp(16);
                 q.traced_reflections = 2;
@@ -118,7 +120,9 @@ pub struct Quality {
     /// traces the light reflected back inside at its exit, 2 also the reflection at its surface
     /// (about 4% each at normal incidence, much more near grazing). An untraced surface reflection
     /// is taken to see the environment; an untraced internal one is lost, which darkens the eye by
-    /// a few percent against the exact tracer. Needs `fresnel`.
+    /// a few percent against the exact tracer. The light reflected inside a lens twice or more is
+    /// never traced: it is taken to leave to the environment (`optics::Passage::multiple`). Needs
+    /// `fresnel`.
     ///
     /// Default value: `1`.
     pub traced_reflections: u32,
@@ -155,6 +159,14 @@ pub struct Quality {
     ///
     /// Default value: `24`.
     pub facet_pixels: f32,
+    /// GPU: take the samples past the first only in pixels on a lens outline (where the facet
+    /// pass met another lens, or none, at one of the pixel's four neighbours), one sample
+    /// elsewhere. The outlines alias most; inside a lens the rhabdom's edge and the Fresnel rim
+    /// still alias, so `high` samples everywhere (outlines only: 0.0231 against 0.0149 with
+    /// lenses 12 pixels across).
+    ///
+    /// Default value: `false` ([`Preset::Balanced`]: `true`).
+    pub outline_samples: bool,
 }
 
 impl Quality {
@@ -172,6 +184,7 @@ impl Quality {
         split_weight: 0.1,
         shortcuts: true,
         facet_pixels: 24.0,
+        outline_samples: false,
     };
 
     pub fn with_backend(mut self, backend: Backend) -> Self {
@@ -208,6 +221,10 @@ impl Quality {
         self.shortcuts = shortcuts;
         self
     }
+    pub fn with_outline_samples(mut self, outline_samples: bool) -> Self {
+        self.outline_samples = outline_samples;
+        self
+    }
 }
 
 impl Default for Quality {
@@ -226,6 +243,7 @@ pub struct Stages {
     pub max_events: u32,
     pub fresnel: bool,
     pub spp: u32,
+    pub outline_samples: bool,
     pub shortcuts: bool,
     /// Whether reflections are looked up: not, with shortcuts, when the environment is black.
     pub reflections: bool,
@@ -247,6 +265,7 @@ impl Stages {
             max_events: quality.max_events.max(1),
             fresnel: quality.fresnel,
             spp: quality.spp.max(1),
+            outline_samples: quality.outline_samples,
             shortcuts: quality.shortcuts,
             reflections: quality.fresnel && !(quality.shortcuts && black),
             neighbour_rhabdoms: quality.neighbour_rhabdoms,
@@ -262,12 +281,13 @@ impl Stages {
     }
 
     /// The shaders' override constants (declared in `common.wgsl`).
-    pub fn constants(&self) -> [(&'static str, f64); 10] {
+    pub fn constants(&self) -> [(&'static str, f64); 11] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("MAX_EVENTS", self.max_events as f64),
             ("FRESNEL", flag(self.fresnel)),
             ("SPP", self.spp as f64),
+            ("OUTLINE_SAMPLES", flag(self.outline_samples)),
             ("SHORTCUTS", flag(self.shortcuts)),
             ("REFLECTIONS", flag(self.reflections)),
             ("NEIGHBOUR_RHABDOMS", flag(self.neighbour_rhabdoms)),

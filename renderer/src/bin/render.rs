@@ -127,6 +127,10 @@ struct Args {
     /// Compute every stage even where the scene does not need it (see the crate docs).
     #[arg(long)]
     no_shortcuts: bool,
+    /// GPU: take the samples past the first only in pixels on a lens outline (on), or in every
+    /// pixel (off) [default: the preset's: on for balanced].
+    #[arg(long, value_parser = ["on", "off"])]
+    outline_samples: Option<String>,
     /// Which renderer: `hashed` finds lenses from the baked hash; `uv-grid` is the published
     /// baseline that derives them from the mesh's UVs (for comparison: it breaks at UV seams).
     #[arg(long, default_value = "hashed", value_parser = ["hashed", "uv-grid"])]
@@ -278,6 +282,9 @@ fn main() -> ExitCode {
     quality.fresnel = args.fresnel.map_or(quality.fresnel, |f| f == "on");
     quality.path_depth = args.path_depth.unwrap_or(quality.path_depth);
     quality.shortcuts &= !args.no_shortcuts;
+    quality.outline_samples = args
+        .outline_samples
+        .map_or(quality.outline_samples, |o| o == "on");
     // Say so when the CPU tracer was asked for something less than the reference: a fixed count,
     // or other knobs than exact's (its target and sample counts may change).
     let exact = Preset::Exact.quality();
