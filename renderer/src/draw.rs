@@ -291,10 +291,16 @@ fn encode(
             },
         })
     };
-    let scissor = |pass: &mut wgpu::RenderPass<'_>| {
+    // The prepass covers a row more on each side of a band: the shading pass reads the facets of
+    // each pixel's four neighbours (where `balanced` takes its outline samples).
+    let scissor = |pass: &mut wgpu::RenderPass<'_>, target: &wgpu::TextureView, margin: u32| {
         if let Some(rows) = &d.rows {
-            let width = color_view.texture().width();
-            pass.set_scissor_rect(0, rows.start, width, rows.end - rows.start);
+            let (width, height) = (target.texture().width(), target.texture().height());
+            let (start, end) = (
+                rows.start.saturating_sub(margin),
+                (rows.end + margin).min(height),
+            );
+            pass.set_scissor_rect(0, start, width, end - start);
         }
     };
     let depth_attachment = |view| {
@@ -322,7 +328,7 @@ fn encode(
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        scissor(&mut pass);
+        scissor(&mut pass, p.target, 1);
         pass.set_pipeline(p.pipeline);
         pass.set_bind_group(0, p.bind_group, &[]);
         pass.draw(0..p.vertices, 0..p.instances);
@@ -343,7 +349,7 @@ fn encode(
         occlusion_query_set: None,
         multiview_mask: None,
     });
-    scissor(&mut pass);
+    scissor(&mut pass, color_view, 0);
     pass.set_pipeline(&d.pipeline);
     pass.set_bind_group(0, d.bind_group, &[]);
     for (slot, vb) in d.vertex_buffers.iter().enumerate() {

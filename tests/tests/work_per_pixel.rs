@@ -1,7 +1,8 @@
 //! Work per pixel, which no machine's speed changes (needs an adapter): on the head-on hemisphere
-//! (the default eye) with neighbouring spheres followed (`balanced`), the camera rays' paths make
-//! at most 12 ray–sphere tests per eye pixel on average — the first lens from the facet pass, then
-//! the neighbour walks — and the pigment disks between the lenses add a bounded few.
+//! (the default eye) with neighbouring spheres followed (`balanced`, one sample a pixel: its
+//! outline pixels' further samples walk the hash from the camera as `high`'s do), the camera rays'
+//! paths make at most 12 ray–sphere tests per eye pixel on average — the first lens from the facet
+//! pass, then the neighbour walks — and the pigment disks between the lenses add a bounded few.
 
 mod common;
 
@@ -15,7 +16,7 @@ fn the_head_on_hemisphere_costs_at_most_12_sphere_tests_a_pixel_with_neighbours_
         LensLayout::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/default.lens"))
             .unwrap();
     let (gpu, hashed) = common::gpu();
-    let quality = Preset::Balanced.quality();
+    let quality = Preset::Balanced.quality().with_spp(1);
     assert!(
         quality.max_events > 1,
         "balanced follows neighbouring spheres"
