@@ -434,15 +434,11 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // The first lens's reflections can be traced on as second paths: with one, the light
         // reflected back inside at its exit; with two, also the reflection at its surface.
         // Otherwise the surface reflection is taken to see the environment and the internal one
-        // is lost. The light reflected inside twice or more is taken to leave to the environment
-        // (near grazing entry it is most of what entered).
+        // is lost.
         let split = camera && event == 0u && TRACED_REFLECTIONS >= 1u;
         let trace_entry = split && TRACED_REFLECTIONS >= 2u;
         if (REFLECTIONS && !trace_entry) {
             out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
-        }
-        if (REFLECTIONS) {
-            out.color = out.color + weight * passage.multiple * environment(passage.multiple_dir);
         }
         if (split) {
             out.split_origin = passage.internal_origin;

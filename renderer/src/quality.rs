@@ -120,9 +120,7 @@ pub struct Quality {
     /// traces the light reflected back inside at its exit, 2 also the reflection at its surface
     /// (about 4% each at normal incidence, much more near grazing). An untraced surface reflection
     /// is taken to see the environment; an untraced internal one is lost, which darkens the eye by
-    /// a few percent against the exact tracer. The light reflected inside a lens twice or more is
-    /// never traced: it is taken to leave to the environment (`optics::Passage::multiple`). Needs
-    /// `fresnel`.
+    /// a few percent against the exact tracer. Needs `fresnel`.
     ///
     /// Default value: `1`.
     pub traced_reflections: u32,
@@ -162,7 +160,7 @@ pub struct Quality {
     /// GPU: take the samples past the first only in pixels on a lens outline (where the facet
     /// pass met another lens, or none, at one of the pixel's four neighbours), one sample
     /// elsewhere. The outlines alias most; inside a lens the rhabdom's edge and the Fresnel rim
-    /// still alias, so `high` samples everywhere (outlines only: 0.0231 against 0.0149 with
+    /// still alias, so `high` samples everywhere (outlines only: 0.0265 against 0.0187 with
     /// lenses 12 pixels across).
     ///
     /// Default value: `false` ([`Preset::Balanced`]: `true`).

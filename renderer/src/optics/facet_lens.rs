@@ -129,8 +129,6 @@ pub fn through_facet_lens(
         transmitted: (1.0 - reflected) * (1.0 - r_inner),
         internal,
         escaped: true,
-        multiple: 0.0,
-        multiple_dir: internal_dir,
     }
 }
 
