@@ -206,6 +206,11 @@ struct Passage {
     transmitted: f32,
     internal: f32,
     escaped: bool,
+    // The light reflected inside at least twice, the direction it first leaves in and where
+    // (`optics::Passage::multiple`).
+    multiple: f32,
+    multiple_dir: vec3<f32>,
+    multiple_origin: vec3<f32>,
 }
 
 fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
@@ -227,6 +232,9 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
             var internal = 0.0;
             var q2 = q;
             var out2 = out;
+            var multiple = 0.0;
+            var out3 = out;
+            var q3v = q;
             if (FRESNEL) {
                 let r_exit = fresnel(dot(d, m), globals.ior, 1.0);
                 let back = reflect(d, m);
@@ -234,15 +242,24 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
                 let m2 = normalize(q2 - lens.center);
                 out2 = refract(back, -m2, globals.ior);
                 if (dot(out2, out2) > 0.0) {
-                    internal = transmitted * r_exit * (1.0 - fresnel(dot(back, m2), globals.ior, 1.0));
+                    let r2 = fresnel(dot(back, m2), globals.ior, 1.0);
+                    internal = transmitted * r_exit * (1.0 - r2);
+                    let back2 = reflect(back, m2);
+                    let q3 = q2 + back2 * max(-2.0 * dot(q2 - lens.center, back2), 0.0);
+                    let o3 = refract(back2, -normalize(q3 - lens.center), globals.ior);
+                    if (dot(o3, o3) > 0.0) {
+                        out3 = o3;
+                        q3v = q3;
+                        multiple = transmitted * r_exit * r2;
+                    }
                 }
                 transmitted = transmitted * (1.0 - r_exit);
             }
-            return Passage(q, out, reflect(dir, n), q2, out2, reflected, transmitted, internal, true);
+            return Passage(q, out, reflect(dir, n), q2, out2, reflected, transmitted, internal, true, multiple, out3, q3v);
         }
         d = reflect(d, -m);
     }
-    return Passage(q, d, reflect(dir, n), q, d, reflected, transmitted, 0.0, false);
+    return Passage(q, d, reflect(dir, n), q, d, reflected, transmitted, 0.0, false, 0.0, d, q);
 }
 
 // Clip position of world point `p` (relative to the layout origin), by a perspective projection
@@ -458,5 +475,8 @@ fn through_facet_lens(lens: Lens, reach: f32, exit_lens: Lens, exit_reach: f32, 
         (1.0 - reflected) * (1.0 - r_inner),
         internal,
         true,
+        0.0,
+        select(back, out2, dot(out2, out2) > 0.0 && r_inner > 0.0),
+        q2,
     );
 }

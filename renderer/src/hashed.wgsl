@@ -361,16 +361,21 @@ struct Traced {
     split_dir: vec3<f32>,
     split_weight: f32,
     split_lens: u32,
+    // The same for the reflection at its surface, and for the light reflected inside it twice
+    // or more.
     entry_origin: vec3<f32>,
     entry_dir: vec3<f32>,
     entry_weight: f32,
+    multiple_origin: vec3<f32>,
+    multiple_dir: vec3<f32>,
+    multiple_weight: f32,
 }
 
 // One path: a camera ray (from t_start, met by the proxy) or a secondary ray leaving lens `skip`.
 // A camera ray through the pixel centre starts at its facet (`facet`, with `facet_tests`) instead
 // of walking the hash to it.
 fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool, at_centre: bool, facet: u32, tests: u32) -> Traced {
-    var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+    var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
     var origin = origin_in;
     var dir = dir_in;
     var weight = 1.0;
@@ -432,7 +437,8 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         let entry = origin + dir * hit.t;
         let passage = through_lens(lenses[hit.lens], entry, dir);
         // The first lens's reflections can be traced on as second paths: with one, the light
-        // reflected back inside at its exit; with two, also the reflection at its surface.
+        // reflected back inside at its exit; with two, also the reflection at its surface; with
+        // three, also the light reflected inside it twice or more, from where it first leaves.
         // Otherwise the surface reflection is taken to see the environment and the internal one
         // is lost.
         let split = camera && event == 0u && TRACED_REFLECTIONS >= 1u;
@@ -451,6 +457,27 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
             out.entry_dir = passage.reflected_dir;
             out.entry_weight = passage.reflected;
         }
+        if (split && TRACED_REFLECTIONS >= 3u) {
+            out.multiple_origin = passage.multiple_origin;
+            out.multiple_dir = passage.multiple_dir;
+            out.multiple_weight = passage.multiple;
+        }
+        // The light reflected inside twice or more leaves the lens sideways, mostly into the eye:
+        // past the first lens it lands on that lens's own pigment plane (or, heading out, sees the
+        // environment). (The light reflected once inside there heads back up the way it came,
+        // into lenses already crossed, and is dropped: sent to the environment it measured 0.016
+        // too bright with lenses 6 pixels across.)
+        if (FRESNEL && !split) {
+            let lens = lenses[hit.lens];
+            let t_layer = plane_t(passage.multiple_origin, passage.multiple_dir, lens);
+            var seen = globals.pigment;
+            if (t_layer == INFINITY) {
+                seen = select(vec3<f32>(0.0), environment(passage.multiple_dir), REFLECTIONS);
+            } else if (on_rhabdom(passage.multiple_origin + passage.multiple_dir * t_layer, lens, orientations[hit.lens])) {
+                seen = globals.rhabdom_color;
+            }
+            out.color = out.color + weight * passage.multiple * seen;
+        }
         weight = weight * passage.transmitted;
         if (!passage.escaped) {
             break;
@@ -463,7 +490,12 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
     // One landing and one environment lookup for every way a path ends: a SIMD rasteriser runs
     // each copy of them for every pixel.
     let floor_seen = camera && shaded_lens == NO_LENS && floor != NO_LENS && floor_t(origin, dir, lenses[floor]) < INFINITY;
-    let lands_on = select(shaded_lens, floor, floor_seen);
+    var lands_on = select(shaded_lens, floor, floor_seen);
+    // A secondary ray that met no lens but heads into the eye lands on the pigment layer below
+    // the lens it left (it passed between the lenses), rather than seeing the environment.
+    if (!camera && lands_on == NO_LENS && skip != NO_LENS && plane_t(origin, dir, lenses[skip]) < INFINITY) {
+        lands_on = skip;
+    }
     if (camera && lands_on == NO_LENS) {
         out.color = globals.background;
         return out;
@@ -694,19 +726,20 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         var weight = 1.0;
         var skip = NO_LENS;
         var camera = true;
-        var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+        var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
         for (var k = 0u; k <= TRACED_REFLECTIONS; k = k + 1u) {
             let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, i == 0u, facet, centre_tests & WALK_TESTS_MASK);
             color = color + weight * path.color;
             if (TRACED_REFLECTIONS > 0u && !camera) {
                 reflection_tests = reflection_tests + path.tests;
-                if (k == TRACED_REFLECTIONS || entry.entry_weight == 0.0) {
+                if (k == TRACED_REFLECTIONS) {
                     break;
                 }
-                // Then the reflection at the first lens's surface.
-                origin = entry.entry_origin;
-                dir = entry.entry_dir;
-                weight = entry.entry_weight;
+                // Then the reflection at the first lens's surface, then the light reflected
+                // inside it twice or more.
+                origin = select(entry.multiple_origin, entry.entry_origin, k == 1u);
+                dir = select(entry.multiple_dir, entry.entry_dir, k == 1u);
+                weight = select(entry.multiple_weight, entry.entry_weight, k == 1u);
                 continue;
             }
             tests = tests + path.tests;
@@ -725,7 +758,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
                     }
                 }
             }
-            if (path.split_weight == 0.0 && path.entry_weight == 0.0) {
+            if (path.split_weight == 0.0 && path.entry_weight == 0.0 && path.multiple_weight == 0.0) {
                 break;
             }
             // First the light reflected inside the first lens (a zero weight adds nothing).

@@ -22,9 +22,11 @@ pub enum Preset {
     /// across and 0.044 at 12, over the 0.04 budget; README, "The trade against lens size").
     #[default]
     Balanced,
-    /// As balanced with up to 8 events, both first-lens reflections traced, 16 samples a pixel
-    /// (against the converged exact tracer 8 samples measured 0.0223 on the accuracy test's
-    /// hemisphere, over the 0.02 budget; 16 measure 0.0199).
+    /// As balanced with up to 8 events, the first lens's reflections traced (at its surface,
+    /// once inside and twice or more inside), 16 samples a pixel (against the converged exact
+    /// tracer 8 samples measured 0.0223 on the accuracy test's hemisphere, over the 0.02 budget;
+    /// 16 measure 0.0199; with lenses 24 pixels across, the light reflected twice inside
+    /// untraced measured 0.0259, traced 0.0198).
     High,
     /// The CPU reference tracer: Fresnel branches to depth 256 (split while a path carries much
     /// light, chosen at random below), samples spent until the estimated error is at most
@@ -60,7 +62,7 @@ impl Preset {
             Preset::Balanced => q.with_spp(4).with_outline_samples(true),
             Preset::High => {
                 let mut q = q.with_max_events(8).with_spp(16);
-                q.traced_reflections = 2;
+                q.traced_reflections = 3;
                 q
             }
             Preset::Exact => q
@@ -118,9 +120,13 @@ pub struct Quality {
     /// GPU: how many of the reflections at the first lens a camera ray enters are traced on as
     /// second paths through the hash (looking for neighbouring lenses within two spacings): 1
     /// traces the light reflected back inside at its exit, 2 also the reflection at its surface
-    /// (about 4% each at normal incidence, much more near grazing). An untraced surface reflection
-    /// is taken to see the environment; an untraced internal one is lost, which darkens the eye by
-    /// a few percent against the exact tracer. Needs `fresnel`.
+    /// (about 4% each at normal incidence, much more near grazing), 3 also the light reflected
+    /// inside it twice or more, from where it first leaves (near grazing entry most of what
+    /// entered: every inner wall meets the ray close to the critical angle). An untraced surface
+    /// reflection is taken to see the environment; an untraced internal one is lost, which
+    /// darkens the eye by a few percent against the exact tracer. At the lenses after the first,
+    /// the light reflected inside twice or more lands on that lens's own pigment plane. Needs
+    /// `fresnel`.
     ///
     /// Default value: `1`.
     pub traced_reflections: u32,
@@ -246,7 +252,7 @@ pub struct Stages {
     /// Whether reflections are looked up: not, with shortcuts, when the environment is black.
     pub reflections: bool,
     pub neighbour_rhabdoms: bool,
-    /// 0 without Fresnel; at most 2.
+    /// 0 without Fresnel; at most 3.
     pub traced_reflections: u32,
     /// Whether the camera is a thin lens: its samples start across the aperture.
     pub aperture: bool,
@@ -268,7 +274,7 @@ impl Stages {
             reflections: quality.fresnel && !(quality.shortcuts && black),
             neighbour_rhabdoms: quality.neighbour_rhabdoms,
             traced_reflections: if quality.fresnel {
-                quality.traced_reflections.min(2)
+                quality.traced_reflections.min(3)
             } else {
                 0
             },

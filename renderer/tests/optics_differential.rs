@@ -41,6 +41,8 @@ struct Out {
     c: vec4<f32>,
     d: vec4<f32>,
     e: vec4<f32>,
+    f: vec4<f32>,
+    g: vec4<f32>,
 }
 @group(0) @binding(1) var<storage, read> cases: array<Case>;
 @group(0) @binding(2) var<storage, read_write> outs: array<Out>;
@@ -89,6 +91,8 @@ fn passage_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     o.c = vec4<f32>(p.reflected_dir, p.internal);
     o.d = vec4<f32>(p.internal_origin, f32(p.escaped));
     o.e = vec4<f32>(p.internal_dir, 0.0);
+    o.f = vec4<f32>(p.multiple_dir, p.multiple);
+    o.g = vec4<f32>(p.multiple_origin, 0.0);
     outs[id.x] = o;
 }
 
@@ -135,7 +139,7 @@ fn camera_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
 "#;
 
 type Case = [f32; 16];
-type Out = [f32; 20];
+type Out = [f32; 28];
 
 /// One output of a function: a number, a yes/no, or nothing (a miss, total reflection); or, from
 /// a reference, `Free`: a value that f32 arithmetic cannot determine (the test says why).
@@ -537,10 +541,11 @@ fn through_lens_is_the_rust_passage_grazing_entries_included() {
             );
             let entering = 1.0 - optics::fresnel(cos_in(&c), 1.0, *ior);
             assert!(
-                (o[7] + o[11]) as f64 <= entering + 1e-5,
-                "n = {ior}: {} + {} leaves of the {entering} that entered, for {case:?}",
+                (o[7] + o[11] + o[23]) as f64 <= entering + 1e-5,
+                "n = {ior}: {} + {} + {} leaves of the {entering} that entered, for {case:?}",
                 o[7],
-                o[11]
+                o[11],
+                o[23]
             );
         }
     }
@@ -554,6 +559,7 @@ fn through_lens_is_the_rust_passage_grazing_entries_included() {
                 let mut v: Vec<Value> = o[..15].iter().map(|&x| Value::Num(x as f64)).collect();
                 v.push(Value::Flag(o[15] == 1.0));
                 v.extend(o[16..19].iter().map(|&x| Value::Num(x as f64)));
+                v.extend(o[20..27].iter().map(|&x| Value::Num(x as f64)));
                 v
             },
             |c| {
@@ -570,10 +576,16 @@ fn through_lens_is_the_rust_passage_grazing_entries_included() {
                 v.extend(nums(out.internal_origin));
                 v.push(Value::Flag(out.escaped));
                 v.extend(nums(out.internal_dir));
+                v.extend(nums(out.multiple_dir));
+                v.push(Value::Num(out.multiple));
+                v.extend(nums(out.multiple_origin));
                 if exit_unresolved(c) {
                     // Which way the ray leaves is rounding's choice: only the reflection at entry
                     // is determined (what leaves is checked below).
-                    for k in [0, 1, 2, 4, 5, 6, 7, 11, 12, 13, 14, 15, 16, 17, 18] {
+                    for k in [
+                        0, 1, 2, 4, 5, 6, 7, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+                        24, 25,
+                    ] {
                         v[k] = Value::Free;
                     }
                 }
@@ -586,7 +598,7 @@ fn through_lens_is_the_rust_passage_grazing_entries_included() {
                 // reflected inside meets its exit after one more reflection and chord, each
                 // adding its rounding to k.
                 let exit = 2e-7 * coarseness(c) / cos_in(c);
-                let mut floor = vec![scale; 19];
+                let mut floor = vec![scale; 26];
                 for k in [4, 5, 6] {
                     floor[k] = 4e-6 + 5.0 * exit;
                 }
@@ -595,6 +607,14 @@ fn through_lens_is_the_rust_passage_grazing_entries_included() {
                 }
                 for k in [7, 11] {
                     floor[k] = 4e-6 + 20.0 * exit;
+                }
+                // The twice-reflected light: one more reflection and chord again.
+                for k in [19, 20, 21] {
+                    floor[k] = 4e-6 + 15.0 * exit;
+                }
+                floor[22] = 4e-6 + 30.0 * exit;
+                for k in [23, 24, 25] {
+                    floor[k] = scale + 15.0 * exit;
                 }
                 floor
             },

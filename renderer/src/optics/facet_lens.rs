@@ -129,6 +129,9 @@ pub fn through_facet_lens(
         transmitted: (1.0 - reflected) * (1.0 - r_inner),
         internal,
         escaped: true,
+        multiple: 0.0,
+        multiple_origin: q2,
+        multiple_dir: internal_dir,
     }
 }
 

@@ -53,6 +53,13 @@ pub struct Passage {
     pub internal: f64,
     /// Whether it left within the bounces allowed (else `origin`, `dir` are where it gave up).
     pub escaped: bool,
+    /// The light reflected inside at least twice (0 without Fresnel, and for the facet lens,
+    /// whose twice-reflected light heads back into its cone), and the direction in which it
+    /// first leaves, and where: with no absorption all of it leaves the sphere in the end, near
+    /// grazing entry most of what entered.
+    pub multiple: f64,
+    pub multiple_origin: DVec3,
+    pub multiple_dir: DVec3,
 }
 
 /// Most total internal reflections [`through_lens`] follows before it gives up. A ray entering a
@@ -64,7 +71,9 @@ pub const LENS_BOUNCES: u32 = 4;
 /// along unit `dir`: Snell in, out through the far wall or, past the critical angle, totally
 /// reflected and tried again. With `fresnel`, the reflectance at each wall splits the ray, and
 /// the part reflected back inside at the exit is followed one more chord to where it leaves
-/// (mostly back toward the viewer: the ball lens's retro-reflection).
+/// (mostly back toward the viewer: the ball lens's retro-reflection), and what that wall reflects
+/// once more, one more chord (near grazing entry every wall reflects nearly all: the inner walls
+/// all meet the ray at the angle it refracted to, close to the critical angle).
 pub fn through_lens(center: DVec3, p: DVec3, dir: DVec3, ior: f64, fresnel_on: bool) -> Passage {
     // The walls are found from `p`, which lies on the sphere, so the radius is not needed.
     let n = (p - center).normalize();
@@ -81,6 +90,7 @@ pub fn through_lens(center: DVec3, p: DVec3, dir: DVec3, ior: f64, fresnel_on: b
         let m = (q - center).normalize();
         if let Some(out) = refract(d, -m, ior) {
             let (mut internal, mut q2, mut out2) = (0.0, q, out);
+            let (mut multiple, mut q3, mut out3) = (0.0, q, out);
             if fresnel_on {
                 let r_exit = fresnel(d.dot(m), ior, 1.0);
                 let back = reflect(d, m);
@@ -89,7 +99,14 @@ pub fn through_lens(center: DVec3, p: DVec3, dir: DVec3, ior: f64, fresnel_on: b
                 match refract(back, -m2, ior) {
                     Some(o) => {
                         out2 = o;
-                        internal = transmitted * r_exit * (1.0 - fresnel(back.dot(m2), ior, 1.0));
+                        let r2 = fresnel(back.dot(m2), ior, 1.0);
+                        internal = transmitted * r_exit * (1.0 - r2);
+                        let back2 = reflect(back, m2);
+                        let third = chord(q2, back2);
+                        if let Some(o3) = refract(back2, -(third - center).normalize(), ior) {
+                            (q3, out3) = (third, o3);
+                            multiple = transmitted * r_exit * r2;
+                        }
                     }
                     None => out2 = DVec3::ZERO,
                 }
@@ -105,6 +122,9 @@ pub fn through_lens(center: DVec3, p: DVec3, dir: DVec3, ior: f64, fresnel_on: b
                 transmitted,
                 internal,
                 escaped: true,
+                multiple,
+                multiple_origin: q3,
+                multiple_dir: out3,
             };
         }
         d = reflect(d, -m);
@@ -119,5 +139,8 @@ pub fn through_lens(center: DVec3, p: DVec3, dir: DVec3, ior: f64, fresnel_on: b
         transmitted,
         internal: 0.0,
         escaped: false,
+        multiple: 0.0,
+        multiple_origin: q,
+        multiple_dir: d,
     }
 }

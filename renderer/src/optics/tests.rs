@@ -87,3 +87,38 @@ fn reflection_is_mirror_symmetric() {
     let d = DVec3::new(1.0, 0.0, -1.0).normalize();
     assert!(reflect(d, DVec3::Z).abs_diff_eq(DVec3::new(1.0, 0.0, 1.0).normalize(), 1e-15));
 }
+
+/// A sphere absorbs nothing, and every wall meets the ray inside it at the one angle θt it
+/// refracted to (the chords are isosceles), so each wall reflects the same R = F(θt) — against
+/// the entry's F(θi), equal by the reciprocity of the Fresnel equations (F(θt) from the glass
+/// side is F(θi) from the air). The entry reflects F, the exit transmits (1 − F)(1 − R), the
+/// next wall (1 − F) R (1 − R), and the rest, (1 − F) R², is what `multiple` carries: the four
+/// add up to all the light, and near grazing entry the rest is most of what entered.
+#[test]
+fn the_passage_accounts_for_all_the_light_the_twice_reflected_included() {
+    use super::through_lens;
+    for b in [0.0, 0.3, 0.6, 0.9, 0.99, 0.999] {
+        let o = DVec3::new(b, 0.0, 10.0);
+        let t = sphere_entry(o, -DVec3::Z, DVec3::ZERO, 1.0, 0.0).unwrap();
+        let p = o - DVec3::Z * t;
+        let pass = through_lens(DVec3::ZERO, p, -DVec3::Z, N, true);
+        let f = fresnel(p.z, 1.0, N);
+        assert!((pass.reflected - f).abs() < 1e-12);
+        let r = 1.0 - pass.transmitted / (1.0 - f);
+        assert!((r - f).abs() < 1e-9, "b = {b}: inner wall {r}, entry {f}");
+        assert!((pass.internal - (1.0 - f) * r * (1.0 - r)).abs() < 1e-9);
+        assert!((pass.multiple - (1.0 - f) * r * r).abs() < 1e-9);
+        let total = pass.reflected + pass.transmitted + pass.internal + pass.multiple;
+        assert!((total - 1.0).abs() < 1e-12, "b = {b}: {total}");
+        // And it leaves along a direction.
+        assert!(pass.multiple_dir.is_normalized());
+        if b >= 0.999 {
+            assert!(
+                pass.multiple > pass.transmitted,
+                "grazing: {} of the light is reflected twice or more, {} passes straight",
+                pass.multiple,
+                pass.transmitted
+            );
+        }
+    }
+}
