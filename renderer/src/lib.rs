@@ -33,10 +33,12 @@
 //!   the landing point (so the layer curves with the eye) and shaded by that lens's rhabdom; where
 //!   no lens lies around the landing point it has left the eye and sees the environment. Fresnel
 //!   reflection at the lens surface shows the environment; the light reflected back inside at the
-//!   first lens's exit (and, in `high`, its surface reflection) is traced on as a second path
-//!   ([`Quality::traced_reflections`]). A ray that passes between the spheres sees the pigment
-//!   layer directly, which stops it: on a closed eye no lens of the far side shows through the
-//!   gaps between the near lenses.
+//!   first lens's exit (and, in `high`, its surface reflection and the light reflected inside it
+//!   twice or more) is traced on as a second path ([`Quality::traced_reflections`]); past the
+//!   first lens the twice-reflected light lands on that lens's pigment plane. A secondary ray that
+//!   meets no lens but heads into the eye lands on the pigment. A ray that passes between the
+//!   spheres sees the pigment layer directly, which stops it: on a closed eye no lens of the far
+//!   side shows through the gaps between the near lenses.
 //!
 //! ## Finding the spheres
 //!
@@ -51,7 +53,8 @@
 //!   the neighbour nearest the far end of its reach and tests that one's, at most three times. A
 //!   short fixed list runs every SIMD lane through the same few iterations, where a walk through
 //!   the hash would run each group of pixels for as long as its longest walk.
-//! - **A camera sample off the pixel centre** (`high`'s supersampling) walks the baked hash: a 3D
+//! - **A camera sample off the pixel centre** (`high`'s supersampling, and `balanced`'s on lens
+//!   outlines: [`Quality::outline_samples`]) walks the baked hash: a 3D
 //!   DDA over the grid's cells, each sphere tested once, stopping once the nearest hit lies within
 //!   the current cell. One that finds a lens with the camera behind its pigment layer (across a
 //!   closed eye, or just past the limb) is walked again, stopping at the first pigment plane it
