@@ -461,22 +461,24 @@ fn through_facet_lens(lens: Lens, reach: f32, exit_lens: Lens, exit_reach: f32, 
     let q2 = q + back * sphere_exit(q, back, exit.outer);
     let m2 = normalize(q2 - exit.outer.center);
     let out2 = refract(back, -m2, n);
+    let leaves = dot(out2, out2) > 0.0 && r_inner > 0.0;
     var internal = 0.0;
-    if (dot(out2, out2) > 0.0 && r_inner > 0.0) {
+    if (leaves) {
         internal = (1.0 - reflected) * r_inner * (1.0 - fresnel(dot(back, m2), n, 1.0));
     }
+    let internal_dir = select(back, out2, leaves);
     return Passage(
         q,
         select(out, back, tir),
         reflect(dir, outward),
         q2,
-        select(back, out2, dot(out2, out2) > 0.0 && r_inner > 0.0),
+        internal_dir,
         reflected,
         (1.0 - reflected) * (1.0 - r_inner),
         internal,
         true,
         0.0,
-        select(back, out2, dot(out2, out2) > 0.0 && r_inner > 0.0),
+        internal_dir,
         q2,
     );
 }

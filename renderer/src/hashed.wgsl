@@ -626,7 +626,7 @@ fn shade_facet_lens(in: VertexOut) -> FragmentOut {
     let facet = textureLoad(facets, pixel, 0).x;
     let centre_tests = facet_tests[pixel.x + pixel.y * u32(globals.width)];
     let around = facet & ~FLOOR_FACET;
-    var spp = SPP;
+    var spp = pixel_samples(pixel, facet);
     var color = vec3<f32>(0.0);
     var tests = 0u;
     var on_eye = false;
@@ -655,9 +655,6 @@ fn shade_facet_lens(in: VertexOut) -> FragmentOut {
         }
         if (i == 0u) {
             first = hit.lens;
-            if (SPP > 1u && OUTLINE_SAMPLES && !APERTURE && !on_outline(pixel, facet)) {
-                spp = 1u;
-            }
             if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
                 // As for spheres: a facet many pixels wide is sampled once.
                 let size = 2.0 * globals.tan_half_fov / globals.height * hit.t;
@@ -683,8 +680,14 @@ fn fragment_out(rgb: vec3<f32>, first: u32, tests: u32, reflection_tests: u32, c
     return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, centre_tests >> DISK_TESTS_SHIFT, 0u));
 }
 
+// The samples a pixel takes: SPP, or with OUTLINE_SAMPLES one off the lens outlines (a pinhole
+// camera's; a focusing camera samples its aperture everywhere).
+fn pixel_samples(pixel: vec2<u32>, facet: u32) -> u32 {
+    return select(SPP, 1u, SPP > 1u && OUTLINE_SAMPLES && !APERTURE && !on_outline(pixel, facet));
+}
+
 // Whether the facet pass met another lens (or none) at one of the pixel's four neighbours: the
-// pixel lies on a lens outline, where one sample aliases (OUTLINE_SAMPLES).
+// pixel lies on a lens outline, where one sample aliases.
 fn on_outline(pixel: vec2<u32>, facet: u32) -> bool {
     let last = vec2<u32>(u32(globals.width), u32(globals.height)) - 1u;
     let left = textureLoad(facets, vec2<u32>(max(pixel.x, 1u) - 1u, pixel.y), 0).x;
@@ -709,7 +712,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     let pixel = vec2<u32>(corner);
     let facet = textureLoad(facets, pixel, 0).x;
     let centre_tests = facet_tests[pixel.x + pixel.y * u32(globals.width)];
-    var spp = SPP;
+    var spp = pixel_samples(pixel, facet);
     var color = vec3<f32>(0.0);
     var tests = 0u;
     var reflection_tests = 0u;
@@ -746,9 +749,6 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             on_eye = on_eye || path.on_eye;
             if (i == 0u) {
                 first = path.first;
-                if (SPP > 1u && OUTLINE_SAMPLES && !APERTURE && !on_outline(pixel, facet)) {
-                    spp = 1u;
-                }
                 if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
                     // A facet many pixels wide is smooth inside; sampling it more only sharpens
                     // its rim.
