@@ -67,7 +67,8 @@ struct Globals {
     facet_thickness: f32,
     cone_ior: f32,
     facet_depth: f32,
-    pad0: u32,
+    // Which of each pixel's samples the shading pass takes (`SamplePass` in `hashed.rs`).
+    sample_pass: u32,
     pad1: u32,
 }
 

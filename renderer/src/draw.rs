@@ -28,6 +28,9 @@ pub(crate) struct Draw<'a> {
     /// band starts at the top, so that bands drawn one after another make up the whole image),
     /// or all of it.
     pub rows: Option<std::ops::Range<u32>>,
+    /// Draw over what the targets hold, at the top too: the pass of the supersampled pixels
+    /// ([`crate::SamplePass::Supersampled`]) completes the frame the first pass drew.
+    pub keep: bool,
 }
 
 /// A pass before the draw: `vertices` vertices for each of `instances` instances, no vertex
@@ -275,7 +278,7 @@ fn encode(
     };
     // A band below the top keeps what the bands above it drew. (The prepass's target is cleared
     // whole each time: a band reads only its own rows of it.)
-    let keep = d.rows.as_ref().is_some_and(|r| r.start > 0);
+    let keep = d.keep || d.rows.as_ref().is_some_and(|r| r.start > 0);
     let attachment = |view, clear, keep: bool| {
         Some(wgpu::RenderPassColorAttachment {
             view,

@@ -12,6 +12,7 @@ use crate::hashed::{globals, screen_triangle, HashedRenderer, View};
 use crate::pipeline::{bind_group, buffer, Environment};
 use crate::quality::Stages;
 use crate::raw::GlobalsRaw;
+use crate::sample_pass::SamplePass;
 use crate::upload::UploadedLayout;
 use std::sync::Arc;
 
@@ -83,8 +84,24 @@ impl EyeRenderer {
         })
     }
 
+    /// Which of each pixel's samples the frames encoded from now on take, until the next
+    /// [`EyeRenderer::prepare`] (which draws [`SamplePass::All`]): a slow preset's view shown
+    /// whole after one sample a pixel ([`SamplePass::First`]), then completed, band by band too
+    /// ([`SamplePass::Supersampled`], drawn over the first pass's target). Writes one uniform.
+    pub fn set_sample_pass(&mut self, gpu: &Gpu, pass: SamplePass) -> Result<(), RenderError> {
+        let bound = self.bound.as_mut().ok_or(RenderError::NotPrepared)?;
+        bound.sample_pass = pass;
+        gpu.queue.write_buffer(
+            &bound.globals,
+            std::mem::offset_of!(GlobalsRaw, sample_pass) as u64,
+            bytemuck::bytes_of(&pass.to_raw()),
+        );
+        Ok(())
+    }
+
     /// Records the prepared frame into `encoder`, drawing into `target` (of the size and format
-    /// last prepared; cleared to the optics' background first).
+    /// last prepared; cleared to the optics' background first, except after
+    /// [`SamplePass::Supersampled`]).
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -171,6 +188,8 @@ pub(crate) struct Bound {
     screen: [wgpu::Buffer; 2],
     /// What the last prepare chose.
     drawn: Option<Prepared>,
+    /// What [`EyeRenderer::set_sample_pass`] chose since.
+    sample_pass: SamplePass,
 }
 
 /// The pipeline and the draw's few settings for one view.
@@ -211,6 +230,7 @@ impl Bound {
             bind_group,
             screen: [vertices("screen positions"), vertices("screen normals")],
             drawn: None,
+            sample_pass: SamplePass::All,
         }
     }
 
@@ -266,6 +286,7 @@ impl Bound {
         let g = globals(frame, v.camera, v.optics, v.quality, v.width, v.height);
         gpu.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
+        self.sample_pass = SamplePass::All;
         // A focusing camera's samples spread the eye's image past the proxy's outline (out of
         // focus, each point is a disk): it shades every pixel.
         let screen = v.camera.thin_lens.is_some();
@@ -314,6 +335,7 @@ impl Bound {
             background: p.background,
             prepass: Some(self.facets.prepass(hashed.facet_pass(), p.facet_lens)),
             rows,
+            keep: self.sample_pass == SamplePass::Supersampled,
         };
         self.facets.clear(encoder);
         self.targets.encode(encoder, &d, color, timed);

@@ -224,6 +224,7 @@ pub fn globals(
         aperture: camera.thin_lens.map_or(0.0, |l| l.radius) as f32,
         grid: layout.grid,
         focus: camera.thin_lens.map_or(0.0, |l| l.focus) as f32,
+        sample_pass: crate::SamplePass::All.to_raw(),
         ..facet_globals(optics)
     }
 }

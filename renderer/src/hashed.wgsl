@@ -681,9 +681,15 @@ fn fragment_out(rgb: vec3<f32>, first: u32, tests: u32, reflection_tests: u32, c
 }
 
 // The samples a pixel takes: SPP, or with OUTLINE_SAMPLES one off the lens outlines (a pinhole
-// camera's; a focusing camera samples its aperture everywhere).
+// camera's; a focusing camera samples its aperture everywhere). The first of two passes
+// (`sample_pass.rs`) takes one everywhere; the second none where one is all a pixel takes (the
+// pixel is discarded, keeping the first pass's colour).
 fn pixel_samples(pixel: vec2<u32>, facet: u32) -> u32 {
-    return select(SPP, 1u, SPP > 1u && OUTLINE_SAMPLES && !APERTURE && !on_outline(pixel, facet));
+    let spp = select(SPP, 1u, SPP > 1u && OUTLINE_SAMPLES && !APERTURE && !on_outline(pixel, facet));
+    if (globals.sample_pass == SAMPLE_PASS_FIRST) {
+        return 1u;
+    }
+    return select(spp, select(0u, spp, spp > 1u), globals.sample_pass == SAMPLE_PASS_SUPERSAMPLED);
 }
 
 // Whether the facet pass met another lens (or none) at one of the pixel's four neighbours: the

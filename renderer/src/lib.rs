@@ -71,8 +71,9 @@
 //! [`EyeRenderer`] draws into another wgpu app's frames: [`Gpu::from_device`] wraps the app's
 //! device, [`EyeRenderer::prepare`] writes the view's uniforms (targets and bind groups are made
 //! once per size and layout), [`EyeRenderer::encode`] records into the app's encoder and colour
-//! target, [`EyeRenderer::encode_rows`] a band of it, and [`EyeRenderer::render`] reads a
-//! [`Frame`] back when asked. [`Gpu::created`] counts every GPU object the renderer makes.
+//! target, [`EyeRenderer::encode_rows`] a band of it, [`EyeRenderer::set_sample_pass`] one
+//! sample a pixel first and the pixels of more samples afterwards ([`SamplePass`]: the two make up
+//! the one-pass frame exactly), and [`EyeRenderer::render`] reads a [`Frame`] back when asked. [`Gpu::created`] counts every GPU object the renderer makes.
 //!
 //! ## Backends, presets and the measured trade
 //!
@@ -116,6 +117,7 @@ pub mod parse;
 mod pipeline;
 mod quality;
 pub mod raw;
+mod sample_pass;
 mod sampling;
 mod scenes;
 mod seam_image;
@@ -142,6 +144,7 @@ pub use neighbours::{neighbour_lists, NEIGHBOUR_REACH, NEIGHBOUR_SLOTS};
 pub use optics::{LensModel, Optics};
 pub use output::{write_file, write_png, OutputError};
 pub use quality::{Backend, Preset, Quality, Stages, DEFAULT_TARGET_ERROR};
+pub use sample_pass::SamplePass;
 pub use sampling::{aperture_offset, sample_offset, shifted_halton};
 pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};
 pub use seam_image::{

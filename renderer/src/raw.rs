@@ -40,7 +40,8 @@ pub struct GlobalsRaw {
     pub facet_thickness: f32,
     pub cone_ior: f32,
     pub facet_depth: f32,
-    pub _pad0: u32,
+    /// Which of each pixel's samples the shading pass takes: [`crate::SamplePass::to_raw`].
+    pub sample_pass: u32,
     pub _pad1: u32,
 }
 

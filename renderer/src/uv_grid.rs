@@ -238,6 +238,7 @@ impl UvGridRenderer {
                 background: optics.background,
                 prepass: None,
                 rows: None,
+                keep: false,
             };
             draw(gpu, &d, Spheres::GridCells, width, height)
         })

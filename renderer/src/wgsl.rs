@@ -3,6 +3,7 @@
 //! (so no shader holds a copy of its own), then `common.wgsl`. The quality knobs are pipeline
 //! overrides instead (`quality::Stages`): they change per preset, these never do.
 
+use crate::sample_pass::SamplePass;
 use std::sync::LazyLock;
 
 /// A lens id meaning "no lens": a pixel whose ray entered none, an empty neighbour slot.
@@ -108,6 +109,11 @@ pub const SHADER_CONSTANTS: &[(&str, ShaderValue)] = {
         ),
         ("NEIGHBOUR_REACH", F32(crate::neighbours::NEIGHBOUR_REACH)),
         ("EMPTY_KEY", U32(placement::EMPTY_KEY)),
+        ("SAMPLE_PASS_FIRST", U32(SamplePass::First.to_raw())),
+        (
+            "SAMPLE_PASS_SUPERSAMPLED",
+            U32(SamplePass::Supersampled.to_raw()),
+        ),
     ]
 };
 

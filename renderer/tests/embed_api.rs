@@ -7,8 +7,8 @@
 
 use placement::LensLayout;
 use renderer::{
-    Camera, EyeRenderer, Gpu, HashedRenderer, Optics, Preset, Quality, RenderError, UploadedLayout,
-    View,
+    Camera, EyeRenderer, Gpu, HashedRenderer, LensModel, Optics, Preset, Quality, RenderError,
+    SamplePass, UploadedLayout, View,
 };
 
 fn default_layout() -> LensLayout {
@@ -237,5 +237,58 @@ fn bands_drawn_one_after_another_make_up_the_whole_frame() {
             "{preset:?}: the bands' colours differ"
         );
         assert!(banded.lens_ids == whole.lens_ids && banded.tests == whole.tests);
+    }
+}
+
+#[test]
+fn one_sample_a_pixel_then_the_supersampled_pixels_make_up_the_whole_frame() {
+    let gpu = Gpu::new().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
+    let layout = default_layout();
+    let uploaded = UploadedLayout::new(&gpu, &layout, "default.lens").unwrap();
+    let camera = orbit(&layout, 2);
+    let facet = Optics {
+        lens: LensModel::Facet(placement::FacetLens::DROSOPHILA),
+        ..Optics::DEFAULT
+    };
+    for (preset, optics) in [
+        (Preset::Balanced, Optics::DEFAULT),
+        (Preset::High, Optics::DEFAULT),
+        (Preset::Balanced, facet),
+    ] {
+        let quality = preset.quality();
+        let v = view(&camera, &optics, &quality, 90);
+        let mut eye = EyeRenderer::new(&gpu);
+        let whole = eye.render(&gpu, &uploaded, &v).unwrap();
+        let draw = |eye: &mut EyeRenderer, pass, bands: &[(u32, u32)]| {
+            eye.set_sample_pass(&gpu, pass).unwrap();
+            for &(start, end) in bands {
+                let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                eye.encode_rows(&mut encoder, eye.texture_view().unwrap(), start..end)
+                    .unwrap();
+                gpu.queue.submit([encoder.finish()]);
+            }
+        };
+        // The first pass alone is another image (the outlines take one sample there)...
+        eye.prepare(&gpu, &uploaded, &v, EyeRenderer::TEXTURE_FORMAT)
+            .unwrap();
+        draw(&mut eye, SamplePass::First, &[(0, 90)]);
+        let first = eye.read(&gpu).unwrap();
+        let differ = first
+            .rgba
+            .iter()
+            .zip(&whole.rgba)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(differ > 100, "{preset:?}: {differ} bytes differ");
+        // ...which the second pass completes to the whole frame, drawn whole or in bands.
+        for bands in [vec![(0, 90)], vec![(0, 7), (7, 40), (40, 41), (41, 200)]] {
+            eye.prepare(&gpu, &uploaded, &v, EyeRenderer::TEXTURE_FORMAT)
+                .unwrap();
+            draw(&mut eye, SamplePass::First, &bands);
+            draw(&mut eye, SamplePass::Supersampled, &bands);
+            let two = eye.read(&gpu).unwrap();
+            assert!(two.rgba == whole.rgba, "{preset:?}: the colours differ");
+            assert!(two.lens_ids == whole.lens_ids && two.tests == whole.tests);
+        }
     }
 }

@@ -123,7 +123,7 @@ fn globals_uniform_mirrors_its_rust_struct() {
             ("facet_thickness", facet_thickness),
             ("cone_ior", cone_ior),
             ("facet_depth", facet_depth),
-            ("pad0", _pad0),
+            ("sample_pass", sample_pass),
             ("pad1", _pad1),
         ]
     );

@@ -436,6 +436,9 @@ impl App {
             {
                 "full"
             }
+            Some(Ok(Refreshed::Shown(Shown::Sharpened { to, height, .. }, _))) if to == height => {
+                "sharp"
+            }
             Some(Ok(Refreshed::Shown(..))) => "band",
             Some(Ok(Refreshed::Pupil(_))) => "converged",
             _ => "none",

@@ -80,8 +80,11 @@ pub enum Shown {
     /// The preview of the current view.
     Preview,
     /// The full view down to `rows` (the preview, if any, below them); the rows from `from` are
-    /// new this frame.
+    /// new this frame. At one sample a pixel where the preset takes more.
     Refined { from: u32, rows: u32, height: u32 },
+    /// The full view whole; its rows `from..to` took the preset's samples this frame (`to` =
+    /// `height`: the view is as `render` draws it).
+    Sharpened { from: u32, to: u32, height: u32 },
 }
 
 pub struct Eye {
@@ -219,6 +222,10 @@ impl Eye {
             Step::Preview => Some(Ok(Refreshed::Shown(Shown::Preview, ms))),
             Step::Refined { from, rows, height } => Some(Ok(Refreshed::Shown(
                 Shown::Refined { from, rows, height },
+                ms,
+            ))),
+            Step::Sharpened { from, to, height } => Some(Ok(Refreshed::Shown(
+                Shown::Sharpened { from, to, height },
                 ms,
             ))),
             Step::Judged | Step::Idle => None,
@@ -427,16 +434,34 @@ mod tests {
         let camera = s.camera;
         let (shown, reading) = converge(&mut s, &settings, &camera, size);
         assert!(s.eye.settled(&s.renderers));
-        // First the preview, then bands growing down to the whole view.
+        // First the preview, then bands growing down to the whole view at one sample a pixel,
+        // then bands of the outline samples, top to bottom.
         assert_eq!(shown[0], Shown::Preview);
-        let rows: Vec<u32> = shown[1..]
+        let whole = shown
+            .iter()
+            .position(|s| matches!(s, Shown::Refined { rows, .. } if *rows == size.1))
+            .expect("the whole view shown");
+        let rows: Vec<u32> = shown[1..=whole]
             .iter()
             .map(|s| match s {
                 Shown::Refined { rows, height, .. } if *height == size.1 => *rows,
                 other => panic!("{other:?}"),
             })
             .collect();
-        assert!(rows.windows(2).all(|w| w[0] < w[1]) && rows.last() == Some(&size.1));
+        assert!(rows.windows(2).all(|w| w[0] < w[1]));
+        let mut sharpened = 0;
+        for s in &shown[whole + 1..] {
+            match s {
+                Shown::Sharpened { from, to, height }
+                    if *from == sharpened && *height == size.1 =>
+                {
+                    assert!(to > from);
+                    sharpened = *to;
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        assert_eq!(sharpened, size.1, "the outline samples cover the view");
         // What the window shows, read back, is what `render` draws.
         let render = |optics: &Optics| {
             let q = &settings.quality;

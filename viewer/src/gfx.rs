@@ -232,6 +232,7 @@ impl Gfx {
         let rows = match shown.filter(|_| fresh) {
             _ if redraw_ui || moved => all,
             Some(Shown::Refined { from, rows, .. }) => from..rows,
+            Some(Shown::Sharpened { from, to, .. }) => from..to,
             Some(Shown::Preview) => all,
             None => 0..0,
         };
@@ -297,6 +298,7 @@ fn eye_in_window(p: &Progressive, rect: [u32; 4], shown: Shown) -> EyeInWindow<'
     let rows = match shown {
         Shown::Preview => 0,
         Shown::Refined { rows, .. } => rows,
+        Shown::Sharpened { height, .. } => height,
     };
     EyeInWindow {
         rect,

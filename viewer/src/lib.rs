@@ -28,6 +28,7 @@ mod microscope;
 mod options;
 mod orbit;
 mod overlay;
+mod pace;
 mod panel;
 mod progressive;
 mod script;

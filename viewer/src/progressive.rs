@@ -2,13 +2,17 @@
 //! While the view moves, a preview: the `fast` stages at a fraction of the pixels
 //! ([`Progressive::PREVIEW_DIVISOR`]), unless the preset's whole frame fits the frame budget, as
 //! on a real GPU. Once the view holds still, the preset's image at full size, drawn in bands
-//! across frames (each band sized to the budget, so the window keeps answering); bands make up
+//! across frames (each band sized to the budget, so the window keeps answering): a preset of more
+//! than one sample a pixel first at one sample a pixel (the whole view, about as soon as one
+//! sample allows), then its pixels of more samples over it ([`SamplePass`]); the bands make up
 //! exactly the image `render` draws. Then the same view without rhabdoms (the pupil's judging
 //! frame, never shown), and both read back once for the pupil, the lens under the pointer and the
 //! screenshot.
 
+use crate::pace::Pace;
 use renderer::{
-    EyeRenderer, Frame, Gpu, HashedRenderer, Preset, Quality, RenderError, UploadedLayout, View,
+    EyeRenderer, Frame, Gpu, HashedRenderer, Preset, Quality, RenderError, SamplePass,
+    UploadedLayout, View,
 };
 use std::sync::Arc;
 
@@ -17,8 +21,11 @@ pub enum Step {
     /// The moved view's preview, into [`Progressive::preview_texture`].
     Preview,
     /// The full view, down to `rows` of its `height`, into [`Progressive::full_texture`] (this
-    /// step drew the rows from `from`).
+    /// step drew the rows from `from`), at one sample a pixel where the preset takes more.
     Refined { from: u32, rows: u32, height: u32 },
+    /// The full view whole, its rows `from..to` given the preset's samples where it takes more
+    /// than one (`to` = `height`: the view as `render` draws it).
+    Sharpened { from: u32, to: u32, height: u32 },
     /// A band of the judging frame.
     Judged,
     /// The full view and its judging frame complete, read back.
@@ -30,10 +37,11 @@ pub enum Step {
     Idle,
 }
 
-/// Where the still view has got to.
+/// Where the still view has got to: the full view's rows drawn in `pass` (all its samples, or
+/// the first and then the rest), then the judging frame's (all their samples).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Stage {
-    Refining { rows: u32 },
+    Refining { rows: u32, pass: SamplePass },
     Judging { rows: u32 },
     Converged,
 }
@@ -44,10 +52,8 @@ pub struct Progressive {
     full: EyeRenderer,
     judge: EyeRenderer,
     stage: Stage,
-    /// Rows of the full view drawn a frame, sized to the budget from the last band's time.
-    rows_per_frame: u32,
-    /// Seconds one row of the full view took, last measured.
-    row_seconds: Option<f64>,
+    /// The pace of each kind of band ([`Which::pace`]).
+    pace: [Pace; 3],
     /// Seconds the window spent on the rest of its last frame (the panels, presenting).
     rest_seconds: f64,
 }
@@ -71,8 +77,7 @@ impl Progressive {
             full: EyeRenderer::sharing(hashed.clone()),
             judge: EyeRenderer::sharing(hashed.clone()),
             stage: Stage::Converged,
-            rows_per_frame: 1,
-            row_seconds: None,
+            pace: Default::default(),
             rest_seconds: 0.0,
         }
     }
@@ -107,26 +112,38 @@ impl Progressive {
         moved: bool,
     ) -> Result<Step, RenderError> {
         if moved {
-            self.stage = Stage::Refining { rows: 0 };
-            let whole = self.row_seconds.map(|s| s * view.height as f64);
-            if whole.is_none_or(|t| t > Self::FRAME_BUDGET) {
+            // One sample a pixel first, where the preset takes more.
+            let pass = if view.quality.spp > 1 {
+                SamplePass::First
+            } else {
+                SamplePass::All
+            };
+            self.stage = Stage::Refining { rows: 0, pass };
+            if !self.pace[0].fits_whole(view.height, Self::FRAME_BUDGET) {
                 self.draw_preview(gpu, uploaded, view)?;
                 return Ok(Step::Preview);
             }
         }
         let without = view.optics.without_rhabdoms();
+        let height = view.height;
         match self.stage {
-            Stage::Refining { rows: from } => {
-                let rows = self.band(gpu, uploaded, view, Which::Full, from)?;
-                self.stage = if rows < view.height {
-                    Stage::Refining { rows }
-                } else {
-                    Stage::Judging { rows: 0 }
+            Stage::Refining { rows: from, pass } => {
+                let rows = self.band(gpu, uploaded, view, Which::Full(pass), from)?;
+                self.stage = match pass {
+                    _ if rows < height => Stage::Refining { rows, pass },
+                    SamplePass::First => Stage::Refining {
+                        rows: 0,
+                        pass: SamplePass::Supersampled,
+                    },
+                    _ => Stage::Judging { rows: 0 },
                 };
-                Ok(Step::Refined {
-                    from,
-                    rows,
-                    height: view.height,
+                Ok(match pass {
+                    SamplePass::Supersampled => Step::Sharpened {
+                        from,
+                        to: rows,
+                        height,
+                    },
+                    _ => Step::Refined { from, rows, height },
                 })
             }
             Stage::Judging { rows } => {
@@ -171,8 +188,8 @@ impl Progressive {
         Ok(())
     }
 
-    /// Draws the next band of `which` from row `from` (preparing it at the top), timed to size
-    /// the next band; returns the rows drawn so far.
+    /// Draws the next band of `which` from row `from` (preparing it at the top of its first
+    /// pass), timed to size the next band of its kind; returns the rows drawn so far.
     fn band(
         &mut self,
         gpu: &Gpu,
@@ -181,14 +198,19 @@ impl Progressive {
         which: Which,
         from: u32,
     ) -> Result<u32, RenderError> {
-        let eye = match which {
-            Which::Full => &mut self.full,
-            Which::Judge => &mut self.judge,
+        let (eye, pass) = match which {
+            Which::Full(pass) => (&mut self.full, pass),
+            Which::Judge => (&mut self.judge, SamplePass::All),
         };
-        if from == 0 {
+        if from == 0 && pass != SamplePass::Supersampled {
             eye.prepare(gpu, uploaded, view, EyeRenderer::TEXTURE_FORMAT)?;
         }
-        let to = (from + self.rows_per_frame).min(view.height);
+        if from == 0 {
+            eye.set_sample_pass(gpu, pass)?;
+        }
+        let pace = &mut self.pace[which.pace()];
+        let budget = Self::FRAME_BUDGET.max(self.rest_seconds);
+        let to = from + pace.rows(from, view.height, budget);
         let start = std::time::Instant::now();
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         eye.encode_rows(
@@ -200,18 +222,27 @@ impl Progressive {
         gpu.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| RenderError::Gpu(e.into()))?;
-        let seconds = start.elapsed().as_secs_f64() / (to - from) as f64;
-        self.row_seconds = Some(seconds);
-        let budget = Self::FRAME_BUDGET.max(self.rest_seconds);
-        self.rows_per_frame = ((budget / seconds) as u32).clamp(1, view.height);
+        pace.measured(from..to, start.elapsed().as_secs_f64(), view.height);
         Ok(to)
     }
 }
 
 #[derive(Clone, Copy)]
 enum Which {
-    Full,
+    Full(SamplePass),
     Judge,
+}
+
+impl Which {
+    /// Bands of one sample a pixel (or of a one-sample preset), of the supersampled pixels, and
+    /// of the judging frame (every sample): each kind has its own pace.
+    fn pace(self) -> usize {
+        match self {
+            Which::Full(SamplePass::Supersampled) => 1,
+            Which::Full(_) => 0,
+            Which::Judge => 2,
+        }
+    }
 }
 
 /// The preview's quality: the `fast` stages, keeping the chosen preset's shortcuts setting.

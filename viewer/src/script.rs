@@ -19,9 +19,10 @@ pub struct FrameTime {
     pub interval_ms: f64,
     /// Milliseconds the eye's drawing took within it.
     pub eye_ms: f64,
-    /// What the eye's drawing was: "preview", "band", "full" (the band that completed the view),
-    /// "readback", "converged" (the view and its judging frame read back, the pupil read) or
-    /// "none".
+    /// What the eye's drawing was: "preview", "band", "full" (the band that completed the view,
+    /// at one sample a pixel where the preset takes more), "sharp" (the band that completed the
+    /// pixels of more samples: the view as `render` draws it), "readback", "converged" (the view
+    /// and its judging frame read back, the pupil read) or "none".
     pub drew: &'static str,
     /// Whether the scripted orbit turned the view this frame.
     pub orbiting: bool,
@@ -139,8 +140,8 @@ impl Script {
 }
 
 /// The frame times as JSON: each frame's, the orbit's median and frames a second, and the
-/// milliseconds from the orbit's end to the full view shown and to the view settled (its pupil
-/// read).
+/// milliseconds from the orbit's end to the full view shown (at one sample a pixel where the
+/// preset takes more), to the view as `render` draws it, and to the view settled (its pupil read).
 fn timings_json(times: &[FrameTime]) -> serde_json::Value {
     let median = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
@@ -171,6 +172,7 @@ fn timings_json(times: &[FrameTime]) -> serde_json::Value {
             "fps": orbit_median.map(|m| 1e3 / m),
         },
         "full_view_after_orbit_ms": after("full"),
+        "final_view_after_orbit_ms": after("sharp").or(after("full")),
         "settled_after_orbit_ms": after("converged"),
         "frames": times.iter().map(|t| serde_json::json!({
             "interval_ms": t.interval_ms,

@@ -138,11 +138,13 @@ fn a_scripted_orbit_reports_every_frames_time_and_ends_once_the_view_converged()
         "the first frame opens the window"
     );
     assert!(json["orbit"]["fps"].as_f64().unwrap() > 0.0);
-    let (full, settled) = (
+    let (full, last, settled) = (
         json["full_view_after_orbit_ms"].as_f64().unwrap(),
+        json["final_view_after_orbit_ms"].as_f64().unwrap(),
         json["settled_after_orbit_ms"].as_f64().unwrap(),
     );
-    assert!(0.0 < full && full < settled, "{json}");
+    // `balanced` shows its whole view at one sample a pixel before its outline samples.
+    assert!(0.0 < full && full < last && last < settled, "{json}");
 }
 
 /// Mean absolute difference of two images' bytes, in levels.
