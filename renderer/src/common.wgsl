@@ -89,7 +89,7 @@ override SHORTCUTS: bool = true;
 override REFLECTIONS: bool = true;
 // Whether a ray landing far from its lens's axis is checked against the neighbours' rhabdoms.
 override NEIGHBOUR_RHABDOMS: bool = true;
-// How many of the first lens's reflections are traced as second paths (0, 1: internal, 2: both).
+// How many reflections are traced as second paths (Quality::traced_reflections: 0 to 4).
 override TRACED_REFLECTIONS: u32 = 1u;
 // Whether the camera is a thin lens (`globals.aperture`, `globals.focus`) rather than a pinhole.
 override APERTURE: bool = false;

@@ -11,6 +11,8 @@ pub struct LuminanceError {
     pub mean: f64,
     /// 99th percentile of the absolute error.
     pub p99: f64,
+    /// Mean signed error (`frame` − `exact`): a bias, where a model darkens or brightens the eye.
+    pub signed: f64,
     /// Pixels compared: those showing the eye in either frame (not the background colour).
     pub pixels: usize,
 }
@@ -25,25 +27,28 @@ pub fn luminance_error(frame: &Frame, exact: &Frame, background: [f32; 3]) -> Lu
     );
     let bg = background.map(|c| encode_srgb(c as f64));
     let is_bg = |p: &[u8]| p[..3] == bg;
-    let mut errors: Vec<f64> = frame
+    let signed: Vec<f64> = frame
         .rgba
         .chunks_exact(4)
         .zip(exact.rgba.chunks_exact(4))
         .filter(|(a, b)| !(is_bg(a) && is_bg(b)))
-        .map(|(a, b)| (luminance(a) - luminance(b)).abs())
+        .map(|(a, b)| luminance(a) - luminance(b))
         .collect();
-    if errors.is_empty() {
+    if signed.is_empty() {
         return LuminanceError {
             mean: 0.0,
             p99: 0.0,
+            signed: 0.0,
             pixels: 0,
         };
     }
+    let mut errors: Vec<f64> = signed.iter().map(|e| e.abs()).collect();
     errors.sort_by(f64::total_cmp);
     let p99 = errors[((errors.len() - 1) as f64 * 0.99).round() as usize];
     LuminanceError {
         mean: errors.iter().sum::<f64>() / errors.len() as f64,
         p99,
+        signed: signed.iter().sum::<f64>() / signed.len() as f64,
         pixels: errors.len(),
     }
 }

@@ -369,13 +369,18 @@ struct Traced {
     multiple_origin: vec3<f32>,
     multiple_dir: vec3<f32>,
     multiple_weight: f32,
+    // The light reflected inside the second lens at its exit, and that lens.
+    second_origin: vec3<f32>,
+    second_dir: vec3<f32>,
+    second_weight: f32,
+    second_lens: u32,
 }
 
 // One path: a camera ray (from t_start, met by the proxy) or a secondary ray leaving lens `skip`.
 // A camera ray through the pixel centre starts at its facet (`facet`, with `facet_tests`) instead
 // of walking the hash to it.
 fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool, at_centre: bool, facet: u32, tests: u32) -> Traced {
-    var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+    var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
     var origin = origin_in;
     var dir = dir_in;
     var weight = 1.0;
@@ -438,9 +443,9 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         let passage = through_lens(lenses[hit.lens], entry, dir);
         // The first lens's reflections can be traced on as second paths: with one, the light
         // reflected back inside at its exit; with two, also the reflection at its surface; with
-        // three, also the light reflected inside it twice or more, from where it first leaves.
-        // Otherwise the surface reflection is taken to see the environment and the internal one
-        // is lost.
+        // three, also the light reflected inside it twice or more, from where it first leaves;
+        // with four, also the light reflected back inside the second lens. Otherwise the surface
+        // reflection is taken to see the environment and the internal one is lost.
         let split = camera && event == 0u && TRACED_REFLECTIONS >= 1u;
         let trace_entry = split && TRACED_REFLECTIONS >= 2u;
         if (REFLECTIONS && !trace_entry) {
@@ -462,11 +467,20 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
             out.multiple_dir = passage.multiple_dir;
             out.multiple_weight = passage.multiple;
         }
+        if (camera && event == 1u && TRACED_REFLECTIONS >= 4u) {
+            out.second_origin = passage.internal_origin;
+            out.second_dir = passage.internal_dir;
+            out.second_weight = weight * passage.internal;
+            out.second_lens = hit.lens;
+        }
         // The light reflected inside twice or more leaves the lens sideways, mostly into the eye:
         // past the first lens it lands on that lens's own pigment plane (or, heading out, sees the
         // environment). (The light reflected once inside there heads back up the way it came,
-        // into lenses already crossed, and is dropped: sent to the environment it measured 0.016
-        // too bright with lenses 6 pixels across.)
+        // into lenses already crossed; past the second lens, or the first where four are not
+        // traced, it is dropped. Its fate depends on how the eye curves under a few lenses: sent
+        // to the environment or landed on the lens's plane it measured 0.016 too bright with
+        // 2,133 lenses on the hemisphere, dropped 0.013 too dark with 133, traced from the second
+        // lens within 0.004 at both.)
         if (FRESNEL && !split) {
             let lens = lenses[hit.lens];
             let t_layer = plane_t(passage.multiple_origin, passage.multiple_dir, lens);
@@ -735,7 +749,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         var weight = 1.0;
         var skip = NO_LENS;
         var camera = true;
-        var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+        var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
         for (var k = 0u; k <= TRACED_REFLECTIONS; k = k + 1u) {
             let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, i == 0u, facet, centre_tests & WALK_TESTS_MASK);
             color = color + weight * path.color;
@@ -744,11 +758,13 @@ fn fs_main(in: VertexOut) -> FragmentOut {
                 if (k == TRACED_REFLECTIONS) {
                     break;
                 }
-                // Then the reflection at the first lens's surface, then the light reflected
-                // inside it twice or more.
-                origin = select(entry.multiple_origin, entry.entry_origin, k == 1u);
-                dir = select(entry.multiple_dir, entry.entry_dir, k == 1u);
-                weight = select(entry.multiple_weight, entry.entry_weight, k == 1u);
+                // Then the reflection at the first lens's surface, the light reflected inside it
+                // twice or more, and the light reflected back inside the second lens.
+                let second = k == 3u;
+                origin = select(select(entry.multiple_origin, entry.second_origin, second), entry.entry_origin, k == 1u);
+                dir = select(select(entry.multiple_dir, entry.second_dir, second), entry.entry_dir, k == 1u);
+                weight = select(select(entry.multiple_weight, entry.second_weight, second), entry.entry_weight, k == 1u);
+                skip = select(skip, entry.second_lens, second);
                 continue;
             }
             tests = tests + path.tests;
@@ -764,7 +780,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
                     }
                 }
             }
-            if (path.split_weight == 0.0 && path.entry_weight == 0.0 && path.multiple_weight == 0.0) {
+            if (path.split_weight == 0.0 && path.entry_weight == 0.0 && path.multiple_weight == 0.0 && path.second_weight == 0.0) {
                 break;
             }
             // First the light reflected inside the first lens (a zero weight adds nothing).

@@ -23,10 +23,11 @@ pub enum Preset {
     #[default]
     Balanced,
     /// As balanced with up to 8 events, the first lens's reflections traced (at its surface,
-    /// once inside and twice or more inside), 16 samples a pixel (against the converged exact
-    /// tracer 8 samples measured 0.0223 on the accuracy test's hemisphere, over the 0.02 budget;
-    /// 16 measure 0.0199; with lenses 24 pixels across, the light reflected twice inside
-    /// untraced measured 0.0259, traced 0.0198).
+    /// once inside and twice or more inside) and the light reflected back inside the second
+    /// lens, 16 samples a pixel (against the converged exact tracer 8 samples measured 0.0223 on
+    /// the accuracy test's hemisphere, over the 0.02 budget; 16 measure 0.0199; with lenses 24
+    /// pixels across, the light reflected twice inside untraced measured 0.0259, traced 0.0198,
+    /// and with the second lens's internal reflection traced too 0.0169).
     High,
     /// The CPU reference tracer: Fresnel branches to depth 256 (split while a path carries much
     /// light, chosen at random below), samples spent until the estimated error is at most
@@ -62,7 +63,7 @@ impl Preset {
             Preset::Balanced => q.with_spp(4).with_outline_samples(true),
             Preset::High => {
                 let mut q = q.with_max_events(8).with_spp(16);
-                q.traced_reflections = 3;
+                q.traced_reflections = 4;
                 q
             }
             Preset::Exact => q
@@ -122,11 +123,13 @@ pub struct Quality {
     /// traces the light reflected back inside at its exit, 2 also the reflection at its surface
     /// (about 4% each at normal incidence, much more near grazing), 3 also the light reflected
     /// inside it twice or more, from where it first leaves (near grazing entry most of what
-    /// entered: every inner wall meets the ray close to the critical angle). An untraced surface
-    /// reflection is taken to see the environment; an untraced internal one is lost, which
-    /// darkens the eye by a few percent against the exact tracer. At the lenses after the first,
-    /// the light reflected inside twice or more lands on that lens's own pigment plane. Needs
-    /// `fresnel`.
+    /// entered: every inner wall meets the ray close to the critical angle), 4 also the light
+    /// reflected back inside the second lens the ray enters. An untraced surface reflection is
+    /// taken to see the environment; an untraced internal one is lost, which darkens the eye by a
+    /// few percent against the exact tracer (most where each lens sees the eye curve: 0.013 of
+    /// luminance on average with 133 lenses on a hemisphere, at 3 against 4). At the lenses after
+    /// the first, the light reflected inside twice or more lands on that lens's own pigment
+    /// plane. Needs `fresnel`.
     ///
     /// Default value: `1`.
     pub traced_reflections: u32,
@@ -274,7 +277,7 @@ impl Stages {
             reflections: quality.fresnel && !(quality.shortcuts && black),
             neighbour_rhabdoms: quality.neighbour_rhabdoms,
             traced_reflections: if quality.fresnel {
-                quality.traced_reflections.min(3)
+                quality.traced_reflections.min(4)
             } else {
                 0
             },

@@ -1,0 +1,87 @@
+//! `high` where each lens sees the eye curve: 133 lenses on the hemisphere, head-on at 256 x 256
+//! (lenses about 24 pixels across), against the exact CPU tracer (needs a GPU adapter: llvmpipe
+//! does). There the light reflected back inside the second lens a ray enters matters: left out,
+//! it darkened the eye by 0.013 of luminance on average (mean |error| 0.0198, on the budget's
+//! edge); traced, the eye is within its budget and not darkened.
+
+use placement::procedural;
+use renderer::{luminance_error, CpuRenderer, Frame, LuminanceError, Optics, Preset, Quality};
+mod common;
+
+use common::{bake, gpu};
+use std::sync::OnceLock;
+
+const SIZE: u32 = 256;
+const LENSES: usize = 133;
+
+fn scene() -> &'static (placement::LensLayout, renderer::Camera) {
+    static SCENE: OnceLock<(placement::LensLayout, renderer::Camera)> = OnceLock::new();
+    SCENE.get_or_init(|| {
+        let layout = bake(&procedural::hemisphere(1.0, 48, 96), LENSES);
+        let camera = renderer::Camera::framing(&layout, renderer::Camera::DEFAULT_FOV);
+        (layout, camera)
+    })
+}
+
+fn exact() -> &'static Frame {
+    static EXACT: OnceLock<Frame> = OnceLock::new();
+    EXACT.get_or_init(|| {
+        let (layout, camera) = scene();
+        CpuRenderer::new(layout, &Optics::DEFAULT).render(
+            layout.origin(),
+            camera,
+            &Preset::Exact.quality(),
+            SIZE,
+            SIZE,
+        )
+    })
+}
+
+fn error(quality: &Quality) -> LuminanceError {
+    let (gpu, hashed) = gpu();
+    let (layout, camera) = scene();
+    let frame = hashed
+        .render(
+            gpu,
+            layout,
+            "hemisphere",
+            camera,
+            &Optics::DEFAULT,
+            quality,
+            SIZE,
+            SIZE,
+        )
+        .unwrap();
+    let e = luminance_error(&frame, exact(), Optics::DEFAULT.background);
+    eprintln!(
+        "traced reflections {}: mean |error| {:.4}, mean signed {:+.4}",
+        quality.traced_reflections, e.mean, e.signed
+    );
+    e
+}
+
+#[test]
+fn high_holds_its_budget_with_lenses_24_pixels_across_and_does_not_darken_the_eye() {
+    let high = Preset::High.quality();
+    let traced = error(&high);
+    assert!(
+        traced.mean <= 0.02,
+        "mean |error| {:.4} > 0.02",
+        traced.mean
+    );
+    assert!(
+        traced.signed.abs() <= 0.005,
+        "biased by {:+.4}",
+        traced.signed
+    );
+    let untraced = error(&Quality {
+        traced_reflections: 3,
+        ..high
+    });
+    assert!(
+        untraced.signed < traced.signed - 0.008,
+        "untraced, the second lens's internal reflection darkens the eye: {:+.4} against {:+.4}",
+        untraced.signed,
+        traced.signed
+    );
+}
