@@ -33,8 +33,9 @@
 //!   the landing point (so the layer curves with the eye) and shaded by that lens's rhabdom; where
 //!   no lens lies around the landing point it has left the eye and sees the environment. Fresnel
 //!   reflection at the lens surface shows the environment; the light reflected back inside at the
-//!   first lens's exit (and, in `high`, its surface reflection and the light reflected inside it
-//!   twice or more) is traced on as a second path ([`Quality::traced_reflections`]); past the
+//!   first lens's exit (and, in `high`, its surface reflection, the light reflected inside it
+//!   twice or more and the light reflected back inside the second lens) is traced on as a second
+//!   path ([`Quality::traced_reflections`]); past the
 //!   first lens the twice-reflected light lands on that lens's pigment plane. A secondary ray that
 //!   meets no lens but heads into the eye lands on the pigment. A ray that passes between the
 //!   spheres sees the pigment layer directly, which stops it: on a closed eye no lens of the far
