@@ -61,7 +61,7 @@ pub struct Progressive {
 impl Progressive {
     /// The preview's pixels are this fraction of the view's, per axis: at 1/3, the default eye in
     /// the default window previews at about 30 frames a second on llvmpipe (2 cores), where the
-    /// `balanced` full view takes about 0.8 s.
+    /// `balanced` full view takes about 1 s at one sample a pixel and 2–2.4 s whole.
     pub const PREVIEW_DIVISOR: u32 = 3;
     /// Seconds of drawing a frame may take: a preview is drawn instead of the full view where the
     /// full view would take longer, and each band of the still view is sized to it, or to the
