@@ -451,6 +451,14 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         if (REFLECTIONS && !trace_entry) {
             out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
         }
+        // Untraced, the light reflected back inside the first lens sees the environment too: it
+        // leaves through the lens's front, mostly back out of the eye. (Measured against tracing
+        // it, `balanced`'s error was the same within 0.001 with lenses 6, 12 and 24 pixels across,
+        // for half the cost of a sample; lost instead, the eye measured 0.03–0.05 too dark.)
+        let first_lens = camera && event == 0u;
+        if (REFLECTIONS && first_lens && !split) {
+            out.color = out.color + weight * passage.internal * environment(passage.internal_dir);
+        }
         if (split) {
             out.split_origin = passage.internal_origin;
             out.split_dir = passage.internal_dir;
@@ -476,12 +484,12 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // The light reflected inside twice or more leaves the lens sideways, mostly into the eye:
         // past the first lens it lands on that lens's own pigment plane (or, heading out, sees the
         // environment). (The light reflected once inside there heads back up the way it came,
-        // into lenses already crossed; past the second lens, or the first where four are not
-        // traced, it is dropped. Its fate depends on how the eye curves under a few lenses: sent
+        // into lenses already crossed; past the second lens, or past the first where four are
+        // not traced, it is dropped. Its fate depends on how the eye curves under a few lenses: sent
         // to the environment or landed on the lens's plane it measured 0.016 too bright with
         // 2,133 lenses on the hemisphere, dropped 0.013 too dark with 133, traced from the second
         // lens within 0.004 at both.)
-        if (FRESNEL && !split) {
+        if (FRESNEL && !first_lens) {
             let lens = lenses[hit.lens];
             let t_layer = plane_t(passage.multiple_origin, passage.multiple_dir, lens);
             var seen = globals.pigment;

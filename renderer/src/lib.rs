@@ -32,11 +32,11 @@
 //!   axis it has crossed into another ommatidium: it is followed onto the plane of the lens nearest
 //!   the landing point (so the layer curves with the eye) and shaded by that lens's rhabdom; where
 //!   no lens lies around the landing point it has left the eye and sees the environment. Fresnel
-//!   reflection at the lens surface shows the environment; the light reflected back inside at the
-//!   first lens's exit (and, in `high`, its surface reflection, the light reflected inside it
-//!   twice or more and the light reflected back inside the second lens) is traced on as a second
-//!   path ([`Quality::traced_reflections`]); past the
-//!   first lens the twice-reflected light lands on that lens's pigment plane. A secondary ray that
+//!   reflection at the lens surface, and in `balanced` the light reflected back inside at the
+//!   first lens's exit, show the environment; in `high` these, the light reflected inside the
+//!   first lens twice or more and the light reflected back inside the second lens are traced on
+//!   as second paths ([`Quality::traced_reflections`]); past the first lens the twice-reflected
+//!   light lands on that lens's pigment plane. A secondary ray that
 //!   meets no lens but heads into the eye lands on the pigment. A ray that passes between the
 //!   spheres sees the pigment layer directly, which stops it: on a closed eye no lens of the far
 //!   side shows through the gaps between the near lenses.

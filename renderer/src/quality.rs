@@ -17,7 +17,8 @@ pub enum Preset {
     /// First sphere only, its own rhabdom on its local pigment plane, no Fresnel, one sample.
     Fast,
     /// Neighbouring spheres up to 4 events, neighbouring rhabdoms, Fresnel with the first lens's
-    /// internal reflection traced; 4 samples in pixels on a lens outline, one elsewhere (one
+    /// reflections seeing the environment (tracing the internal one measured the same error for
+    /// twice the cost of a sample); 4 samples in pixels on a lens outline, one elsewhere (one
     /// sample a pixel measured 0.054 against the converged exact tracer with lenses 6 pixels
     /// across and 0.044 at 12, over the 0.04 budget; README, "The trade against lens size").
     #[default]
@@ -60,7 +61,11 @@ impl Preset {
                 q.traced_reflections = 0;
                 q
             }
-            Preset::Balanced => q.with_spp(4).with_outline_samples(true),
+            Preset::Balanced => {
+                let mut q = q.with_spp(4).with_outline_samples(true);
+                q.traced_reflections = 0;
+                q
+            }
             Preset::High => {
                 let mut q = q.with_max_events(8).with_spp(16);
                 q.traced_reflections = 4;
@@ -124,10 +129,12 @@ pub struct Quality {
     /// (about 4% each at normal incidence, much more near grazing), 3 also the light reflected
     /// inside it twice or more, from where it first leaves (near grazing entry most of what
     /// entered: every inner wall meets the ray close to the critical angle), 4 also the light
-    /// reflected back inside the second lens the ray enters. An untraced surface reflection is
-    /// taken to see the environment; an untraced internal one is lost, which darkens the eye by a
-    /// few percent against the exact tracer (most where each lens sees the eye curve: 0.013 of
-    /// luminance on average with 133 lenses on a hemisphere, at 3 against 4). At the lenses after
+    /// reflected back inside the second lens the ray enters. An untraced reflection at the first
+    /// lens (at its surface, or back inside it at its exit) is taken to see the environment
+    /// (for the internal one `balanced` measured the same error as tracing it, at half the cost
+    /// of a sample); one inside a later lens is lost, which darkens the eye by a few percent
+    /// against the exact tracer (most where each lens sees the eye curve: 0.013 of luminance on
+    /// average with 133 lenses on a hemisphere, at 3 against 4). At the lenses after
     /// the first, the light reflected inside twice or more lands on that lens's own pigment
     /// plane. Needs `fresnel`.
     ///
