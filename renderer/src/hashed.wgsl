@@ -574,12 +574,16 @@ fn facet_lens_color(origin: vec3<f32>, dir: vec3<f32>, t: f32, id: u32) -> vec3<
     var d = dir;
     var hit_t = t;
     var lens_id = id;
-    // Loops bounded by the pipeline constants, so that untraced reflections compile away.
-    for (var bounce = 0u; bounce <= min(TRACED_REFLECTIONS, 1u); bounce = bounce + 1u) {
+    // Loops bounded by the pipeline constants, so that untraced reflections compile away. With
+    // Fresnel the surface reflection is followed into the neighbouring facet lens it meets (the
+    // facets tile the eye, so an oblique view's reflections mostly meet one), whatever spheres'
+    // `traced_reflections` says.
+    let traced = select(0u, 1u, FRESNEL);
+    for (var bounce = 0u; bounce <= traced; bounce = bounce + 1u) {
         let seen = facet_lens_seen(o, d, hit_t, lens_id);
         color = color + weight * seen.color;
         let entry = o + d * hit_t;
-        if (REFLECTIONS && bounce < min(TRACED_REFLECTIONS, 1u)) {
+        if (REFLECTIONS && bounce < traced) {
             let next = facet_lens_hit(entry, seen.reflected_dir, lens_id, lens_id);
             if (next.lens != NO_LENS) {
                 weight = weight * seen.reflected;
