@@ -136,7 +136,8 @@ pub struct Quality {
     /// against the exact tracer (most where each lens sees the eye curve: 0.013 of luminance on
     /// average with 133 lenses on a hemisphere, at 3 against 4). At the lenses after
     /// the first, the light reflected inside twice or more lands on that lens's own pigment
-    /// plane. Needs `fresnel`.
+    /// plane. Needs `fresnel`. (Facet lenses follow their surface reflection into the
+    /// neighbouring facet lens whenever `fresnel` is on.)
     ///
     /// Default value: `1`.
     pub traced_reflections: u32,
