@@ -446,7 +446,8 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // three, also the light reflected inside it twice or more, from where it first leaves;
         // with four, also the light reflected back inside the second lens. Otherwise the surface
         // reflection is taken to see the environment and the internal one is lost.
-        let split = camera && event == 0u && TRACED_REFLECTIONS >= 1u;
+        let first_lens = camera && event == 0u;
+        let split = first_lens && TRACED_REFLECTIONS >= 1u;
         let trace_entry = split && TRACED_REFLECTIONS >= 2u;
         if (REFLECTIONS && !trace_entry) {
             out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
@@ -455,7 +456,6 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // leaves through the lens's front, mostly back out of the eye. (Measured against tracing
         // it, `balanced`'s error was the same within 0.001 with lenses 6, 12 and 24 pixels across,
         // for half the cost of a sample; lost instead, the eye measured 0.03–0.05 too dark.)
-        let first_lens = camera && event == 0u;
         if (REFLECTIONS && first_lens && !split) {
             out.color = out.color + weight * passage.internal * environment(passage.internal_dir);
         }

@@ -4,32 +4,31 @@
 //! it darkened the eye by 0.013 of luminance on average (mean |error| 0.0198, on the budget's
 //! edge); traced, the eye is within its budget and not darkened.
 
-use placement::procedural;
-use renderer::{luminance_error, CpuRenderer, Frame, LuminanceError, Optics, Preset, Quality};
+use renderer::{
+    luminance_error, standard_scenes, CpuRenderer, Frame, LuminanceError, Optics, Preset, Quality,
+    StandardScene,
+};
 mod common;
 
-use common::{bake, gpu};
+use common::gpu;
 use std::sync::OnceLock;
 
 const SIZE: u32 = 256;
 const LENSES: usize = 133;
 
-fn scene() -> &'static (placement::LensLayout, renderer::Camera) {
-    static SCENE: OnceLock<(placement::LensLayout, renderer::Camera)> = OnceLock::new();
-    SCENE.get_or_init(|| {
-        let layout = bake(&procedural::hemisphere(1.0, 48, 96), LENSES);
-        let camera = renderer::Camera::framing(&layout, renderer::Camera::DEFAULT_FOV);
-        (layout, camera)
-    })
+/// The standard head-on hemisphere with 133 lenses.
+fn scene() -> &'static StandardScene {
+    static SCENE: OnceLock<StandardScene> = OnceLock::new();
+    SCENE.get_or_init(|| standard_scenes(LENSES).unwrap().swap_remove(0))
 }
 
 fn exact() -> &'static Frame {
     static EXACT: OnceLock<Frame> = OnceLock::new();
     EXACT.get_or_init(|| {
-        let (layout, camera) = scene();
-        CpuRenderer::new(layout, &Optics::DEFAULT).render(
-            layout.origin(),
-            camera,
+        let s = scene();
+        CpuRenderer::new(&s.layout, &Optics::DEFAULT).render(
+            s.layout.origin(),
+            &s.camera,
             &Preset::Exact.quality(),
             SIZE,
             SIZE,
@@ -39,13 +38,13 @@ fn exact() -> &'static Frame {
 
 fn error(quality: &Quality) -> LuminanceError {
     let (gpu, hashed) = gpu();
-    let (layout, camera) = scene();
+    let s = scene();
     let frame = hashed
         .render(
             gpu,
-            layout,
-            "hemisphere",
-            camera,
+            &s.layout,
+            s.name,
+            &s.camera,
             &Optics::DEFAULT,
             quality,
             SIZE,
