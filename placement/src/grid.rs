@@ -141,6 +141,12 @@ impl PointGrid {
         })
     }
 
+    /// The slab of cells (one cell thick, across `x` and `y`) that `p` lies in: the cell order
+    /// runs through the slabs in ascending order, each slab's points together.
+    pub fn slab_of(&self, p: DVec3) -> i64 {
+        self.coords(p)[2]
+    }
+
     fn row_of(&self, p: DVec3) -> u64 {
         let c = self.coords(p);
         pack_row(c[1], c[2])

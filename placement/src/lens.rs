@@ -1,6 +1,6 @@
 //! Lenses: a centre on the surface, an outward optical axis, a radius and the local spacing.
 
-use crate::sites::Sites;
+use crate::sites::SiteCells;
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -50,18 +50,32 @@ pub fn build_lenses(
     radii: Option<&[Option<f64>]>,
     mode: RadiusMode,
 ) -> Vec<Lens> {
-    let spacing = surface.hex_spacing(points.len());
-    let search = 2.5 * spacing;
-    let sites = Sites::new(surface, points, search);
-    let extent = surface.diagonal().max(search);
+    lenses_of(
+        &SiteCells::new(surface, boundary, points),
+        points,
+        axes,
+        radii,
+        mode,
+    )
+}
+
+/// [`build_lenses`] from the sites' cells, found already.
+pub(crate) fn lenses_of(
+    cells: &SiteCells,
+    points: &[SurfacePoint],
+    axes: Option<&[Option<DVec3>]>,
+    radii: Option<&[Option<f64>]>,
+    mode: RadiusMode,
+) -> Vec<Lens> {
+    let (sites, spacing) = (&cells.sites, cells.spacing);
     (0..points.len())
         .into_par_iter()
         .map(|i| {
             let p = points[i];
             let normal = sites.normals[i];
             let axis = axes.and_then(|a| a[i]).unwrap_or(normal);
-            let cell = sites.cell(i, boundary, search);
-            let nearest = sites.nearest(i, extent);
+            let cell = &cells.cells[i];
+            let nearest = cells.nearest[i];
             let neighbour_distances: Vec<f64> = cell
                 .neighbours()
                 .map(|j| sites.positions[j as usize].distance(p.position))

@@ -2,7 +2,7 @@
 //!
 #![doc = include_str!("../METRICS.md")]
 
-use crate::sites::Sites;
+use crate::sites::SiteCells;
 use crate::surface::{BoundaryIndex, Surface, SurfacePoint};
 use crate::voronoi::EdgeSource;
 use rayon::prelude::*;
@@ -35,19 +35,15 @@ struct LensMeasure {
 }
 
 fn measure_each(
-    surface: &Surface,
     boundary: Option<&BoundaryIndex>,
-    points: &[SurfacePoint],
+    cells: &SiteCells,
 ) -> Vec<LensMeasure> {
-    let a = surface.hex_spacing(points.len());
-    let search = 2.5 * a;
-    let sites = Sites::new(surface, points, search);
-    let extent = surface.diagonal().max(search);
-    (0..points.len())
+    let (a, search, sites) = (cells.spacing, cells.search, &cells.sites);
+    (0..sites.positions.len())
         .into_par_iter()
         .map(|i| {
             let p = sites.positions[i];
-            let nearest = sites.nearest(i, extent).unwrap_or(0.0);
+            let nearest = cells.nearest[i].unwrap_or(0.0);
             let interior = boundary.is_none_or(|b| b.distance_within(p, 2.0 * a).is_none());
             if !interior {
                 return LensMeasure {
@@ -57,7 +53,7 @@ fn measure_each(
                     valence: 0,
                 };
             }
-            let cell = sites.cell(i, boundary, search);
+            let cell = &cells.cells[i];
             // By duality a site's Voronoi neighbours are its Delaunay neighbours: the cell names
             // them, so no triangulation is built (a test checks the two agree). The valence counts
             // the lens's neighbours, not where the surface ends: where a boundary edge within the
@@ -85,7 +81,16 @@ pub fn measure_packing(
     boundary: Option<&BoundaryIndex>,
     points: &[SurfacePoint],
 ) -> Packing {
-    let n = points.len();
+    packing_of(surface, boundary, &SiteCells::new(surface, boundary, points))
+}
+
+/// [`measure_packing`] from the sites' cells (clipped by `boundary`), found already.
+pub(crate) fn packing_of(
+    surface: &Surface,
+    boundary: Option<&BoundaryIndex>,
+    cells: &SiteCells,
+) -> Packing {
+    let n = cells.sites.positions.len();
     let a = surface.hex_spacing(n);
     if n < 2 {
         return Packing {
@@ -94,7 +99,7 @@ pub fn measure_packing(
             ..Packing::default()
         };
     }
-    let each = measure_each(surface, boundary, points);
+    let each = measure_each(boundary, cells);
     let nn: Vec<f64> = each.iter().map(|e| e.nearest).collect();
     let mean = nn.iter().sum::<f64>() / n as f64;
     let var = nn.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64;
@@ -127,7 +132,7 @@ pub fn lens_valences(
     boundary: Option<&BoundaryIndex>,
     points: &[SurfacePoint],
 ) -> Vec<Option<usize>> {
-    measure_each(surface, boundary, points)
+    measure_each(boundary, &SiteCells::new(surface, boundary, points))
         .into_iter()
         .map(|e| e.interior.then_some(e.valence))
         .collect()
@@ -219,7 +224,7 @@ mod tests {
         let a = surface.hex_spacing(points.len());
         let boundary = BoundaryIndex::new(&surface, 0.25 * a, 2.5 * a);
         let valences = lens_valences(&surface, Some(&boundary), &points);
-        let sites = Sites::new(&surface, &points, 2.5 * a);
+        let sites = crate::sites::Sites::new(&surface, &points, 2.5 * a);
         let mut interior = 0;
         for (i, v) in valences.iter().enumerate() {
             if let Some(v) = v {

@@ -57,6 +57,43 @@ impl Sites {
     }
 }
 
+/// What both the lens stage and the packing metrics read of each site of a final set: its nearest
+/// facing neighbour and its cell, found once for the two.
+pub(crate) struct SiteCells {
+    pub sites: Sites,
+    /// The lattice spacing of this many sites, and the cell search (2.5 spacings).
+    pub spacing: f64,
+    pub search: f64,
+    /// Distance to each site's nearest facing neighbour, if any.
+    pub nearest: Vec<Option<f64>>,
+    /// Each site's cell, clipped by `boundary`.
+    pub cells: Vec<TangentCell>,
+}
+
+impl SiteCells {
+    pub fn new(
+        surface: &Surface,
+        boundary: Option<&BoundaryIndex>,
+        points: &[SurfacePoint],
+    ) -> SiteCells {
+        let spacing = surface.hex_spacing(points.len());
+        let search = 2.5 * spacing;
+        let sites = Sites::new(surface, points, search);
+        let extent = surface.diagonal().max(search);
+        let (nearest, cells) = (0..points.len())
+            .into_par_iter()
+            .map(|i| (sites.nearest(i, extent), sites.cell(i, boundary, search)))
+            .unzip();
+        SiteCells {
+            sites,
+            spacing,
+            search,
+            nearest,
+            cells,
+        }
+    }
+}
+
 /// Verlet lists (the molecular-dynamics device): each site's neighbours within `search + skin` of
 /// where the sites stood when the lists were built. A pair of sites that have each moved at most
 /// `skin / 2` since, and are now within `search`, is in them; the few sites that moved farther

@@ -16,9 +16,10 @@ pub use report::{BakeReport, OuterSideReport};
 
 use crate::hash::LensHash;
 use crate::layout::{BakeParamsRaw, LayoutError, LayoutMesh, LensLayout, LensRaw, Method};
-use crate::lens::{build_lenses, Lens, RadiusMode};
+use crate::lens::{lenses_of, Lens, RadiusMode};
 use crate::mesh::Mesh;
-use crate::metrics::measure_packing;
+use crate::metrics::packing_of;
+use crate::sites::SiteCells;
 use crate::sample::{eliminate, grow_lattice, lloyd, read_lenses, relax_hex, spread, ImportedLens};
 use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfacePoint};
 use glam::DVec3;
@@ -451,9 +452,10 @@ fn bake_with(
         ));
     }
     progress(Progress::Stage("lenses"));
-    let lenses = build_lenses(
-        &surface,
-        boundary,
+    // The lenses' radii and spacings and the packing metrics read the same cells.
+    let cells = SiteCells::new(&surface, boundary, &points);
+    let lenses = lenses_of(
+        &cells,
         &points,
         axes.as_deref(),
         radii.as_deref(),
@@ -496,7 +498,8 @@ fn bake_with(
     lap("validate", &mut seconds);
 
     progress(Progress::Stage("measuring"));
-    let packing = measure_packing(&surface, boundary, &points);
+    let packing = packing_of(&surface, boundary, &cells);
+    drop(cells);
     lap("metrics", &mut seconds);
 
     let method = match options.placement {

@@ -25,12 +25,13 @@ pub fn grow_lattice(
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6865_785f_6772_6f77);
     let orientation = rng.random::<f64>() * std::f64::consts::FRAC_PI_3;
     let target = surface.hex_spacing(count);
-    // Boundary losses and defects make the first growth miss the count by a few percent; one
-    // rescaled regrowth gets within a fraction of a percent.
+    // Boundary losses and defects make the first growth miss the count by a few percent (8–10%
+    // over on the hemisphere); a rescaled regrowth gets within about a percent.
     let mut spacing = target;
     let mut points = grow(surface, closest, spacing, orientation, separation, seed);
-    for _ in 0..2 {
-        if points.len() == count || points.is_empty() {
+    for regrowth in 0..2 {
+        let off = points.len().abs_diff(count) as f64 / count as f64;
+        if points.is_empty() || off == 0.0 || (regrowth > 0 && off <= REGROWN_WITHIN) {
             break;
         }
         spacing *= (points.len() as f64 / count as f64).sqrt();
@@ -38,6 +39,12 @@ pub fn grow_lattice(
     }
     adjust_count(surface, points, count, target, &mut rng)
 }
+
+/// A regrowth that lands within this fraction of the count is kept (trimmed or filled in to the
+/// count): defects make the count of a lattice grown at nearby spacings scatter by about a
+/// percent, so another regrowth lands as often farther as nearer (at 100,000 lenses on the
+/// hemisphere the regrowths gave 100,159, then 99,858) and costs a third of the grow stage.
+const REGROWN_WITHIN: f64 = 0.005;
 
 /// Grows from the surface point nearest the centroid, then again from every place the growth did
 /// not reach (another connected component, or a region behind a narrow neck).
