@@ -34,10 +34,7 @@ struct LensMeasure {
     valence: usize,
 }
 
-fn measure_each(
-    boundary: Option<&BoundaryIndex>,
-    cells: &SiteCells,
-) -> Vec<LensMeasure> {
+fn measure_each(boundary: Option<&BoundaryIndex>, cells: &SiteCells) -> Vec<LensMeasure> {
     let (a, search, sites) = (cells.spacing, cells.search, &cells.sites);
     (0..sites.positions.len())
         .into_par_iter()
@@ -81,7 +78,11 @@ pub fn measure_packing(
     boundary: Option<&BoundaryIndex>,
     points: &[SurfacePoint],
 ) -> Packing {
-    packing_of(surface, boundary, &SiteCells::new(surface, boundary, points))
+    packing_of(
+        surface,
+        boundary,
+        &SiteCells::new(surface, boundary, points),
+    )
 }
 
 /// [`measure_packing`] from the sites' cells (clipped by `boundary`), found already.

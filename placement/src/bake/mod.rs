@@ -19,8 +19,8 @@ use crate::layout::{BakeParamsRaw, LayoutError, LayoutMesh, LensLayout, LensRaw,
 use crate::lens::{lenses_of, Lens, RadiusMode};
 use crate::mesh::Mesh;
 use crate::metrics::packing_of;
-use crate::sites::SiteCells;
 use crate::sample::{eliminate, grow_lattice, lloyd, read_lenses, relax_hex, spread, ImportedLens};
+use crate::sites::SiteCells;
 use crate::surface::{BoundaryIndex, ClosestPoint, Surface, SurfacePoint};
 use glam::DVec3;
 use rayon::prelude::*;
