@@ -201,7 +201,7 @@ mod tests {
         let mut ok = true;
         grid.for_each_facing(sites, p, normal, search, |j, d| {
             if j as usize != i && d > 0.0 {
-                let q = to_tangent(sites[j as usize] - p, t1, t2);
+                let q = to_tangent(sites[j as usize] - p, sites[j as usize].distance(p), t1, t2);
                 ok &= triangulation.insert(Point2::new(q.x, q.y)).is_ok();
             }
         });

@@ -144,12 +144,12 @@ pub(crate) fn tangent_basis(n: DVec3) -> (DVec3, DVec3) {
     (t1, n.cross(t1))
 }
 
-/// Maps `d` (an offset from the site) into the tangent plane, keeping its 3D length.
-pub(crate) fn to_tangent(d: DVec3, t1: DVec3, t2: DVec3) -> DVec2 {
+/// Maps `d` (an offset from the site, `length` long) into the tangent plane, keeping its 3D length.
+pub(crate) fn to_tangent(d: DVec3, length: f64, t1: DVec3, t2: DVec3) -> DVec2 {
     let flat = DVec2::new(d.dot(t1), d.dot(t2));
     let len = flat.length();
     if len > 0.0 {
-        flat * (d.length() / len)
+        flat * (length / len)
     } else {
         flat
     }
@@ -170,10 +170,10 @@ pub(crate) fn tangent_cell(
     let (t1, t2) = tangent_basis(normal);
     let mut radius = search;
     loop {
-        let mut neighbours: Vec<(f64, u32, DVec2)> = Vec::new();
+        let mut neighbours: Vec<(f64, u32, DVec2)> = Vec::with_capacity(32);
         near.each_facing(sites, i, normal, radius, &mut |j, d| {
             if j != i && d > 0.0 {
-                neighbours.push((d, j, to_tangent(sites[j as usize] - p, t1, t2)));
+                neighbours.push((d, j, to_tangent(sites[j as usize] - p, d, t1, t2)));
             }
         });
         neighbours.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -188,13 +188,21 @@ pub(crate) fn tangent_cell(
         let mut edges = Vec::with_capacity(16);
         edges.extend([EdgeSource::Open; 4]);
         let mut scratch = (Vec::with_capacity(16), Vec::with_capacity(16));
+        // The farthest vertex's distance, found again only when a clip changed the cell (the
+        // root of the largest square is the largest root: the same value, one root).
+        let reach_of = |v: &[DVec2]| {
+            v.iter()
+                .map(|v| v.length_squared())
+                .fold(0.0, f64::max)
+                .sqrt()
+        };
+        let mut reach = reach_of(&vertices);
         for &(d, j, q) in &neighbours {
             // A bisector farther than the farthest vertex cannot cut the cell.
-            let reach = vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
             if 0.5 * d > reach {
                 break;
             }
-            clip(
+            let cut = clip(
                 &mut vertices,
                 &mut edges,
                 &mut scratch,
@@ -202,6 +210,9 @@ pub(crate) fn tangent_cell(
                 0.5 * q.length_squared(),
                 EdgeSource::Site(j),
             );
+            if cut {
+                reach = reach_of(&vertices);
+            }
         }
         if let Some(boundary) = boundary {
             for [a, b, inner] in boundary.edges_near(p, radius) {
@@ -245,7 +256,8 @@ pub(crate) fn tangent_cell(
 }
 
 /// Clips a convex polygon to the half-plane `dot(n, x) <= offset`; the new edge gets `source`.
-/// `scratch` holds the output buffers between calls, so clipping does not allocate.
+/// `scratch` holds the output buffers between calls, so clipping does not allocate. Returns
+/// whether the half-plane cut anything off.
 fn clip(
     vertices: &mut Vec<DVec2>,
     edges: &mut Vec<EdgeSource>,
@@ -253,11 +265,11 @@ fn clip(
     n: DVec2,
     offset: f64,
     source: EdgeSource,
-) {
+) -> bool {
     let count = vertices.len();
     let side = |k: usize| n.dot(vertices[k]) - offset;
     if (0..count).all(|k| side(k) <= 0.0) {
-        return;
+        return false;
     }
     let (out_v, out_e) = scratch;
     out_v.clear();
@@ -278,6 +290,7 @@ fn clip(
     }
     std::mem::swap(vertices, out_v);
     std::mem::swap(edges, out_e);
+    true
 }
 
 #[cfg(test)]

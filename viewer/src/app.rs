@@ -444,6 +444,7 @@ impl App {
             _ => "none",
         };
         let settled = self.eye.settled(renderers);
+        let refining = self.eye.refining(renderers);
         let mut fresh = false;
         match refreshed {
             Some(Ok(Refreshed::Drawn(drawing))) => {
@@ -463,7 +464,7 @@ impl App {
         }
         // What changes every frame while the view moves (the frame rate, the camera's numbers,
         // the render command) reaches the panel when the clock says.
-        if let Some(numbers) = self.clock.eye_done(settled) {
+        if let Some(numbers) = self.clock.eye_done(settled, refining) {
             self.readout.fps = numbers.fps;
             self.readout.frame_ms = numbers.frame_ms;
             if std::mem::take(&mut self.camera_text_due) {

@@ -99,6 +99,8 @@ pub struct Eye {
     drawn: Option<EyeKey>,
     /// Whether the last drawing's pupil is still to be read.
     pupil_due: bool,
+    /// Whether the view had changed at the last [`Eye::refresh`].
+    moved: bool,
     /// The last drawing.
     pub frame: Option<Frame>,
 }
@@ -113,6 +115,7 @@ impl Eye {
             generation: 0,
             drawn: None,
             pupil_due: false,
+            moved: false,
             frame: None,
         }
     }
@@ -192,6 +195,12 @@ impl Eye {
             Some(_) => !self.pupil_due,
             None => false,
         }
+    }
+
+    /// Whether the current view is still being drawn, the view unchanged since the last
+    /// refresh: refining toward the preset's image, or reading its pupil.
+    pub fn refining(&self, renderers: &Renderers) -> bool {
+        !self.moved && !self.settled(renderers)
     }
 
     /// Whether `key` is drawn straight into the window (else read back).
@@ -281,6 +290,7 @@ impl Eye {
             layout: self.generation,
         };
         let moved = self.drawn.as_ref() != Some(&key);
+        self.moved = moved;
         if Self::progressive(&key) {
             self.drawn = Some(key);
             let p = &mut renderers.progressive;

@@ -44,16 +44,19 @@ impl FrameClock {
         self.frame_ms = ms;
     }
 
-    /// The eye's part of a frame is done (`settled`: the view is drawn whole): the frame rate moves
-    /// on, and the panel's numbers come back when they are due.
-    pub fn eye_done(&mut self, settled: bool) -> Option<PanelNumbers> {
+    /// The eye's part of a frame is done (`settled`: the view is drawn whole; `refining`: a still
+    /// view is drawn on): the frame rate moves on, and the panel's numbers come back when they are
+    /// due. While a still view refines they wait for it to settle: drawing the panels again
+    /// costs a software driver about 60 ms in a 1600×1000 window, which every fourth band paid
+    /// (the finished `balanced` view came 0.8 s later for it).
+    pub fn eye_done(&mut self, settled: bool, refining: bool) -> Option<PanelNumbers> {
         let now = Instant::now();
         let dt = now.duration_since(self.drawn).as_secs_f64().max(1e-6);
         self.drawn = now;
         self.fps = 0.9 * self.fps + 0.1 / dt;
         let just_settled = settled && !self.was_settled;
         self.was_settled = settled;
-        let due = now.duration_since(self.panel_at).as_secs_f64() >= PANEL_REFRESH;
+        let due = !refining && now.duration_since(self.panel_at).as_secs_f64() >= PANEL_REFRESH;
         (just_settled || due).then(|| {
             self.panel_at = now;
             PanelNumbers {

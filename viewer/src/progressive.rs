@@ -63,12 +63,18 @@ impl Progressive {
     /// the default window previews at about 30 frames a second on llvmpipe (2 cores), where the
     /// `balanced` full view takes about 1 s at one sample a pixel and 2–2.4 s whole.
     pub const PREVIEW_DIVISOR: u32 = 3;
-    /// Seconds of drawing a frame may take: a preview is drawn instead of the full view where the
-    /// full view would take longer, and each band of the still view is sized to it, or to the
-    /// rest of the window's frame where that takes longer (a large window on a software driver
-    /// spends 0.1 s a frame on its panels and presenting): the refinement gets at least half of
-    /// each frame.
+    /// Seconds of drawing a frame may take while the view moves: a preview is drawn instead of
+    /// the full view where the full view would take longer.
     pub const FRAME_BUDGET: f64 = 0.05;
+    /// Seconds of drawing a band of the still view may take, or the rest of the window's frame
+    /// where that takes longer: the refinement gets at least half of each frame. Each frame costs
+    /// a software driver 10 ms or more besides the eye (the eye put into the window, presenting),
+    /// so the larger the band the less of the refinement that is. In alternating runs of the
+    /// default eye on llvmpipe, bands of 0.05 s, 0.1 s and 0.2 s finished the `balanced` view in
+    /// 5.4–7.1 s (panels drawn every fourth band then), 4.0–5.3 s and 3.1–3.8 s of a slow hour;
+    /// the longest frame after the stop was 0.29–0.40 s in each (the preview frames queued before
+    /// it), so a band of 0.2 s does not make the window answer later than it did.
+    pub const STILL_BUDGET: f64 = 0.2;
 
     /// Three renderers over the shaders `hashed` holds.
     pub fn new(hashed: &Arc<HashedRenderer>) -> Progressive {
@@ -209,7 +215,7 @@ impl Progressive {
             eye.set_sample_pass(gpu, pass)?;
         }
         let pace = &mut self.pace[which.pace()];
-        let budget = Self::FRAME_BUDGET.max(self.rest_seconds);
+        let budget = Self::STILL_BUDGET.max(self.rest_seconds);
         let to = from + pace.rows(from, view.height, budget);
         let start = std::time::Instant::now();
         let mut encoder = gpu.device.create_command_encoder(&Default::default());

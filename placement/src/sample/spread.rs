@@ -11,6 +11,7 @@ use crate::grid::PointGrid;
 use crate::surface::{ClosestPoint, Surface, SurfacePoint};
 use glam::DVec3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Each point of a too-close pair moves this fraction of the overlap. A half would exactly resolve
 /// an isolated pair, but in a crowded set the pushes of several neighbours partly cancel, and at
@@ -80,15 +81,16 @@ pub fn spread(
             sites[i as usize] = q.position;
             normals[i as usize] = surface.normal_at(q.face as usize, q.bary);
         }
-        // Next round: the pushed points and every point now too close to one.
-        let mut next = vec![false; points.len()];
+        // Next round: the pushed points and every point now too close to one (marked in
+        // parallel: a mark is the same whichever thread sets it).
+        let next: Vec<AtomicBool> = (0..points.len()).map(|_| AtomicBool::new(false)).collect();
         let near = Near::new(grid, &sites, &normals, target, slack);
-        for &(i, _) in &moved {
-            next[i as usize] = true;
-            near.each(i, |j, _| next[j as usize] = true);
-        }
+        moved.par_iter().for_each(|&(i, _)| {
+            next[i as usize].store(true, Ordering::Relaxed);
+            near.each(i, |j, _| next[j as usize].store(true, Ordering::Relaxed));
+        });
         active = (0..points.len() as u32)
-            .filter(|&i| next[i as usize])
+            .filter(|&i| next[i as usize].load(Ordering::Relaxed))
             .collect();
     }
     points
