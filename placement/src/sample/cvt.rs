@@ -114,7 +114,7 @@ impl Domain<'_> {
     /// The cells of `points`, their neighbours read from `lists` (rebuilt first where the sites
     /// have moved too far from where they were built, or there are none yet).
     fn evaluate(&self, points: &[SurfacePoint], lists: &mut Option<NeighbourLists>) -> Evaluation {
-        let positions: Vec<DVec3> = points.iter().map(|p| p.position).collect();
+        let positions: Vec<DVec3> = points.par_iter().map(|p| p.position).collect();
         let normals = self.surface.normals_at(points);
         let search = self.search();
         let movers = match lists.as_ref().and_then(|l| l.movers(&positions)) {
@@ -256,11 +256,11 @@ pub(crate) fn minimise(
             (next, e)
         });
         let s: Vec<DVec3> = next
-            .iter()
+            .par_iter()
             .zip(&points)
             .map(|(q, p)| q.position - p.position)
             .collect();
-        let y: Vec<DVec3> = e.gradient.iter().zip(g).map(|(a, b)| *a - *b).collect();
+        let y: Vec<DVec3> = e.gradient.par_iter().zip(g).map(|(a, b)| *a - *b).collect();
         let sy = dot(&s, &y);
         // Only a pair with positive curvature keeps the inverse-Hessian estimate positive definite.
         if sy > 1e-300 {
@@ -292,10 +292,14 @@ fn direction(
         alphas.push(alpha);
     }
     let (s, y, _) = history.back().expect("called with a history");
-    let dy: Vec<DVec3> = y.iter().zip(inverse_mass).map(|(v, h)| *v * *h).collect();
+    let dy: Vec<DVec3> = y
+        .par_iter()
+        .zip(inverse_mass)
+        .map(|(v, h)| *v * *h)
+        .collect();
     let gamma = dot(s, y) / dot(y, &dy).max(1e-300);
     let mut r: Vec<DVec3> = q
-        .iter()
+        .par_iter()
         .zip(inverse_mass)
         .map(|(v, h)| *v * (gamma * h))
         .collect();
@@ -304,13 +308,13 @@ fn direction(
         axpy(&mut r, alpha - beta, s);
     }
     // Sites with an open cell stay where they are.
-    for (v, h) in r.iter_mut().zip(inverse_mass) {
+    r.par_iter_mut().zip(inverse_mass).for_each(|(v, h)| {
         if *h == 0.0 {
             *v = DVec3::ZERO;
         } else {
             *v = -*v;
         }
-    }
+    });
     r
 }
 
@@ -318,10 +322,10 @@ fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
     a.iter().zip(b).map(|(u, v)| u.dot(*v)).sum()
 }
 
+/// In parallel: each element on its own, the same on any thread count. (The dot products stay
+/// serial, their sums in one order.)
 fn axpy(y: &mut [DVec3], alpha: f64, x: &[DVec3]) {
-    for (v, u) in y.iter_mut().zip(x) {
-        *v += *u * alpha;
-    }
+    y.par_iter_mut().zip(x).for_each(|(v, u)| *v += *u * alpha);
 }
 
 #[cfg(test)]

@@ -21,6 +21,7 @@ pub use sample::SurfacePoint;
 
 use crate::mesh::{Mesh, MeshError, Units};
 use glam::DVec3;
+use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// Options for building a [`Surface`].
@@ -126,7 +127,7 @@ impl Surface {
     /// The smooth normal at each point.
     pub fn normals_at(&self, points: &[SurfacePoint]) -> Vec<DVec3> {
         points
-            .iter()
+            .par_iter()
             .map(|p| self.normal_at(p.face as usize, p.bary))
             .collect()
     }
