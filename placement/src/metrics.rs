@@ -34,8 +34,8 @@ struct LensMeasure {
     valence: usize,
 }
 
-fn measure_each(boundary: Option<&BoundaryIndex>, cells: &SiteCells) -> Vec<LensMeasure> {
-    let (a, search, sites) = (cells.spacing, cells.search, &cells.sites);
+fn measure_each(cells: &SiteCells) -> Vec<LensMeasure> {
+    let (a, search, sites, boundary) = (cells.spacing, cells.search, &cells.sites, cells.boundary);
     (0..sites.positions.len())
         .into_par_iter()
         .map(|i| {
@@ -78,21 +78,13 @@ pub fn measure_packing(
     boundary: Option<&BoundaryIndex>,
     points: &[SurfacePoint],
 ) -> Packing {
-    packing_of(
-        surface,
-        boundary,
-        &SiteCells::new(surface, boundary, points),
-    )
+    packing_of(&SiteCells::new(surface, boundary, points))
 }
 
-/// [`measure_packing`] from the sites' cells (clipped by `boundary`), found already.
-pub(crate) fn packing_of(
-    surface: &Surface,
-    boundary: Option<&BoundaryIndex>,
-    cells: &SiteCells,
-) -> Packing {
+/// [`measure_packing`] from the sites' cells, found already.
+pub(crate) fn packing_of(cells: &SiteCells) -> Packing {
     let n = cells.sites.positions.len();
-    let a = surface.hex_spacing(n);
+    let a = cells.spacing;
     if n < 2 {
         return Packing {
             lenses: n,
@@ -100,7 +92,7 @@ pub(crate) fn packing_of(
             ..Packing::default()
         };
     }
-    let each = measure_each(boundary, cells);
+    let each = measure_each(cells);
     let nn: Vec<f64> = each.iter().map(|e| e.nearest).collect();
     let mean = nn.iter().sum::<f64>() / n as f64;
     let var = nn.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64;
@@ -133,7 +125,7 @@ pub fn lens_valences(
     boundary: Option<&BoundaryIndex>,
     points: &[SurfacePoint],
 ) -> Vec<Option<usize>> {
-    measure_each(boundary, &SiteCells::new(surface, boundary, points))
+    measure_each(&SiteCells::new(surface, boundary, points))
         .into_iter()
         .map(|e| e.interior.then_some(e.valence))
         .collect()

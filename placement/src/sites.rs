@@ -59,8 +59,10 @@ impl Sites {
 
 /// What both the lens stage and the packing metrics read of each site of a final set: its nearest
 /// facing neighbour and its cell, found once for the two.
-pub(crate) struct SiteCells {
+pub(crate) struct SiteCells<'a> {
     pub sites: Sites,
+    /// The boundary that clipped the cells.
+    pub boundary: Option<&'a BoundaryIndex>,
     /// The lattice spacing of this many sites, and the cell search (2.5 spacings).
     pub spacing: f64,
     pub search: f64,
@@ -70,12 +72,12 @@ pub(crate) struct SiteCells {
     pub cells: Vec<TangentCell>,
 }
 
-impl SiteCells {
+impl<'a> SiteCells<'a> {
     pub fn new(
         surface: &Surface,
-        boundary: Option<&BoundaryIndex>,
+        boundary: Option<&'a BoundaryIndex>,
         points: &[SurfacePoint],
-    ) -> SiteCells {
+    ) -> SiteCells<'a> {
         let spacing = surface.hex_spacing(points.len());
         let search = 2.5 * spacing;
         let sites = Sites::new(surface, points, search);
@@ -86,6 +88,7 @@ impl SiteCells {
             .unzip();
         SiteCells {
             sites,
+            boundary,
             spacing,
             search,
             nearest,

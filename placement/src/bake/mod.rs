@@ -498,7 +498,7 @@ fn bake_with(
     lap("validate", &mut seconds);
 
     progress(Progress::Stage("measuring"));
-    let packing = packing_of(&surface, boundary, &cells);
+    let packing = packing_of(&cells);
     drop(cells);
     lap("metrics", &mut seconds);
 

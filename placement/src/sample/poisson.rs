@@ -435,8 +435,9 @@ mod tests {
             measure_packing(&surface, Some(&rim), &one),
             measure_packing(&surface, Some(&rim), &tiled),
         );
-        // Without the ghosts, each side of a border keeps its own candidates near it: close pairs
-        // across the border (rho 0.65 against 0.70 without them) and uneven spacing (nn_cv 0.085 against 0.074).
+        // Without the ghosts each side of a border keeps its own candidates near it: close pairs
+        // across the border and uneven spacing (with none, rho 0.65 against 0.70 and nn_cv 0.085
+        // against 0.074).
         assert!(b.rho > 0.95 * a.rho, "rho {} against {}", b.rho, a.rho);
         assert!(
             b.nn_cv < 1.05 * a.nn_cv,
