@@ -75,7 +75,7 @@ fn grow(
     };
     for start in seeds {
         let n0 = surface.normal_at(start.face as usize, start.bary);
-        if lattice.any_within(start.position, n0, 1.5 * spacing) {
+        if lattice.any_within(start.position, n0, 0.0, 1.5 * spacing) {
             continue;
         }
         let t = n0.any_orthonormal_vector();
@@ -102,16 +102,17 @@ impl Lattice {
         (p / self.cell).floor().as_i64vec3()
     }
 
-    /// Whether a point facing the same way as `normal` lies within `radius` of `p`. Only the cells
-    /// the ball touches are looked up: for the growth check (0.75 spacings) at most 8, not 27.
-    fn any_within(&self, p: DVec3, normal: DVec3, radius: f64) -> bool {
+    /// Whether a point whose normal makes more than `facing` (a cosine) with `normal` lies within
+    /// `radius` of `p`. Only the cells the ball touches are looked up: for the growth check
+    /// (0.75 spacings) at most 8, not 27.
+    fn any_within(&self, p: DVec3, normal: DVec3, facing: f64, radius: f64) -> bool {
         let (lo, hi) = (self.cell(p - radius), self.cell(p + radius));
         (lo.x..=hi.x).any(|x| {
             (lo.y..=hi.y).any(|y| {
                 (lo.z..=hi.z).any(|z| {
                     self.cells.get(&cell_key(x, y, z)).is_some_and(|list| {
                         list.iter().any(|&j| {
-                            self.normals[j as usize].dot(normal) > 0.0
+                            self.normals[j as usize].dot(normal) > facing
                                 && self.points[j as usize].position.distance(p) < radius
                         })
                     })
@@ -164,15 +165,24 @@ impl Lattice {
         let n = self.normals[i as usize];
         let d = self.directions[i as usize];
         let e = n.cross(d);
+        // Most of the six aims land on a point grown already, where the rows line up; such a
+        // point, within `occupied` of the aim and facing its way, rejects the aim before its
+        // closest-point query (most of the growth's cost). The projection moves an aim at most
+        // OFF_SURFACE spacings (or is refused), so it would land within the separation of that
+        // point and be rejected there too.
+        let occupied = (separation - OFF_SURFACE * spacing).min(PRE_REJECT_REACH * spacing);
         for k in 0..6 {
             let angle = k as f64 * std::f64::consts::FRAC_PI_3;
             let aim = p.position + (d * angle.cos() + e * angle.sin()) * spacing;
+            if occupied > 0.0 && self.any_within(aim, n, PRE_REJECT_FACING, occupied) {
+                continue;
+            }
             let q = closest.query_near(surface, aim, p.face, OFF_SURFACE * spacing);
             if q.position.distance(aim) > OFF_SURFACE * spacing {
                 continue;
             }
             let nq = surface.normal_at(q.face as usize, q.bary);
-            if self.any_within(q.position, nq, separation) {
+            if self.any_within(q.position, nq, 0.0, separation) {
                 continue;
             }
             // Parallel transport to first order: the row direction, re-flattened into the new tangent plane.
@@ -181,6 +191,17 @@ impl Lattice {
         }
     }
 }
+
+/// The early rejection reaches this fraction of the spacing from an aim (an aim that lands on a
+/// grown point lands within a few hundredths of it), and trusts a point whose normal lies within
+/// 8° of the proposing point's (cosine 0.99) to face the aim's projection too, as the full check
+/// asks. With these the growth is the one it was without the early rejection, point for point:
+/// the layouts of the bundled meshes and of the NeuroMechFly µCT meshes (`Head.stl`, `LEye.stl`,
+/// `REye.stl` at 750, 3,000 and 10,000 lenses) came out byte-identical, where a reach of 0.45 and
+/// a cosine of 0.9 changed two of them (the whole head's folds), and the grow stage at 100,000
+/// lenses took 0.76–1.03 s instead of 1.81–1.94 s.
+const PRE_REJECT_REACH: f64 = 0.25;
+const PRE_REJECT_FACING: f64 = 0.99;
 
 fn cell_key(x: i64, y: i64, z: i64) -> u64 {
     let f = |v: i64| (v as u64) & 0x1f_ffff;
