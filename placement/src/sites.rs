@@ -100,10 +100,12 @@ impl<'a> SiteCells<'a> {
 /// Verlet lists (the molecular-dynamics device): each site's neighbours within `search + skin` of
 /// where the sites stood when the lists were built. A pair of sites that have each moved at most
 /// `skin / 2` since, and are now within `search`, is in them; the few sites that moved farther
-/// (a relaxation's steps are a fraction of a spacing, but not for every site) are found through a
-/// small grid of their own, so the lists last many steps instead of one.
+/// (a relaxation's steps are a fraction of a spacing, but not for every site) find their
+/// neighbours in the grid the lists were built from, so the lists last many steps instead of one.
 pub(crate) struct NeighbourLists {
     built_at: Vec<DVec3>,
+    /// The grid over `built_at` (cells of `search + skin`).
+    grid: PointGrid,
     offsets: Vec<u32>,
     ids: Vec<u32>,
     search: f64,
@@ -113,31 +115,44 @@ pub(crate) struct NeighbourLists {
 /// The share of sites that may have moved more than half the skin before the lists are rebuilt.
 const MAX_MOVERS: f64 = 0.02;
 
+/// Sites whose lists are gathered together: each chunk's lists are two vectors, not one a site.
+const LIST_CHUNK: usize = 4096;
+
 impl NeighbourLists {
     pub fn new(positions: &[DVec3], search: f64, skin: f64) -> NeighbourLists {
         let reach = search + skin;
         let grid = PointGrid::new(positions, reach);
-        let lists: Vec<Vec<u32>> = (0..positions.len())
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..positions.len())
             .into_par_iter()
-            .map(|i| {
-                let mut list = Vec::with_capacity(24);
-                grid.for_each_within(positions, positions[i], reach, |j, _| {
-                    if j as usize != i {
-                        list.push(j);
-                    }
-                });
-                list
+            .step_by(LIST_CHUNK)
+            .map(|start| {
+                let end = (start + LIST_CHUNK).min(positions.len());
+                let mut lengths = Vec::with_capacity(end - start);
+                let mut ids = Vec::with_capacity(24 * (end - start));
+                for i in start..end {
+                    let before = ids.len();
+                    grid.for_each_within(positions, positions[i], reach, |j, _| {
+                        if j as usize != i {
+                            ids.push(j);
+                        }
+                    });
+                    lengths.push((ids.len() - before) as u32);
+                }
+                (lengths, ids)
             })
             .collect();
         let mut offsets = Vec::with_capacity(positions.len() + 1);
         offsets.push(0);
-        let mut ids = Vec::with_capacity(lists.iter().map(Vec::len).sum());
-        for list in lists {
-            ids.extend(list);
-            offsets.push(ids.len() as u32);
+        let mut ids = Vec::with_capacity(chunks.iter().map(|c| c.1.len()).sum());
+        for (lengths, chunk) in chunks {
+            for l in lengths {
+                offsets.push(offsets.last().expect("starts with 0") + l);
+            }
+            ids.extend(chunk);
         }
         NeighbourLists {
             built_at: positions.to_vec(),
+            grid,
             offsets,
             ids,
             search,
@@ -158,18 +173,29 @@ impl NeighbourLists {
             .collect();
         (movers.len() as f64 <= MAX_MOVERS * positions.len() as f64).then_some(movers)
     }
+
+    /// Calls `f(j)` for every site `j` (the movers among them too) that might lie within
+    /// `radius` (at most the search radius) of `p`, where every site but the movers has moved at
+    /// most half the skin since the lists were built.
+    fn for_each_candidate(&self, p: DVec3, radius: f64, f: impl FnMut(u32)) {
+        self.grid.for_each_candidate(p, radius + 0.5 * self.skin, f);
+    }
 }
 
-/// Neighbour queries on moved sites: from [`NeighbourLists`] and the movers' grid within the
-/// lists' search radius, and beyond it or from a mover from a grid of all the sites, built the
-/// first time one asks.
+/// Neighbour queries on moved sites, within the lists' search radius: a site that has not moved
+/// far reads its list and the movers that found it; a mover asks the lists' grid and the
+/// movers' own. Beyond that radius, a grid of all the sites, built the first time one asks.
 pub(crate) struct Listed<'a> {
     lists: &'a NeighbourLists,
     normals: &'a [DVec3],
     movers: Vec<u32>,
     is_mover: Vec<bool>,
-    mover_positions: Vec<DVec3>,
+    /// A grid of the movers (indices into `movers`).
     mover_grid: PointGrid,
+    /// The movers within the search radius of each site that is not one, as offsets into
+    /// `nearby_movers` (empty where there are no movers).
+    mover_offsets: Vec<u32>,
+    nearby_movers: Vec<u32>,
     grid: OnceLock<PointGrid>,
 }
 
@@ -186,15 +212,43 @@ impl<'a> Listed<'a> {
             is_mover[m as usize] = true;
         }
         let mover_positions: Vec<DVec3> = movers.iter().map(|&m| positions[m as usize]).collect();
-        let mover_normals = movers.iter().map(|&m| normals[m as usize]).collect();
-        let mover_grid = PointGrid::new(&mover_positions, lists.search).with_normals(mover_normals);
+        let mover_grid = PointGrid::new(&mover_positions, lists.search);
+        // Each mover finds the sites within the search radius of it (the relation is
+        // symmetric), so that those sites need not search the movers' grid themselves.
+        let (mut mover_offsets, mut nearby_movers) = (Vec::new(), Vec::new());
+        if !movers.is_empty() {
+            let r2 = lists.search * lists.search;
+            let mut pairs: Vec<(u32, u32)> = movers
+                .par_iter()
+                .flat_map_iter(|&m| {
+                    let p = positions[m as usize];
+                    let mut near = Vec::new();
+                    lists.for_each_candidate(p, lists.search, |i| {
+                        if !is_mover[i as usize] && positions[i as usize].distance_squared(p) < r2 {
+                            near.push((i, m));
+                        }
+                    });
+                    near
+                })
+                .collect();
+            pairs.par_sort_unstable();
+            mover_offsets = vec![0u32; positions.len() + 1];
+            for &(i, _) in &pairs {
+                mover_offsets[i as usize + 1] += 1;
+            }
+            for k in 1..mover_offsets.len() {
+                mover_offsets[k] += mover_offsets[k - 1];
+            }
+            nearby_movers = pairs.into_iter().map(|(_, m)| m).collect();
+        }
         Listed {
             lists,
             normals,
             movers,
             is_mover,
-            mover_positions,
             mover_grid,
+            mover_offsets,
+            nearby_movers,
             grid: OnceLock::new(),
         }
     }
@@ -209,29 +263,38 @@ impl Neighbours for Listed<'_> {
         radius: f64,
         f: &mut dyn FnMut(u32, f64),
     ) {
-        if radius > self.lists.search || self.is_mover[i as usize] {
+        if radius > self.lists.search {
             let grid = self.grid.get_or_init(|| {
                 PointGrid::new(sites, self.lists.search).with_normals(self.normals.to_vec())
             });
             return grid.each_facing(sites, i, normal, radius, f);
         }
         let p = sites[i as usize];
-        let (s, e) = (
-            self.lists.offsets[i as usize] as usize,
-            self.lists.offsets[i as usize + 1] as usize,
-        );
-        for &j in &self.lists.ids[s..e] {
+        let mut near = |j: u32, mover: bool| {
             let d2 = sites[j as usize].distance_squared(p);
-            if !self.is_mover[j as usize]
+            if self.is_mover[j as usize] == mover
                 && d2 < radius * radius
                 && self.normals[j as usize].dot(normal) > 0.0
             {
                 f(j, d2.sqrt());
             }
+        };
+        if self.is_mover[i as usize] {
+            self.lists.for_each_candidate(p, radius, |j| near(j, false));
+            self.mover_grid
+                .for_each_candidate(p, radius, |k| near(self.movers[k as usize], true));
+        } else {
+            let (s, e) = (
+                self.lists.offsets[i as usize] as usize,
+                self.lists.offsets[i as usize + 1] as usize,
+            );
+            self.lists.ids[s..e].iter().for_each(|&j| near(j, false));
+            if let Some(&s) = self.mover_offsets.get(i as usize) {
+                let e = self.mover_offsets[i as usize + 1];
+                self.nearby_movers[s as usize..e as usize]
+                    .iter()
+                    .for_each(|&m| near(m, true));
+            }
         }
-        self.mover_grid
-            .for_each_facing(&self.mover_positions, p, normal, radius, |k, d| {
-                f(self.movers[k as usize], d)
-            });
     }
 }

@@ -42,11 +42,14 @@ struct Evaluation {
 }
 
 impl Evaluation {
+    /// `near_boundary(i)`: whether the boundary may clip site `i`'s cell (the others are not
+    /// looked up in it).
     fn new(
         positions: &[DVec3],
         normals: &[DVec3],
         near: &dyn Neighbours,
         boundary: Option<&BoundaryIndex>,
+        near_boundary: impl Fn(usize) -> bool + Sync,
         search: f64,
     ) -> Evaluation {
         let per_site: Vec<(f64, DVec3, f64)> = (0..positions.len())
@@ -57,9 +60,9 @@ impl Evaluation {
                     positions,
                     normals[i],
                     near,
-                    boundary,
+                    boundary.filter(|_| near_boundary(i)),
                     search,
-                    4.0 * search,
+                    MAX_SEARCH * search,
                 );
                 if !cell.is_closed() {
                     return (0.0, DVec3::ZERO, 0.0);
@@ -96,6 +99,38 @@ impl Evaluation {
     }
 }
 
+/// The cell search widens itself to this many times its first radius where a cell is not closed.
+const MAX_SEARCH: f64 = 4.0;
+
+/// The neighbour lists of a relaxation's sites, and which of the sites (where they were when the
+/// lists were built) lie near enough to the boundary that it may clip their cells: most do not,
+/// and need not look it up at every evaluation.
+struct Lists {
+    neighbours: NeighbourLists,
+    near_boundary: Vec<bool>,
+}
+
+impl Lists {
+    fn new(
+        positions: &[DVec3],
+        boundary: Option<&BoundaryIndex>,
+        search: f64,
+        spacing: f64,
+    ) -> Lists {
+        let skin = SKIN * spacing;
+        // A site that is no mover has moved at most half the skin, and its cell search reaches
+        // `MAX_SEARCH` times the first radius at most.
+        let reach = MAX_SEARCH * search + 0.5 * skin;
+        Lists {
+            neighbours: NeighbourLists::new(positions, search, skin),
+            near_boundary: positions
+                .par_iter()
+                .map(|p| boundary.is_some_and(|b| b.may_clip(*p, reach)))
+                .collect(),
+        }
+    }
+}
+
 /// What one relaxation is given: the surface, its closest-point query and boundary, and the
 /// lattice spacing that scales every distance.
 pub(crate) struct Domain<'a> {
@@ -113,20 +148,32 @@ impl Domain<'_> {
 
     /// The cells of `points`, their neighbours read from `lists` (rebuilt first where the sites
     /// have moved too far from where they were built, or there are none yet).
-    fn evaluate(&self, points: &[SurfacePoint], lists: &mut Option<NeighbourLists>) -> Evaluation {
+    fn evaluate(&self, points: &[SurfacePoint], lists: &mut Option<Lists>) -> Evaluation {
         let positions: Vec<DVec3> = points.par_iter().map(|p| p.position).collect();
         let normals = self.surface.normals_at(points);
         let search = self.search();
-        let movers = match lists.as_ref().and_then(|l| l.movers(&positions)) {
+        let movers = match lists.as_ref().and_then(|l| l.neighbours.movers(&positions)) {
             Some(movers) => movers,
             None => {
-                *lists = Some(NeighbourLists::new(&positions, search, SKIN * self.spacing));
+                *lists = Some(Lists::new(&positions, self.boundary, search, self.spacing));
                 Vec::new()
             }
         };
         let lists = lists.as_ref().expect("built above");
-        let near = Listed::new(lists, &positions, &normals, movers);
-        Evaluation::new(&positions, &normals, &near, self.boundary, search)
+        // A mover may have come near the boundary since the lists were built.
+        let mut near_boundary = lists.near_boundary.clone();
+        for &m in &movers {
+            near_boundary[m as usize] = true;
+        }
+        let near = Listed::new(&lists.neighbours, &positions, &normals, movers);
+        Evaluation::new(
+            &positions,
+            &normals,
+            &near,
+            self.boundary,
+            |i| near_boundary[i],
+            search,
+        )
     }
 
     /// Moves each point by `step(i)` and back onto the surface (see [`NEAR`]); a target farther than

@@ -62,6 +62,12 @@ impl BoundaryIndex {
         ids.into_iter().map(|e| self.edges[e as usize]).collect()
     }
 
+    /// Whether [`BoundaryIndex::edges_near`] may find an edge near `p` for some radius up to
+    /// `radius`: whether an edge lies within `radius` and one sample step of `p`.
+    pub fn may_clip(&self, p: DVec3, radius: f64) -> bool {
+        self.distance_within(p, radius + self.step).is_some()
+    }
+
     /// Exact distance from `p` to the boundary if it is below `radius`.
     pub fn distance_within(&self, p: DVec3, radius: f64) -> Option<f64> {
         self.edges_near(p, radius)
