@@ -27,6 +27,47 @@ impl Hasher for CellHasher {
 
 pub(crate) type CellMap<V> = HashMap<u64, V, BuildHasherDefault<CellHasher>>;
 
+/// A multiplicative hash for keys of a few integers (vertex ids, cell coordinates), as rustc's
+/// FxHash: the mesh stages hash a few million such keys, and SipHash was a quarter of welding.
+#[derive(Default)]
+pub(crate) struct WordHasher(u64);
+
+impl WordHasher {
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+}
+
+impl Hasher for WordHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+    fn write_u32(&mut self, k: u32) {
+        self.add(k as u64);
+    }
+    fn write_u64(&mut self, k: u64) {
+        self.add(k);
+    }
+    fn write_i64(&mut self, k: i64) {
+        self.add(k as u64);
+    }
+    fn write_usize(&mut self, k: usize) {
+        self.add(k as u64);
+    }
+}
+
+/// A map and a set keyed by a few integers (see [`WordHasher`]); never iterated where the order
+/// would show.
+pub(crate) type WordMap<K, V> = HashMap<K, V, BuildHasherDefault<WordHasher>>;
+pub(crate) type WordSet<K> = std::collections::HashSet<K, BuildHasherDefault<WordHasher>>;
+
 /// Points binned into rows of cubic cells (one row a `(y, z)` cell pair), each row sorted by `x`:
 /// a query looks up the rows its box crosses and, by binary search, the stretch of each row within
 /// its `x` range, so it touches 9 rows rather than 27 cells and reads no point outside the box in x.

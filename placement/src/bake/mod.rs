@@ -31,7 +31,7 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Progress {
     Stage(&'static str),
-    /// Iteration `iteration` of at most `max` ended with the largest move `last_move` (fraction of spacing).
+    /// The hex relaxation's iteration `iteration` of at most `max` has ended.
     Relax {
         iteration: usize,
         max: usize,

@@ -17,7 +17,7 @@ pub struct BoundaryIndex {
 impl BoundaryIndex {
     /// Indexes the boundary with samples at most `step` apart, for queries of radius about `reach`.
     pub fn new(surface: &Surface, step: f64, reach: f64) -> BoundaryIndex {
-        let mut third = std::collections::HashMap::new();
+        let mut third = crate::grid::WordMap::default();
         for t in &surface.triangles {
             for k in 0..3 {
                 third.insert((t[k], t[(k + 1) % 3]), t[(k + 2) % 3]);

@@ -1,9 +1,9 @@
 //! Welding, degenerate- and duplicate-face removal, smooth normals, orientation and boundary extraction.
 
 use super::{RenderMesh, Surface, SurfaceOptions};
+use crate::grid::{WordMap, WordSet};
 use crate::mesh::{Mesh, MeshError};
 use glam::DVec3;
-use std::collections::HashMap;
 
 pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, MeshError> {
     let (lo, hi) = mesh
@@ -21,7 +21,8 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
     let mut kept = Vec::with_capacity(mesh.indices.len());
     // A face over the same welded corners as an earlier one (either winding) would count its area
     // twice.
-    let mut corners_seen = std::collections::HashSet::with_capacity(mesh.indices.len());
+    let mut corners_seen =
+        WordSet::with_capacity_and_hasher(mesh.indices.len(), Default::default());
     let (mut zero_area, mut duplicates) = (0usize, 0usize);
     for (face, tri) in mesh.indices.iter().enumerate() {
         let w = tri.map(|v| render_to_weld[v as usize]);
@@ -147,7 +148,7 @@ pub(super) fn build(mesh: &Mesh, options: &SurfaceOptions) -> Result<Surface, Me
 fn weld(mesh: &Mesh, tolerance: f64) -> (Vec<u32>, Vec<DVec3>) {
     let cell = tolerance.max(f64::MIN_POSITIVE);
     let key = |p: DVec3| (p / cell).floor().as_i64vec3().to_array();
-    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    let mut grid: WordMap<[i64; 3], Vec<u32>> = WordMap::default();
     let mut render_to_weld = vec![u32::MAX; mesh.positions.len()];
     let mut positions: Vec<DVec3> = Vec::new();
     for &v in mesh.indices.iter().flatten() {
@@ -201,7 +202,7 @@ fn angle_weighted_normals(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<DV
 
 /// Boundary edges (used once) in face order, and the number of non-manifold edges.
 fn edges(triangles: &[[u32; 3]]) -> (Vec<[u32; 2]>, usize) {
-    let mut uses: HashMap<(u32, u32), (u32, [u32; 2])> = HashMap::new();
+    let mut uses: WordMap<(u32, u32), (u32, [u32; 2])> = WordMap::default();
     let mut order = Vec::new();
     for t in triangles {
         for k in 0..3 {
