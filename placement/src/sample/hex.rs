@@ -49,7 +49,8 @@ pub struct HexOptions {
     /// lenses on the hemisphere it settles within 30; at 1,000,000 the scars of 5–7 pairs that a
     /// curved lattice needs are compressed over long rows, and spreading frees them slowly (about
     /// 11,000 points still pushing at every round): rho 0.754 after 30 rounds, 0.857 after 150, for
-    /// 3.0–5.3 s of a 102–148 s bake (`cargo run --release -p placement --example scale -- 1000000 hex`).
+    /// 2.8–3.6 s of a 72–77 s bake in a quick hour (`cargo run --release -p placement --example
+    /// scale -- 1000000 hex`).
     ///
     /// Default value: `150`.
     pub spread_iterations: usize,
