@@ -200,13 +200,22 @@ fn run_printed_command(command: &str, dir: &Path, shot: &Path) -> String {
 /// server; returns the program's own exit code, its stdout and its stderr. The code is read from a
 /// line the wrapping shell prints: `xvfb-run` returns its own (5) where cleaning up its temporary
 /// directory fails, which under a loaded CI machine it sometimes does after the program ended.
+///
+/// Each call starts its search for a free display at a number of its own: `xvfb-run -a` alone
+/// starts every search at 99, and two tests starting at once took the same display (the second's
+/// server failed, and its viewer met the first's, which refused it: "Failed to open connection to
+/// X server", seen once in CI).
 fn under_xvfb(
     xvfb_args: &[&str],
     command: &[&str],
     env: &[(&str, &str)],
 ) -> (Option<i32>, String, String) {
+    static CALLS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let first_display = 100 + 10 * (call % 500);
     let mut run = Command::new("xvfb-run");
     run.arg("-a")
+        .args(["-n", &first_display.to_string()])
         .args(xvfb_args)
         .args(["sh", "-c", r#""$@"; echo "exit-code=$?" >&2"#, "sh"])
         .args(command)
