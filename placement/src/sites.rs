@@ -174,6 +174,12 @@ impl NeighbourLists {
         (movers.len() as f64 <= MAX_MOVERS * positions.len() as f64).then_some(movers)
     }
 
+    /// Calls `f(i)` for every site `i` that stood within `radius` of `p` when the lists were built.
+    pub fn for_each_built_within(&self, p: DVec3, radius: f64, mut f: impl FnMut(u32)) {
+        self.grid
+            .for_each_within(&self.built_at, p, radius, |i, _| f(i));
+    }
+
     /// Calls `f(j)` for every site `j` (the movers among them too) that might lie within
     /// `radius` (at most the search radius) of `p`, where every site but the movers has moved at
     /// most half the skin since the lists were built.

@@ -118,15 +118,30 @@ impl Lists {
         spacing: f64,
     ) -> Lists {
         let skin = SKIN * spacing;
-        // A site that is no mover has moved at most half the skin, and its cell search reaches
-        // `MAX_SEARCH` times the first radius at most.
-        let reach = MAX_SEARCH * search + 0.5 * skin;
-        Lists {
-            neighbours: NeighbourLists::new(positions, search, skin),
-            near_boundary: positions
+        let neighbours = NeighbourLists::new(positions, search, skin);
+        let mut near_boundary = vec![false; positions.len()];
+        if let Some(boundary) = boundary {
+            // A cell search reaches `MAX_SEARCH` times its first radius at most and looks up the
+            // boundary samples within that and one sample step (`BoundaryIndex::edges_near`); a
+            // site that is no mover has moved at most half the skin. Marked from the samples'
+            // side: they are far fewer than the sites.
+            let reach = MAX_SEARCH * search + boundary.step() + 0.5 * skin;
+            let marked: Vec<u32> = boundary
+                .samples()
                 .par_iter()
-                .map(|p| boundary.is_some_and(|b| b.may_clip(*p, reach)))
-                .collect(),
+                .flat_map_iter(|&s| {
+                    let mut near = Vec::new();
+                    neighbours.for_each_built_within(s, reach, |i| near.push(i));
+                    near
+                })
+                .collect();
+            for i in marked {
+                near_boundary[i as usize] = true;
+            }
+        }
+        Lists {
+            neighbours,
+            near_boundary,
         }
     }
 }

@@ -62,10 +62,15 @@ impl BoundaryIndex {
         ids.into_iter().map(|e| self.edges[e as usize]).collect()
     }
 
-    /// Whether [`BoundaryIndex::edges_near`] may find an edge near `p` for some radius up to
-    /// `radius`: whether an edge lies within `radius` and one sample step of `p`.
-    pub fn may_clip(&self, p: DVec3, radius: f64) -> bool {
-        self.distance_within(p, radius + self.step).is_some()
+    /// The points sampled along the edges: [`BoundaryIndex::edges_near`] finds an edge near `p`
+    /// only where one of its samples lies within the radius and [`BoundaryIndex::step`] of `p`.
+    pub fn samples(&self) -> &[DVec3] {
+        &self.samples
+    }
+
+    /// The largest distance between consecutive samples of an edge.
+    pub fn step(&self) -> f64 {
+        self.step
     }
 
     /// Exact distance from `p` to the boundary if it is below `radius`.
