@@ -304,3 +304,75 @@ impl Neighbours for Listed<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn listed_neighbours_are_a_grid_of_the_moved_sites() {
+        // Sites on the unit sphere, a twentieth of them facing inward (a thin shell's far sheet).
+        let n = 3000;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let built: Vec<DVec3> = (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let r = (1.0 - z * z).sqrt();
+                let phi = golden * i as f64;
+                DVec3::new(r * phi.cos(), r * phi.sin(), z)
+            })
+            .collect();
+        let spacing = (8.0 * std::f64::consts::PI / (3f64.sqrt() * n as f64)).sqrt();
+        let (search, skin) = (1.6 * spacing, 0.4 * spacing);
+        let lists = NeighbourLists::new(&built, search, skin);
+        // Every site moves up to just under half the skin; one in a hundred moves a spacing and a half.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(18);
+        let moved: Vec<DVec3> = built
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let reach = if i % 100 == 7 {
+                    1.5 * spacing
+                } else {
+                    0.49 * skin
+                };
+                let d = DVec3::new(
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                );
+                *p + d.normalize_or(DVec3::X) * reach * rng.random::<f64>()
+            })
+            .collect();
+        let normals: Vec<DVec3> = moved
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p.normalize() * if i % 20 == 3 { -1.0 } else { 1.0 })
+            .collect();
+        let movers = lists.movers(&moved).expect("few enough movers");
+        assert!(!movers.is_empty());
+        let listed = Listed::new(&lists, &moved, &normals, movers);
+        let grid = PointGrid::new(&moved, search).with_normals(normals.clone());
+        let found = |near: &dyn Neighbours, i: u32, radius: f64| {
+            let mut all = Vec::new();
+            // (The trait lets a query report `i` itself.)
+            near.each_facing(&moved, i, normals[i as usize], radius, &mut |j, d| {
+                if j != i {
+                    all.push((j, d))
+                }
+            });
+            all.sort_by_key(|a| a.0);
+            all
+        };
+        for i in 0..n as u32 {
+            for radius in [0.7 * search, search, 2.5 * search] {
+                assert_eq!(
+                    found(&listed, i, radius),
+                    found(&grid, i, radius),
+                    "site {i}, radius {radius}"
+                );
+            }
+        }
+    }
+}

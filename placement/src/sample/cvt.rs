@@ -467,6 +467,27 @@ mod tests {
     }
 
     #[test]
+    fn every_site_the_boundary_may_clip_is_marked() {
+        let mesh = crate::procedural::rectangle(1.0, 1.0);
+        let setup = Setup::new(&mesh, 2000);
+        let (a, domain) = (setup.spacing, setup.domain());
+        let built: Vec<DVec3> = setup.points.iter().map(|p| p.position).collect();
+        let lists = Lists::new(&built, domain.boundary, domain.search(), a);
+        // Sites that have moved up to just under half the skin (in the plane), toward the rim.
+        let reach = MAX_SEARCH * domain.search();
+        for (i, p) in built.iter().enumerate() {
+            let toward = (*p - DVec3::new(0.5, 0.5, 0.0)).normalize_or_zero();
+            let moved = *p + toward * 0.49 * SKIN * a;
+            let clips = !setup.boundary.edges_near(moved, reach).is_empty();
+            assert!(!clips || lists.near_boundary[i], "site {i} at {p}");
+        }
+        assert!(
+            lists.near_boundary.iter().any(|near| !near),
+            "the middle of the square is far from its rim"
+        );
+    }
+
+    #[test]
     fn lbfgs_converges_where_lloyd_at_the_same_cost_has_not() {
         let setup = Setup::new(&procedural::hemisphere(1.0, 48, 96), 10_000);
         let (points, a, domain) = (setup.points.clone(), setup.spacing, setup.domain());
