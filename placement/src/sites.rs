@@ -258,6 +258,11 @@ impl<'a> Listed<'a> {
             grid: OnceLock::new(),
         }
     }
+
+    /// Whether site `i` has moved more than half the skin since the lists were built.
+    pub fn is_mover(&self, i: usize) -> bool {
+        self.is_mover[i]
+    }
 }
 
 impl Neighbours for Listed<'_> {

@@ -175,18 +175,14 @@ impl Domain<'_> {
             }
         };
         let lists = lists.as_ref().expect("built above");
-        // A mover may have come near the boundary since the lists were built.
-        let mut near_boundary = lists.near_boundary.clone();
-        for &m in &movers {
-            near_boundary[m as usize] = true;
-        }
         let near = Listed::new(&lists.neighbours, &positions, &normals, movers);
+        // A mover may have come near the boundary since the lists were built.
         Evaluation::new(
             &positions,
             &normals,
             &near,
             self.boundary,
-            |i| near_boundary[i],
+            |i| lists.near_boundary[i] || near.is_mover(i),
             search,
         )
     }
