@@ -202,9 +202,9 @@ fn run_printed_command(command: &str, dir: &Path, shot: &Path) -> String {
 /// directory fails, which under a loaded CI machine it sometimes does after the program ended.
 ///
 /// Each call starts its search for a free display at a number of its own: `xvfb-run -a` alone
-/// starts every search at 99, and two tests starting at once took the same display (the second's
-/// server failed, and its viewer met the first's, which refused it: "Failed to open connection to
-/// X server", seen once in CI).
+/// starts every search at 99, so two tests starting at once can race for one display. (A viewer
+/// finding no X server, "Failed to open connection to X server", was seen in CI before and once
+/// after this; [`viewer_window_gets`] now also waits for the display to answer.)
 fn under_xvfb(
     xvfb_args: &[&str],
     command: &[&str],
@@ -460,7 +460,10 @@ fn viewer_window_gets(args: &str, steps: &str) -> (Option<i32>, String) {
     static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let script = format!(
-        r#"{viewer} {args} 2> "$ERR" &
+        r#"# The display first: twice in CI the viewer, started at once, found no X server to connect to.
+for i in $(seq 1 100); do xdotool getdisplaygeometry >/dev/null 2>&1 && break; sleep 0.1; done
+xdotool getdisplaygeometry >/dev/null 2>&1 || exit 94
+{viewer} {args} 2> "$ERR" &
 pid=$!
 # The window can take a while to appear when the other tests load the machine: up to 120 s.
 for i in $(seq 1 1200); do
@@ -494,6 +497,11 @@ wait $pid"#,
         code,
         Some(92),
         "the viewer's window did not appear within 120 s: {stderr}"
+    );
+    assert_ne!(
+        code,
+        Some(94),
+        "the X server xvfb-run started accepted no connection within 10 s: {run:?}"
     );
     assert_ne!(
         code,
