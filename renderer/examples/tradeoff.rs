@@ -7,12 +7,16 @@
 //! Then the trade's resolution axis, `tradeoff_sizes.csv`: the head-on hemisphere at 256² with as
 //! many lenses as make them about 6, 12 and 24 pixels across, every preset against the exact image
 //! (`-- OUT_DIR SIZE sizes` runs only this part, a few minutes).
+//!
+//! `-- OUT_DIR SIZE dense` runs only the dense end, `tradeoff_dense.csv`: the hemisphere with 20,000
+//! lenses at 512² (about 3.6 pixels a lens), `balanced` and `high` against the exact image, and
+//! `high` with every traced reflection followed by each sample, timed alternately in one run.
 
 use placement::{bake_mesh, procedural, BakeOptions};
 use plotters::prelude::*;
 use renderer::{
     jaccard, lens_stats, luminance_error, pupil, standard_scenes, Backend, Camera, CpuRenderer,
-    Frame, Gpu, HashedRenderer, Optics, Preset, StandardScene, STANDARD_LENSES,
+    Frame, Gpu, HashedRenderer, Optics, Preset, Quality, StandardScene, STANDARD_LENSES,
 };
 use std::path::PathBuf;
 
@@ -36,6 +40,58 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The pupil's dark lenses in `frame`, judged against `off_rhabdom`, its own preset's view without
+/// rhabdoms.
+fn dark_lenses(frame: &Frame, off_rhabdom: &Frame, scene: &StandardScene) -> Vec<u32> {
+    pupil(
+        &lens_stats(frame, &scene.layout, &scene.camera),
+        &lens_stats(off_rhabdom, &scene.layout, &scene.camera),
+        &scene.layout,
+        &scene.camera,
+    )
+    .dark_lenses
+}
+
+/// The exact CPU image of `scene` and its pupil's dark lenses.
+fn exact_reference(scene: &StandardScene, size: u32) -> (Frame, Vec<u32>) {
+    let optics = Optics::DEFAULT;
+    let exact_quality = Preset::Exact.quality();
+    let cpu = CpuRenderer::new(&scene.layout, &optics);
+    let draw = |cpu: &CpuRenderer| {
+        cpu.render(
+            scene.layout.origin(),
+            &scene.camera,
+            &exact_quality,
+            size,
+            size,
+        )
+    };
+    let exact = draw(&cpu);
+    let dark = dark_lenses(&exact, &draw(&cpu.without_rhabdoms()), scene);
+    (exact, dark)
+}
+
+/// `scene` drawn by the GPU at `size`².
+fn draw_gpu(
+    gpu: &Gpu,
+    hashed: &HashedRenderer,
+    scene: &StandardScene,
+    quality: &Quality,
+    optics: &Optics,
+    size: u32,
+) -> anyhow::Result<Frame> {
+    Ok(hashed.render(
+        gpu,
+        &scene.layout,
+        scene.name,
+        &scene.camera,
+        optics,
+        quality,
+        size,
+        size,
+    )?)
+}
+
 fn measure(
     gpu: &Gpu,
     hashed: &HashedRenderer,
@@ -43,33 +99,8 @@ fn measure(
     size: u32,
 ) -> anyhow::Result<Vec<Row>> {
     let optics = Optics::DEFAULT;
-    let exact_quality = Preset::Exact.quality();
-    let cpu = CpuRenderer::new(&scene.layout, &optics);
-    let exact = cpu.render(
-        scene.layout.origin(),
-        &scene.camera,
-        &exact_quality,
-        size,
-        size,
-    );
-    let off_rhabdom = cpu.without_rhabdoms().render(
-        scene.layout.origin(),
-        &scene.camera,
-        &exact_quality,
-        size,
-        size,
-    );
-    // Each frame's pupil is judged against its own preset's view without rhabdoms.
-    let dark = |frame: &Frame, off_rhabdom: &Frame| {
-        pupil(
-            &lens_stats(frame, &scene.layout, &scene.camera),
-            &lens_stats(off_rhabdom, &scene.layout, &scene.camera),
-            &scene.layout,
-            &scene.camera,
-        )
-        .dark_lenses
-    };
-    let exact_dark = dark(&exact, &off_rhabdom);
+    let (exact, exact_dark) = exact_reference(scene, size);
+    let dark = |frame: &Frame, off_rhabdom: &Frame| dark_lenses(frame, off_rhabdom, scene);
     let mut rows = vec![Row {
         scene: scene.name,
         preset: Preset::Exact,
@@ -84,18 +115,7 @@ fn measure(
     for preset in [Preset::Fast, Preset::Balanced, Preset::High] {
         let quality = preset.quality();
         assert_eq!(quality.backend, Backend::Gpu);
-        let draw_with = |optics: &Optics| {
-            hashed.render(
-                gpu,
-                &scene.layout,
-                scene.name,
-                &scene.camera,
-                optics,
-                &quality,
-                size,
-                size,
-            )
-        };
+        let draw_with = |optics: &Optics| draw_gpu(gpu, hashed, scene, &quality, optics, size);
         let draw = || draw_with(&optics);
         let frame = draw()?;
         let off_rhabdom = draw_with(&optics.without_rhabdoms())?;
@@ -222,23 +242,28 @@ fn apex_lens_pixels(scene: &StandardScene, size: u32) -> f64 {
     spacing / pixel
 }
 
+/// The standard hemisphere with `lenses` lenses, framed head-on.
+fn head_on_hemisphere(lenses: usize) -> anyhow::Result<StandardScene> {
+    let layout = bake_mesh(
+        &procedural::hemisphere(1.0, 48, 96),
+        &BakeOptions::DEFAULT.with_count(lenses),
+        &mut |_| {},
+    )?
+    .layout;
+    Ok(StandardScene {
+        name: "hemisphere head-on",
+        camera: Camera::framing(&layout, Camera::DEFAULT_FOV),
+        layout,
+    })
+}
+
 /// The resolution axis: every preset on the head-on hemisphere with lenses of three sizes.
 fn measure_sizes(gpu: &Gpu, hashed: &HashedRenderer, out: &std::path::Path) -> anyhow::Result<()> {
     let mut csv = String::from(
         "lenses,lens_pixels,preset,frame_ms,mean_abs_error,p99_abs_error,pupil_jaccard,dark_lenses\n",
     );
     for lenses in SIZES_LENSES {
-        let layout = bake_mesh(
-            &procedural::hemisphere(1.0, 48, 96),
-            &BakeOptions::DEFAULT.with_count(lenses),
-            &mut |_| {},
-        )?
-        .layout;
-        let scene = StandardScene {
-            name: "hemisphere head-on",
-            camera: Camera::framing(&layout, Camera::DEFAULT_FOV),
-            layout,
-        };
+        let scene = head_on_hemisphere(lenses)?;
         let across = apex_lens_pixels(&scene, SIZES_IMAGE);
         eprintln!(
             "{lenses} lenses, about {across:.1} pixels across: the exact image, then the presets"
@@ -268,8 +293,10 @@ fn main() -> anyhow::Result<()> {
     let size: u32 = args.get(1).map_or(Ok(512), |s| s.parse())?;
     let gpu = Gpu::new()?;
     let hashed = HashedRenderer::new(&gpu);
-    if args.get(2).map(String::as_str) == Some("sizes") {
-        return measure_sizes(&gpu, &hashed, &out);
+    match args.get(2).map(String::as_str) {
+        Some("sizes") => return measure_sizes(&gpu, &hashed, &out),
+        Some("dense") => return measure_dense(&gpu, &hashed, &out),
+        _ => {}
     }
     let mut rows = Vec::new();
     for scene in standard_scenes(STANDARD_LENSES)? {
@@ -311,4 +338,66 @@ fn main() -> anyhow::Result<()> {
         out.join("tradeoff.png").display()
     );
     measure_sizes(&gpu, &hashed, &out)
+}
+
+/// The dense end of the trade: the hemisphere with 20,000 lenses at 512², lenses about 3.6 pixels
+/// across, where `high` needs all its samples.
+const DENSE_LENSES: usize = 20_000;
+const DENSE_IMAGE: u32 = 512;
+/// Rounds of the dense variants' frames, each round every variant once (alternating, so a change
+/// in the host's speed falls on all of them alike).
+const DENSE_ROUNDS: usize = 3;
+
+/// `balanced`, `high` and `high` as it was before each sample followed one traced reflection
+/// (every one of them, five paths a sample), on the dense hemisphere against the exact image.
+fn measure_dense(gpu: &Gpu, hashed: &HashedRenderer, out: &std::path::Path) -> anyhow::Result<()> {
+    let scene = head_on_hemisphere(DENSE_LENSES)?;
+    let size = DENSE_IMAGE;
+    eprintln!(
+        "{DENSE_LENSES} lenses, about {:.1} pixels across: the exact image, then the presets",
+        apex_lens_pixels(&scene, size)
+    );
+    let (exact, exact_dark) = exact_reference(&scene, size);
+    let every_reflection = Quality {
+        sampled_reflections: false,
+        ..Preset::High.quality()
+    };
+    let variants = [
+        ("balanced", Preset::Balanced.quality()),
+        ("high", Preset::High.quality()),
+        ("high, every reflection", every_reflection),
+    ];
+    let optics = Optics::DEFAULT;
+    let draw =
+        |quality: &Quality, optics: &Optics| draw_gpu(gpu, hashed, &scene, quality, optics, size);
+    let mut times = vec![Vec::new(); variants.len()];
+    for _ in 0..DENSE_ROUNDS {
+        for ((_, quality), times) in variants.iter().zip(&mut times) {
+            times.push(draw(quality, &optics)?.gpu_seconds);
+        }
+    }
+    let mut csv = String::from(
+        "variant,frame_ms,mean_abs_error,signed_error,p99_abs_error,pupil_jaccard,dark_lenses,exact_dark_lenses\n",
+    );
+    for ((name, quality), times) in variants.iter().zip(times) {
+        let frame = draw(quality, &optics)?;
+        let off_rhabdom = draw(quality, &optics.without_rhabdoms())?;
+        let error = luminance_error(&frame, &exact, optics.background);
+        let dark = dark_lenses(&frame, &off_rhabdom, &scene);
+        csv += &format!(
+            "{name},{:.1},{:.5},{:+.5},{:.5},{:.3},{},{}\n",
+            1e3 * median(times),
+            error.mean,
+            error.signed,
+            error.p99,
+            jaccard(&dark, &exact_dark),
+            dark.len(),
+            exact_dark.len()
+        );
+    }
+    print!("{csv}");
+    std::fs::create_dir_all(out)?;
+    placement::write_atomically(&out.join("tradeoff_dense.csv"), csv.as_bytes())?;
+    eprintln!("wrote {}", out.join("tradeoff_dense.csv").display());
+    Ok(())
 }

@@ -91,6 +91,8 @@ override REFLECTIONS: bool = true;
 override NEIGHBOUR_RHABDOMS: bool = true;
 // How many reflections are traced as second paths (Quality::traced_reflections: 0 to 4).
 override TRACED_REFLECTIONS: u32 = 1u;
+// Whether each sample follows one of them, chosen by weight (Quality::sampled_reflections).
+override SAMPLED_REFLECTIONS: bool = false;
 // Whether the camera is a thin lens (`globals.aperture`, `globals.focus`) rather than a pinhole.
 override APERTURE: bool = false;
 // The rhabdom: 0, one disk of `globals.rhabdom` spacings; 1, the fly's rhabdomere tips

@@ -750,6 +750,11 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     var reflection_tests = 0u;
     var on_eye = false;
     var first = NO_LENS;
+    // With sampled reflections a sample traces one of its reflections: the choices of a pixel's
+    // samples are a radical inverse in base 7 (the sequence's dimensions 1 to 4 are the pixel
+    // and the aperture) under a shift hashed from the pixel.
+    let paths = select(TRACED_REFLECTIONS, min(TRACED_REFLECTIONS, 1u), SAMPLED_REFLECTIONS);
+    let choice_shift = f32(cell_hash(pixel.x | (pixel.y << 16u)) >> 8u) / 16777216.0;
     // Loops bounded by the pipeline constants, so that a stage a preset leaves out compiles away.
     for (var i = 0u; i < SPP; i = i + 1u) {
         if (i >= spp) {
@@ -762,12 +767,12 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         var skip = NO_LENS;
         var camera = true;
         var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
-        for (var k = 0u; k <= TRACED_REFLECTIONS; k = k + 1u) {
+        for (var k = 0u; k <= paths; k = k + 1u) {
             let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, i == 0u, facet, centre_tests & WALK_TESTS_MASK);
             color = color + weight * path.color;
             if (TRACED_REFLECTIONS > 0u && !camera) {
                 reflection_tests = reflection_tests + path.tests;
-                if (k == TRACED_REFLECTIONS) {
+                if (k == paths) {
                     break;
                 }
                 // Then the reflection at the first lens's surface, the light reflected inside it
@@ -802,6 +807,26 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             weight = path.split_weight;
             skip = path.split_lens;
             camera = false;
+            if (SAMPLED_REFLECTIONS) {
+                // Or one reflection, chosen in proportion to its weight, carrying all of theirs.
+                let total = path.split_weight + path.entry_weight + path.multiple_weight + path.second_weight;
+                let u = fract(radical_inverse(i, 7u) + choice_shift) * total;
+                let past_split = u >= path.split_weight;
+                let past_entry = u >= path.split_weight + path.entry_weight;
+                let past_multiple = u >= total - path.second_weight && path.second_weight > 0.0;
+                if (past_multiple) {
+                    origin = path.second_origin;
+                    dir = path.second_dir;
+                    skip = path.second_lens;
+                } else if (past_entry && path.multiple_weight > 0.0) {
+                    origin = path.multiple_origin;
+                    dir = path.multiple_dir;
+                } else if (past_split && path.entry_weight > 0.0) {
+                    origin = path.entry_origin;
+                    dir = path.entry_dir;
+                }
+                weight = total;
+            }
         }
     }
     if (!on_eye) {

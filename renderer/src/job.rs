@@ -372,6 +372,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "traced_reflections": quality.traced_reflections,
             "facet_pixels": quality.facet_pixels,
             "outline_samples": quality.outline_samples,
+            "sampled_reflections": quality.sampled_reflections,
         },
         // The lens model, and a facet lens's optics with what the thick-lens formula gives (µm).
         "optics": {

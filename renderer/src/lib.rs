@@ -35,7 +35,9 @@
 //!   reflection at the lens surface, and in `balanced` the light reflected back inside at the
 //!   first lens's exit, show the environment; in `high` these, the light reflected inside the
 //!   first lens twice or more and the light reflected back inside the second lens are traced on
-//!   as second paths ([`Quality::traced_reflections`]); past the first lens the twice-reflected
+//!   as second paths ([`Quality::traced_reflections`]), each sample following one of them chosen
+//!   by weight and carrying all their weight ([`Quality::sampled_reflections`]: unbiased, two paths
+//!   a sample instead of five); past the first lens the twice-reflected
 //!   light lands on that lens's pigment plane. A secondary ray that
 //!   meets no lens but heads into the eye lands on the pigment. A ray that passes between the
 //!   spheres sees the pigment layer directly, which stops it: on a closed eye no lens of the far

@@ -69,6 +69,7 @@ impl Preset {
             Preset::High => {
                 let mut q = q.with_max_events(8).with_spp(16);
                 q.traced_reflections = 4;
+                q.sampled_reflections = true;
                 q
             }
             Preset::Exact => q
@@ -141,6 +142,15 @@ pub struct Quality {
     ///
     /// Default value: `1`.
     pub traced_reflections: u32,
+    /// GPU: each camera sample follows one of its [`Quality::traced_reflections`], chosen at
+    /// random with probability in proportion to its weight and carrying all their weight, instead
+    /// of every one (the one-sample estimator of their sum: unbiased, the mean over a pixel's
+    /// samples is every reflection traced). The choices are stratified over a pixel's samples (a
+    /// radical inverse in base 7 under a shift hashed from the pixel), so the same pixel and
+    /// sample always choose the same branch. A sample then traces two paths, not five.
+    ///
+    /// Default value: `false` ([`Preset::High`]: `true`).
+    pub sampled_reflections: bool,
     /// CPU: most interface events along one path before it is cut off.
     ///
     /// Deep enough to be converged: light crossing lens after lens near the rim, or running in the
@@ -192,6 +202,7 @@ impl Quality {
         fresnel: true,
         neighbour_rhabdoms: true,
         traced_reflections: 1,
+        sampled_reflections: false,
         target_error: None,
         max_spp: 1024,
         path_depth: 256,
@@ -263,8 +274,10 @@ pub struct Stages {
     /// Whether reflections are looked up: not, with shortcuts, when the environment is black.
     pub reflections: bool,
     pub neighbour_rhabdoms: bool,
-    /// 0 without Fresnel; at most 3.
+    /// 0 without Fresnel; at most 4.
     pub traced_reflections: u32,
+    /// Whether a sample follows one traced reflection, chosen by weight.
+    pub sampled_reflections: bool,
     /// Whether the camera is a thin lens: its samples start across the aperture.
     pub aperture: bool,
     /// [`crate::optics::RhabdomPattern::code`].
@@ -289,6 +302,7 @@ impl Stages {
             } else {
                 0
             },
+            sampled_reflections: quality.sampled_reflections,
             aperture: camera.thin_lens.is_some(),
             rhabdom_pattern: optics.rhabdom_pattern.code(),
             facet_lens: optics.lens.facet().is_some(),
@@ -296,7 +310,7 @@ impl Stages {
     }
 
     /// The shaders' override constants (declared in `common.wgsl`).
-    pub fn constants(&self) -> [(&'static str, f64); 11] {
+    pub fn constants(&self) -> [(&'static str, f64); 12] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("MAX_EVENTS", self.max_events as f64),
@@ -307,6 +321,7 @@ impl Stages {
             ("REFLECTIONS", flag(self.reflections)),
             ("NEIGHBOUR_RHABDOMS", flag(self.neighbour_rhabdoms)),
             ("TRACED_REFLECTIONS", self.traced_reflections as f64),
+            ("SAMPLED_REFLECTIONS", flag(self.sampled_reflections)),
             ("APERTURE", flag(self.aperture)),
             ("RHABDOM_PATTERN", self.rhabdom_pattern as f64),
             ("FACET_LENS", flag(self.facet_lens)),

@@ -131,6 +131,10 @@ struct Args {
     /// pixel (off) [default: the preset's: on for balanced].
     #[arg(long, value_parser = ["on", "off"])]
     outline_samples: Option<String>,
+    /// GPU: each sample follows one of its traced reflections, chosen by weight (on), or every
+    /// one (off) [default: the preset's: on for high].
+    #[arg(long, value_parser = ["on", "off"])]
+    sampled_reflections: Option<String>,
     /// Which renderer: `hashed` finds lenses from the baked hash; `uv-grid` is the published
     /// baseline that derives them from the mesh's UVs (for comparison: it breaks at UV seams).
     #[arg(long, default_value = "hashed", value_parser = ["hashed", "uv-grid"])]
@@ -285,6 +289,9 @@ fn main() -> ExitCode {
     quality.outline_samples = args
         .outline_samples
         .map_or(quality.outline_samples, |o| o == "on");
+    quality.sampled_reflections = args
+        .sampled_reflections
+        .map_or(quality.sampled_reflections, |o| o == "on");
     // Say so when the CPU tracer was asked for something less than the reference: a fixed count,
     // or other knobs than exact's (its target and sample counts may change).
     let exact = Preset::Exact.quality();
