@@ -438,14 +438,27 @@ mod tests {
 
     #[test]
     fn the_eye_view_previews_then_converges_band_by_band_to_renders_image() {
+        // `balanced` (more samples on the outlines only) in one pass.
+        converges_to_renders_image(renderer::Preset::Balanced, false);
+    }
+
+    #[test]
+    fn a_view_supersampled_everywhere_shows_one_sample_first_then_converges_to_renders_image() {
+        converges_to_renders_image(renderer::Preset::High, true);
+    }
+
+    /// The view at `preset` converges band by band to `render`'s image, first at one sample a
+    /// pixel where `one_sample_first`.
+    fn converges_to_renders_image(preset: renderer::Preset, one_sample_first: bool) {
         let mut s = setup();
-        let settings = Settings::new(renderer::Preset::Balanced, false);
+        let settings = Settings::new(preset, false);
         let size = (150, 120);
         let camera = s.camera;
         let (shown, reading) = converge(&mut s, &settings, &camera, size);
         assert!(s.eye.settled(&s.renderers));
-        // First the preview, then bands growing down to the whole view at one sample a pixel,
-        // then bands of the outline samples, top to bottom.
+        // First the preview, then bands growing down to the whole view (at one sample a pixel
+        // where the preset takes more everywhere, and then bands of all its samples, top to
+        // bottom).
         assert_eq!(shown[0], Shown::Preview);
         let whole = shown
             .iter()
@@ -471,7 +484,11 @@ mod tests {
                 other => panic!("{other:?}"),
             }
         }
-        assert_eq!(sharpened, size.1, "the outline samples cover the view");
+        let expected_sharpened = if one_sample_first { size.1 } else { 0 };
+        assert_eq!(
+            sharpened, expected_sharpened,
+            "the supersampled bands cover the view"
+        );
         // What the window shows, read back, is what `render` draws.
         let render = |optics: &Optics| {
             let q = &settings.quality;

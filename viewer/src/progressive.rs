@@ -3,8 +3,8 @@
 //! ([`Progressive::PREVIEW_DIVISOR`]), unless the preset's whole frame fits the frame budget, as
 //! on a real GPU. Once the view holds still, the preset's image at full size, drawn in bands
 //! across frames (each band sized to the budget, so the window keeps answering): a preset of more
-//! than one sample a pixel first at one sample a pixel (the whole view, about as soon as one
-//! sample allows), then its pixels of more samples over it ([`SamplePass`]); the bands make up
+//! than one sample in every pixel first at one sample a pixel (the whole view, about as soon as
+//! one sample allows), then its pixels of more samples over it ([`SamplePass`]); the bands make up
 //! exactly the image `render` draws. Then the same view without rhabdoms (the pupil's judging
 //! frame, never shown), and both read back once for the pupil, the lens under the pointer and the
 //! screenshot.
@@ -118,8 +118,7 @@ impl Progressive {
         moved: bool,
     ) -> Result<Step, RenderError> {
         if moved {
-            // One sample a pixel first, where the preset takes more.
-            let pass = if view.quality.spp > 1 {
+            let pass = if supersamples_every_pixel(view) {
                 SamplePass::First
             } else {
                 SamplePass::All
@@ -233,6 +232,17 @@ impl Progressive {
     }
 }
 
+/// Whether every pixel of `view` takes more than one sample (`high`, a focusing camera), so that
+/// the whole view at one sample a pixel comes first and the rest after. Where only the lens
+/// outlines do (`balanced`'s pinhole view), one pass draws the view sooner: the second pass
+/// computes each outline pixel whole again, and its bands pay the frame's cost once more. On the
+/// default eye at `balanced` (1115×1000, llvmpipe) the two passes drew 0.41 s and 0.75 s against
+/// `render`'s 0.85 s frame (one sample a pixel: 0.29 s).
+fn supersamples_every_pixel(view: &View<'_>) -> bool {
+    let q = view.quality;
+    q.spp > 1 && (!q.outline_samples || view.camera.thin_lens.is_some())
+}
+
 #[derive(Clone, Copy)]
 enum Which {
     Full(SamplePass),
@@ -240,13 +250,14 @@ enum Which {
 }
 
 impl Which {
-    /// Bands of one sample a pixel (or of a one-sample preset), of the supersampled pixels, and
-    /// of the judging frame (every sample): each kind has its own pace.
+    /// Bands of one sample a pixel, of the supersampled pixels, and of every sample (a view in
+    /// one pass, and the judging frame, whose rows cost what the view's did): each kind has its
+    /// own pace.
     fn pace(self) -> usize {
         match self {
+            Which::Full(SamplePass::First) => 0,
             Which::Full(SamplePass::Supersampled) => 1,
-            Which::Full(_) => 0,
-            Which::Judge => 2,
+            Which::Full(SamplePass::All) | Which::Judge => 2,
         }
     }
 }
@@ -256,5 +267,48 @@ fn preview_quality(chosen: &Quality) -> Quality {
     Quality {
         shortcuts: chosen.shortcuts,
         ..Preset::Fast.quality()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use renderer::{Camera, Optics, ThinLens};
+
+    #[test]
+    fn one_sample_first_only_where_every_pixel_takes_more() {
+        let pinhole = Camera::toward(glam::DVec3::ZERO, glam::DVec3::Z, 3.0, 30.0);
+        let focusing = Camera {
+            thin_lens: Some(ThinLens::from_na(3.0, ThinLens::DEFAULT_NA)),
+            ..pinhole
+        };
+        let first = |preset: Preset, camera: &Camera| {
+            let quality = Quality {
+                // A focusing camera takes its aperture's samples (`app.rs`).
+                spp: if camera.thin_lens.is_some() {
+                    ThinLens::DEFAULT_SPP
+                } else {
+                    preset.quality().spp
+                },
+                ..preset.quality()
+            };
+            supersamples_every_pixel(&View {
+                camera,
+                optics: &Optics::DEFAULT,
+                quality: &quality,
+                width: 64,
+                height: 64,
+            })
+        };
+        assert!(first(Preset::High, &pinhole));
+        assert!(
+            !first(Preset::Balanced, &pinhole),
+            "outlines only: one pass"
+        );
+        assert!(
+            first(Preset::Balanced, &focusing),
+            "the aperture everywhere"
+        );
+        assert!(!first(Preset::Fast, &pinhole));
     }
 }

@@ -143,8 +143,9 @@ fn a_scripted_orbit_reports_every_frames_time_and_ends_once_the_view_converged()
         json["final_view_after_orbit_ms"].as_f64().unwrap(),
         json["settled_after_orbit_ms"].as_f64().unwrap(),
     );
-    // `balanced` shows its whole view at one sample a pixel before its outline samples.
-    assert!(0.0 < full && full < last && last < settled, "{json}");
+    // `balanced` (more samples on the lens outlines only) draws its view in one pass: the whole
+    // view shown is the finished one.
+    assert!(0.0 < full && full == last && last < settled, "{json}");
 }
 
 /// Mean absolute difference of two images' bytes, in levels.
