@@ -85,6 +85,10 @@ struct Args {
     /// is drawn whole and its pupil read, and exit.
     #[arg(long, value_name = "N")]
     orbit_frames: Option<u64>,
+    /// With --orbit-frames: start the orbit once the first view has settled, as a user turns an
+    /// eye the window has shown (the bands then follow the rows' costs as last drawn).
+    #[arg(long, requires = "orbit_frames")]
+    orbit_after_settle: bool,
     /// With --orbit-frames: write every frame's time, the orbit's frame rate and the time the
     /// view took to settle after it, as JSON.
     #[arg(long, requires = "orbit_frames", value_name = "JSON")]
@@ -132,6 +136,7 @@ fn main() -> ExitCode {
             .map(|name| placement::FacetLens::from_name(&name).expect("clap checks the name")),
         window: args.window,
         orbit_frames: args.orbit_frames,
+        orbit_after_settle: args.orbit_after_settle,
         timings: args.timings,
     };
     match viewer::run(options) {

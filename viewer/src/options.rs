@@ -98,6 +98,11 @@ pub struct ViewerOptions {
     ///
     /// Default value: `None`.
     pub orbit_frames: Option<u64>,
+    /// Start the scripted orbit once the first view has settled (drawn whole, its pupil read), as
+    /// a user turns an eye the window has shown, instead of at the first frame.
+    ///
+    /// Default value: `false`.
+    pub orbit_after_settle: bool,
     /// Write every frame's time (and the orbit's frame rate, and the time the view took to settle
     /// after it) here as JSON when exiting after `frames` or `orbit_frames`.
     ///
@@ -130,6 +135,7 @@ impl ViewerOptions {
         light: Light::Ortho,
         facet_lens: None,
         orbit_frames: None,
+        orbit_after_settle: false,
         timings: None,
     };
 }

@@ -33,8 +33,10 @@ pub struct Script {
     /// count).
     frames: Option<u64>,
     drawn: u64,
-    /// Frames of the scripted orbit (counted among `frames`).
+    /// Frames of the scripted orbit (counted among `frames`), and the frame it starts at: the
+    /// first, or with `orbit_after_settle` the one after the first view settled (`None` until).
     orbit_frames: u64,
+    orbit_start: Option<u64>,
     timings: Option<PathBuf>,
     times: Vec<FrameTime>,
     lose_device_at: Option<u64>,
@@ -51,6 +53,7 @@ impl Script {
             frames: options.frames.max(options.orbit_frames),
             drawn: 0,
             orbit_frames: options.orbit_frames.unwrap_or(0),
+            orbit_start: (!options.orbit_after_settle).then_some(0),
             timings: options.timings.clone(),
             times: Vec::new(),
             lose_device_at: options.lose_device_at_frame,
@@ -74,7 +77,14 @@ impl Script {
 
     /// Whether the scripted orbit turns the view this frame.
     pub fn orbiting(&self) -> bool {
-        self.drawn < self.orbit_frames
+        self.orbit_start
+            .is_some_and(|s| (s..s + self.orbit_frames).contains(&self.drawn))
+    }
+
+    /// Whether the scripted orbit has turned all its frames.
+    fn orbited(&self) -> bool {
+        self.orbit_start
+            .is_some_and(|s| self.drawn >= s + self.orbit_frames)
     }
 
     /// Records a presented frame's times.
@@ -102,9 +112,13 @@ impl Script {
             .filter(|_| self.frames.is_some_and(|n| self.drawn == n / 2))
     }
 
-    /// Whether the run is over: its frames drawn and the view `settled`.
-    pub fn finished(&self, settled: bool) -> bool {
-        settled && self.frames.is_some_and(|n| self.drawn >= n)
+    /// Whether the run is over: its frames drawn, its orbit turned and the view `settled` (which
+    /// starts an orbit waiting for it).
+    pub fn finished(&mut self, settled: bool) -> bool {
+        if settled && self.orbit_start.is_none() {
+            self.orbit_start = Some(self.drawn);
+        }
+        settled && self.orbited() && self.frames.is_some_and(|n| self.drawn >= n)
     }
 
     /// The end of a run, once the window has drawn its frames at its final size and the view
@@ -154,9 +168,10 @@ fn timings_json(times: &[FrameTime]) -> serde_json::Value {
         .filter(|t| t.orbiting)
         .map(|t| t.interval_ms)
         .collect();
+    let orbit_end = times.iter().rposition(|t| t.orbiting).map_or(0, |i| i + 1);
     let after = |last: &str| {
         let mut ms = 0.0;
-        for t in times.iter().skip_while(|t| t.orbiting) {
+        for t in &times[orbit_end..] {
             ms += t.interval_ms;
             if t.drew == last {
                 return Some(ms);

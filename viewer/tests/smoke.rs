@@ -81,7 +81,7 @@ fn the_embedding_example_draws_renders_image_into_its_own_swapchain() {
         .unwrap()
         .join("examples/embed");
     let command = [example.to_str().unwrap(), "4", shot.to_str().unwrap()];
-    let (code, _, stderr) = under_xvfb(&["-s", "-screen 0 800x600x24"], &command, &[]);
+    let (code, _, stderr) = under_xvfb("800x600x24", &command, &[]);
     assert_eq!(code, Some(0), "the embedding example failed: {stderr}");
     let shot = image::open(&shot).unwrap().to_rgba8();
     let layout = LensLayout::read(&default_layout()).unwrap();
@@ -148,6 +148,41 @@ fn a_scripted_orbit_reports_every_frames_time_and_ends_once_the_view_converged()
     assert!(0.0 < full && full == last && last < settled, "{json}");
 }
 
+/// With `--orbit-after-settle` the orbit waits for the first view to settle, as a user turns an
+/// eye the window has shown; the times after it count from its last frame.
+#[test]
+fn a_scripted_orbit_after_the_first_view_settled_starts_there() {
+    let dir = tempfile::tempdir().unwrap();
+    let timings = dir.path().join("timings.json");
+    viewer_under_xvfb(&[
+        "--orbit-frames",
+        "4",
+        "--orbit-after-settle",
+        "--timings",
+        timings.to_str().unwrap(),
+        "--window",
+        "640x480",
+    ]);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&timings).unwrap()).unwrap();
+    let frames = json["frames"].as_array().unwrap();
+    let orbiting: Vec<usize> = (0..frames.len())
+        .filter(|&i| frames[i]["orbiting"] == true)
+        .collect();
+    assert_eq!(orbiting.len(), 4, "{json}");
+    assert!(orbiting.windows(2).all(|w| w[1] == w[0] + 1), "{json}");
+    let start = orbiting[0];
+    assert!(start > 0, "{json}");
+    assert_eq!(frames[start - 1]["drew"], "converged", "{json}");
+    assert_eq!(frames.last().unwrap()["drew"], "converged", "{json}");
+    let after: f64 = frames[orbiting[3] + 1..]
+        .iter()
+        .map(|f| f["interval_ms"].as_f64().unwrap())
+        .sum();
+    let settled = json["settled_after_orbit_ms"].as_f64().unwrap();
+    assert!((settled - after).abs() < 1e-6, "{settled} against {after}");
+}
+
 /// Mean absolute difference of two images' bytes, in levels.
 fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
     assert_eq!(a.len(), b.len());
@@ -197,8 +232,8 @@ fn run_printed_command(command: &str, dir: &Path, shot: &Path) -> String {
     stderr
 }
 
-/// Runs `command` (a program and its arguments) under `xvfb-run -a` with `xvfb_args` for the
-/// server; returns the program's own exit code, its stdout and its stderr. The code is read from a
+/// Runs `command` (a program and its arguments) under `xvfb-run -a` on a screen of `screen`
+/// (`WxHxD`); returns the program's own exit code, its stdout and its stderr. The code is read from a
 /// line the wrapping shell prints: `xvfb-run` returns its own (5) where cleaning up its temporary
 /// directory fails, which under a loaded CI machine it sometimes does after the program ended.
 ///
@@ -206,8 +241,31 @@ fn run_printed_command(command: &str, dir: &Path, shot: &Path) -> String {
 /// starts every search at 99, so two tests starting at once can race for one display. (A viewer
 /// finding no X server, "Failed to open connection to X server", was seen in CI before and once
 /// after this; [`viewer_window_gets`] now also waits for the display to answer.)
+///
+/// The viewer found "no display" in CI again after the probe came in (not reproduced here, under
+/// load or not). Two guards: the server runs with `-noreset` (an X server resets when its last
+/// client leaves, as the probe does just before the viewer connects, and may refuse a client
+/// meanwhile), and a run whose program could not connect at all is run once more on a new
+/// server: that failure is the display's, not the viewer's (whose own "no display" answer
+/// `without_a_display_it_says_so_in_one_line_and_points_to_render` checks).
 fn under_xvfb(
-    xvfb_args: &[&str],
+    screen: &str,
+    command: &[&str],
+    env: &[(&str, &str)],
+) -> (Option<i32>, String, String) {
+    let run = under_xvfb_once(screen, command, env);
+    if run.2.contains("Failed to open connection to X server") {
+        eprintln!(
+            "no connection to the new X server; once more on another: {}",
+            run.2
+        );
+        return under_xvfb_once(screen, command, env);
+    }
+    run
+}
+
+fn under_xvfb_once(
+    screen: &str,
     command: &[&str],
     env: &[(&str, &str)],
 ) -> (Option<i32>, String, String) {
@@ -217,7 +275,7 @@ fn under_xvfb(
     let mut run = Command::new("xvfb-run");
     run.arg("-a")
         .args(["-n", &first_display.to_string()])
-        .args(xvfb_args)
+        .args(["-s", &format!("-screen 0 {screen} -noreset")])
         .args(["sh", "-c", r#""$@"; echo "exit-code=$?" >&2"#, "sh"])
         .args(command)
         .env("XDG_RUNTIME_DIR", std::env::temp_dir());
@@ -261,7 +319,7 @@ fn viewer_under_xvfb_at_scale(args: &[&str], scale: f64) -> String {
         .chain(args.iter().copied())
         .collect();
     let (code, stdout, stderr) = under_xvfb(
-        &["-s", "-screen 0 3000x2000x24"],
+        "3000x2000x24",
         &command,
         &[("WINIT_X11_SCALE_FACTOR", &scale)],
     );
@@ -373,7 +431,7 @@ fn a_mesh_that_fails_to_bake_ends_a_scripted_run_with_one_line_naming_it() {
     std::fs::write(&mesh, "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
     let shot = dir.path().join("shot.png");
     let (code, _, stderr) = under_xvfb(
-        &[],
+        "1280x1024x24",
         &[
             env!("CARGO_BIN_EXE_viewer"),
             mesh.to_str().unwrap(),
@@ -470,7 +528,7 @@ pid=$!
 for i in $(seq 1 1200); do
   w=$(xdotool search --pid $pid 2>/dev/null | head -1)
   [ -n "$w" ] && break
-  kill -0 $pid 2>/dev/null || exit 93
+  kill -0 $pid 2>/dev/null || {{ cat "$ERR" >&2; exit 93; }}
   sleep 0.1
 done
 [ -n "$w" ] || {{ kill -9 $pid; exit 92; }}
@@ -484,8 +542,11 @@ wait $pid"#,
     let dir = tempfile::tempdir().unwrap();
     let err = dir.path().join("stderr");
     let err_path = err.display().to_string();
-    let (code, stdout, script_stderr) =
-        under_xvfb(&[], &["sh", "-c", &script], &[("ERR", &err_path)]);
+    let (code, stdout, script_stderr) = under_xvfb(
+        "1280x1024x24",
+        &["sh", "-c", &script],
+        &[("ERR", &err_path)],
+    );
     let run = format!("{stdout}{script_stderr}");
     let stderr = std::fs::read_to_string(&err).unwrap_or_default();
     assert_ne!(
@@ -588,7 +649,7 @@ fn killing_the_viewers_display_connection_ends_it_in_one_line() {
 #[test]
 fn a_gpu_device_lost_mid_session_ends_the_viewer_with_one_line() {
     let (code, _, stderr) = under_xvfb(
-        &[],
+        "1280x1024x24",
         &[
             env!("CARGO_BIN_EXE_viewer"),
             "--frames",
