@@ -110,18 +110,7 @@ fn the_embedding_example_draws_renders_image_into_its_own_swapchain() {
 /// the still view is refined band by band until it converges, and the run ends there.
 #[test]
 fn a_scripted_orbit_reports_every_frames_time_and_ends_once_the_view_converged() {
-    let dir = tempfile::tempdir().unwrap();
-    let timings = dir.path().join("timings.json");
-    viewer_under_xvfb(&[
-        "--orbit-frames",
-        "6",
-        "--timings",
-        timings.to_str().unwrap(),
-        "--window",
-        "640x480",
-    ]);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&timings).unwrap()).unwrap();
+    let json = orbit_timings(&["--orbit-frames", "6"]);
     let frames = json["frames"].as_array().unwrap();
     let drew = |f: &serde_json::Value| f["drew"].as_str().unwrap().to_string();
     assert!(frames.len() > 6, "{json}");
@@ -148,23 +137,22 @@ fn a_scripted_orbit_reports_every_frames_time_and_ends_once_the_view_converged()
     assert!(0.0 < full && full == last && last < settled, "{json}");
 }
 
+/// The `--timings` JSON of a scripted orbit (`orbit`: its flags) in a 640×480 window.
+fn orbit_timings(orbit: &[&str]) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let timings = dir.path().join("timings.json");
+    let path = timings.to_str().unwrap();
+    let mut args = orbit.to_vec();
+    args.extend(["--timings", path, "--window", "640x480"]);
+    viewer_under_xvfb(&args);
+    serde_json::from_str(&std::fs::read_to_string(&timings).unwrap()).unwrap()
+}
+
 /// With `--orbit-after-settle` the orbit waits for the first view to settle, as a user turns an
 /// eye the window has shown; the times after it count from its last frame.
 #[test]
 fn a_scripted_orbit_after_the_first_view_settled_starts_there() {
-    let dir = tempfile::tempdir().unwrap();
-    let timings = dir.path().join("timings.json");
-    viewer_under_xvfb(&[
-        "--orbit-frames",
-        "4",
-        "--orbit-after-settle",
-        "--timings",
-        timings.to_str().unwrap(),
-        "--window",
-        "640x480",
-    ]);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&timings).unwrap()).unwrap();
+    let json = orbit_timings(&["--orbit-frames", "4", "--orbit-after-settle"]);
     let frames = json["frames"].as_array().unwrap();
     let orbiting: Vec<usize> = (0..frames.len())
         .filter(|&i| frames[i]["orbiting"] == true)
