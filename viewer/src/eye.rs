@@ -447,6 +447,23 @@ mod tests {
         converges_to_renders_image(renderer::Preset::High, true);
     }
 
+    #[test]
+    fn a_moved_view_whose_whole_frame_fits_the_budget_is_drawn_whole_not_previewed() {
+        // As on a real GPU: a view this small draws whole within the frame budget, as its first
+        // drawing measured.
+        let mut s = setup();
+        let settings = Settings::new(renderer::Preset::Balanced, false);
+        let size = (16, 12);
+        let camera = s.camera;
+        converge(&mut s, &settings, &camera, size);
+        let (shown, _) = converge(&mut s, &settings, &moved(&camera, 1.0), size);
+        assert!(
+            matches!(shown[0], Shown::Refined { rows, height, .. } if rows == height),
+            "{:?}",
+            shown[0]
+        );
+    }
+
     /// The view at `preset` converges band by band to `render`'s image, first at one sample a
     /// pixel where `one_sample_first`.
     fn converges_to_renders_image(preset: renderer::Preset, one_sample_first: bool) {

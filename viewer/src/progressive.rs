@@ -124,7 +124,9 @@ impl Progressive {
                 SamplePass::All
             };
             self.stage = Stage::Refining { rows: 0, pass };
-            if !self.pace[0].fits_whole(view.height, Self::FRAME_BUDGET) {
+            // The still view's first pass in one frame, where it fits, else the preview.
+            let first_pass = &self.pace[Which::Full(pass).pace()];
+            if !first_pass.fits_whole(view.height, Self::FRAME_BUDGET) {
                 self.draw_preview(gpu, uploaded, view)?;
                 return Ok(Step::Preview);
             }
