@@ -1,7 +1,7 @@
 //! How many rows the next band of a view drawn in bands takes to fill a frame's budget: from what
 //! each row cost when the view was last drawn (a view moved a little costs about what it did, row
 //! by row), or where that is not known, at the last band's rate but at most [`Pace::GROWTH`]
-//! times its rows. Rows of background draw in no time and rows over the eye in milliseconds each:
+//! times its rows (before any band, the caller's guess of the rows that fit). Rows of background draw in no time and rows over the eye in milliseconds each:
 //! sized by the last band's rate alone, the first band of a pass, over the eye after the last
 //! pass's background rows, took 1.9 s in one frame.
 
@@ -27,10 +27,15 @@ impl Pace {
         (!s.is_nan()).then_some(s)
     }
 
-    /// Rows from `from` of a view `height` rows high that fit `budget` seconds (at least one).
-    pub fn rows(&self, from: u32, height: u32, budget: f64) -> u32 {
-        // Unknown rows at the last band's rate (nothing known: one row, to measure by).
-        let (last_rows, rate) = self.last.unwrap_or((1, budget));
+    /// Rows from `from` of a view `height` rows high that fit `budget` seconds (at least one);
+    /// before any band was measured, `first` rows of unknown cost (a guess from the pixels'
+    /// samples) are taken to fit.
+    pub fn rows(&self, from: u32, height: u32, budget: f64, first: u32) -> u32 {
+        // Unknown rows at the last band's rate (nothing known: the guess, to measure by).
+        let first = first.max(1);
+        let (last_rows, rate) = self
+            .last
+            .unwrap_or((first, budget / (f64::from(first) + 0.5)));
         let mut spent = 0.0;
         let mut to = from;
         let mut unknown = false;
@@ -52,7 +57,7 @@ impl Pace {
 
     /// Whether a whole view of `height` rows fits `budget`, as far as is known.
     pub fn fits_whole(&self, height: u32, budget: f64) -> bool {
-        self.rows(0, height, budget) >= height
+        self.last.is_some() && self.rows(0, height, budget, 1) >= height
     }
 
     /// The band of `rows` took `seconds`.
@@ -75,27 +80,30 @@ mod tests {
     #[test]
     fn bands_follow_the_rows_costs_as_last_drawn() {
         let mut pace = Pace::default();
-        // Nothing known: one row, to measure by.
-        assert_eq!(pace.rows(0, 100, 0.05), 1);
+        // Nothing known: the caller's guess (at least one row), to measure by.
+        assert_eq!(pace.rows(0, 100, 0.05, 1), 1);
+        assert_eq!(pace.rows(0, 100, 0.05, 30), 30);
+        assert_eq!(pace.rows(0, 100, 0.05, 0), 1);
+        assert!(!pace.fits_whole(1, 1.0), "nothing known: not whole");
         // Known only at the last band's rate, and growing at most twofold.
         pace.measured(0..1, 0.001, 100);
-        assert_eq!(pace.rows(1, 100, 0.0505), 2);
+        assert_eq!(pace.rows(1, 100, 0.0505, 1), 2);
         pace.measured(1..21, 0.02, 100);
-        assert_eq!(pace.rows(21, 100, 0.0505), 40);
-        assert_eq!(pace.rows(21, 100, 0.0305), 30);
+        assert_eq!(pace.rows(21, 100, 0.0505, 1), 40);
+        assert_eq!(pace.rows(21, 100, 0.0305, 1), 30);
         // A view drawn whole: 50 rows of background (0.1 ms each), then 50 over the eye (10 ms).
         pace.measured(0..50, 0.005, 100);
         pace.measured(50..100, 0.5, 100);
         assert_eq!(
-            pace.rows(0, 100, 0.05),
+            pace.rows(0, 100, 0.05, 1),
             54,
             "the background, then 4 rows of eye"
         );
-        assert_eq!(pace.rows(50, 100, 0.055), 5);
-        assert_eq!(pace.rows(99, 100, 0.001), 1, "at least one row");
+        assert_eq!(pace.rows(50, 100, 0.055, 1), 5);
+        assert_eq!(pace.rows(99, 100, 0.001, 1), 1, "at least one row");
         assert!(!pace.fits_whole(100, 0.05) && pace.fits_whole(100, 1.0));
         // Another view size: back to the last band's rate and size.
-        assert_eq!(pace.rows(0, 80, 0.055), 5);
-        assert_eq!(pace.rows(0, 80, 1.0), 80, "no more than the view");
+        assert_eq!(pace.rows(0, 80, 0.055, 1), 5);
+        assert_eq!(pace.rows(0, 80, 1.0, 1), 80, "no more than the view");
     }
 }

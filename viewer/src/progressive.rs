@@ -56,6 +56,8 @@ pub struct Progressive {
     pace: [Pace; 3],
     /// Seconds the window spent on the rest of its last frame (the panels, presenting).
     rest_seconds: f64,
+    /// Whether the last step drew a preview.
+    previewing: bool,
 }
 
 impl Progressive {
@@ -75,6 +77,12 @@ impl Progressive {
     /// the longest frame after the stop was 0.29–0.40 s in each (the preview frames queued before
     /// it), so a band of 0.2 s does not make the window answer later than it did.
     pub const STILL_BUDGET: f64 = 0.2;
+    /// Seconds a sample of a pixel is taken to cost where a pass has not yet been drawn at its
+    /// size, to size its first band: about twice what llvmpipe on 2 cores measures (0.8–1.1 µs:
+    /// `balanced`'s 1115×1000 frame 0.85 s at one to four samples a pixel, `high`'s 512² frame
+    /// 4.8 s at 16), so that the first band stays within the budget. (Before, a first band of one
+    /// row doubled band by band: six frames over the background above the eye.)
+    pub const SAMPLE_SECONDS: f64 = 2e-6;
 
     /// Three renderers over the shaders `hashed` holds.
     pub fn new(hashed: &Arc<HashedRenderer>) -> Progressive {
@@ -85,6 +93,7 @@ impl Progressive {
             stage: Stage::Converged,
             pace: Default::default(),
             rest_seconds: 0.0,
+            previewing: false,
         }
     }
 
@@ -128,9 +137,18 @@ impl Progressive {
             let first_pass = &self.pace[Which::Full(pass).pace()];
             if !first_pass.fits_whole(view.height, Self::FRAME_BUDGET) {
                 self.draw_preview(gpu, uploaded, view)?;
+                // The still view's pipeline compiled now, on the motion's first frame (a software
+                // driver takes tens of milliseconds), not in the first band after it stops.
+                // (Once: preparing waits for the GPU, which every frame cost the orbit 6 ms.)
+                if !self.previewing {
+                    self.full
+                        .prepare(gpu, uploaded, view, EyeRenderer::TEXTURE_FORMAT)?;
+                    self.previewing = true;
+                }
                 return Ok(Step::Preview);
             }
         }
+        self.previewing = false;
         let without = view.optics.without_rhabdoms();
         let height = view.height;
         match self.stage {
@@ -217,7 +235,12 @@ impl Progressive {
         }
         let pace = &mut self.pace[which.pace()];
         let budget = Self::STILL_BUDGET.max(self.rest_seconds);
-        let to = from + pace.rows(from, view.height, budget);
+        let samples = match pass {
+            SamplePass::First => 1,
+            _ => view.quality.spp.max(1),
+        };
+        let first = budget / (Self::SAMPLE_SECONDS * f64::from(samples * view.width));
+        let to = from + pace.rows(from, view.height, budget, first as u32);
         let start = std::time::Instant::now();
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         eye.encode_rows(
