@@ -556,6 +556,7 @@ impl App {
                 .window
                 .request_inner_size(winit::dpi::LogicalSize::new(w, h));
         }
+        self.script.view_settled(settled);
         if self.script.finished(settled) {
             // The run ends once the window has drawn its frames at its final size; a failed one
             // writes nothing.

@@ -1,9 +1,10 @@
 //! How many rows the next band of a view drawn in bands takes to fill a frame's budget: from what
 //! each row cost when the view was last drawn (a view moved a little costs about what it did, row
 //! by row), or where that is not known, at the last band's rate but at most [`Pace::GROWTH`]
-//! times its rows (before any band, the caller's guess of the rows that fit). Rows of background draw in no time and rows over the eye in milliseconds each:
-//! sized by the last band's rate alone, the first band of a pass, over the eye after the last
-//! pass's background rows, took 1.9 s in one frame.
+//! times its rows (before any band, the caller's guess of the rows that fit). Rows of background
+//! draw in no time and rows over the eye in milliseconds each: sized by the last band's rate
+//! alone, the first band of a pass, over the eye after the last pass's background rows, took
+//! 1.9 s in one frame.
 
 /// One kind of band's record.
 #[derive(Clone, Debug, Default)]

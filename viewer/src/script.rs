@@ -112,12 +112,15 @@ impl Script {
             .filter(|_| self.frames.is_some_and(|n| self.drawn == n / 2))
     }
 
-    /// Whether the run is over: its frames drawn, its orbit turned and the view `settled` (which
-    /// starts an orbit waiting for it).
-    pub fn finished(&mut self, settled: bool) -> bool {
+    /// The view has `settled` this frame: an orbit waiting for that starts with the next.
+    pub fn view_settled(&mut self, settled: bool) {
         if settled && self.orbit_start.is_none() {
             self.orbit_start = Some(self.drawn);
         }
+    }
+
+    /// Whether the run is over: its frames drawn, its orbit turned and the view `settled`.
+    pub fn finished(&self, settled: bool) -> bool {
         settled && self.orbited() && self.frames.is_some_and(|n| self.drawn >= n)
     }
 

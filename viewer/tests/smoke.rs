@@ -225,16 +225,13 @@ fn run_printed_command(command: &str, dir: &Path, shot: &Path) -> String {
 /// line the wrapping shell prints: `xvfb-run` returns its own (5) where cleaning up its temporary
 /// directory fails, which under a loaded CI machine it sometimes does after the program ended.
 ///
-/// Each call starts its search for a free display at a number of its own: `xvfb-run -a` alone
-/// starts every search at 99, so two tests starting at once can race for one display. (A viewer
-/// finding no X server, "Failed to open connection to X server", was seen in CI before and once
-/// after this; [`viewer_window_gets`] now also waits for the display to answer.)
-///
-/// The viewer found "no display" in CI again after the probe came in (not reproduced here, under
-/// load or not). Two guards: the server runs with `-noreset` (an X server resets when its last
-/// client leaves, as the probe does just before the viewer connects, and may refuse a client
-/// meanwhile), and a run whose program could not connect at all is run once more on a new
-/// server: that failure is the display's, not the viewer's (whose own "no display" answer
+/// A viewer finding no X server ("Failed to open connection to X server") was seen in CI several
+/// times, never here. The guards: each call searches for a free display from a number of its
+/// own (`xvfb-run -a` alone starts every search at 99, so tests starting at once could race for
+/// one); the server runs with `-noreset` (an X server resets when its last client leaves, as
+/// [`viewer_window_gets`]'s display probe does just before the viewer connects); and a run whose
+/// program could not connect at all is run once more on a new server, that failure being the
+/// display's, not the viewer's (whose own "no display" answer
 /// `without_a_display_it_says_so_in_one_line_and_points_to_render` checks).
 fn under_xvfb(
     screen: &str,
@@ -252,6 +249,7 @@ fn under_xvfb(
     run
 }
 
+/// One run of [`under_xvfb`].
 fn under_xvfb_once(
     screen: &str,
     command: &[&str],
