@@ -10,7 +10,8 @@
 //!
 //! `-- OUT_DIR SIZE dense` runs only the dense end, `tradeoff_dense.csv`: the hemisphere with 20,000
 //! lenses at 512² (about 3.6 pixels a lens), `balanced` and `high` against the exact image, and
-//! `high` with every traced reflection followed by each sample, timed alternately in one run.
+//! `high` with its samples off the pixel centre walking the hash to their first lens (as before
+//! the facet pass drew them), timed alternately in one run.
 
 use placement::{bake_mesh, procedural, BakeOptions};
 use plotters::prelude::*;
@@ -348,8 +349,9 @@ const DENSE_IMAGE: u32 = 512;
 /// in the host's speed falls on all of them alike).
 const DENSE_ROUNDS: usize = 3;
 
-/// `balanced`, `high` and `high` as it was before each sample followed one traced reflection
-/// (every one of them, five paths a sample), on the dense hemisphere against the exact image.
+/// `balanced`, `high` and `high` as it was before the facet pass drew a layer for each sample
+/// (the samples off the pixel centre walking the hash to their first lens), on the dense
+/// hemisphere against the exact image.
 fn measure_dense(gpu: &Gpu, hashed: &HashedRenderer, out: &std::path::Path) -> anyhow::Result<()> {
     let scene = head_on_hemisphere(DENSE_LENSES)?;
     let size = DENSE_IMAGE;
@@ -358,14 +360,14 @@ fn measure_dense(gpu: &Gpu, hashed: &HashedRenderer, out: &std::path::Path) -> a
         apex_lens_pixels(&scene, size)
     );
     let (exact, exact_dark) = exact_reference(&scene, size);
-    let every_reflection = Quality {
-        sampled_reflections: false,
+    let walking = Quality {
+        sample_facets: false,
         ..Preset::High.quality()
     };
     let variants = [
         ("balanced", Preset::Balanced.quality()),
         ("high", Preset::High.quality()),
-        ("high, every reflection", every_reflection),
+        ("high, samples walking the hash", walking),
     ];
     let optics = Optics::DEFAULT;
     let draw =

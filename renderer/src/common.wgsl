@@ -69,7 +69,8 @@ struct Globals {
     facet_depth: f32,
     // Which of each pixel's samples the shading pass takes (`SamplePass` in `hashed.rs`).
     sample_pass: u32,
-    pad1: u32,
+    // Samples a pixel takes (SPP), for the facet pass's layers.
+    spp: u32,
 }
 
 // The quality knobs that decide which stages run are pipeline constants (`quality::Stages`), not
@@ -100,6 +101,9 @@ override APERTURE: bool = false;
 override RHABDOM_PATTERN: u32 = 0u;
 // Whether each lens is a facet lens (`optics::facet_lens`) rather than a sphere.
 override FACET_LENS: bool = false;
+// How many of each pixel's samples take their first lens from the facet pass's layers
+// (`Stages::facet_layers`); the rest walk the hash.
+override FACET_LAYERS: u32 = 1u;
 
 // NO_LENS, FLOOR_FACET, FLOOR_REACH and the other constants shared with Rust come before this
 // file, generated from `wgsl.rs`.

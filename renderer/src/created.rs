@@ -114,6 +114,16 @@ impl Gpu {
         texture.create_view(&Default::default())
     }
 
+    /// A view of `texture` as `desc` says.
+    pub(crate) fn create_view_with(
+        &self,
+        texture: &wgpu::Texture,
+        desc: &wgpu::TextureViewDescriptor<'_>,
+    ) -> wgpu::TextureView {
+        self.counts.add(Kind::View);
+        texture.create_view(desc)
+    }
+
     pub(crate) fn create_bind_group(
         &self,
         desc: &wgpu::BindGroupDescriptor<'_>,

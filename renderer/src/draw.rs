@@ -22,9 +22,9 @@ pub(crate) struct Draw<'a> {
     pub indices: Option<&'a wgpu::Buffer>,
     pub count: u32,
     pub background: [f32; 3],
-    /// A pass drawn first (timed with the draw), whose targets the draw's bind group reads.
+    /// A pass drawn first, whole (timed with the draw), whose targets the draw's bind group reads.
     pub prepass: Option<Prepass<'a>>,
-    /// Only these rows of the image (both passes scissored; the targets cleared only where the
+    /// Only these rows of the image (the draw scissored; its targets cleared only where the
     /// band starts at the top, so that bands drawn one after another make up the whole image),
     /// or all of it.
     pub rows: Option<std::ops::Range<u32>>,
@@ -33,14 +33,16 @@ pub(crate) struct Draw<'a> {
     pub keep: bool,
 }
 
-/// A pass before the draw: `vertices` vertices for each of `instances` instances, no vertex
-/// buffers, into an integer target cleared to [`NO_LENS`] and a depth target.
+/// A pass before the draw, once for each of its targets: `vertices` vertices for each of
+/// `instances` instances (numbered from the target's index, so that the shader knows which
+/// target it draws), no vertex buffers, into an integer target cleared to [`NO_LENS`] and a
+/// depth target.
 pub(crate) struct Prepass<'a> {
     pub pipeline: &'a wgpu::RenderPipeline,
     pub bind_group: &'a wgpu::BindGroup,
     pub vertices: u32,
     pub instances: u32,
-    pub target: &'a wgpu::TextureView,
+    pub targets: &'a [wgpu::TextureView],
     pub depth: &'a wgpu::TextureView,
 }
 
@@ -276,8 +278,7 @@ fn encode(
         b: 0.0,
         a: 0.0,
     };
-    // A band below the top keeps what the bands above it drew. (The prepass's target is cleared
-    // whole each time: a band reads only its own rows of it.)
+    // A band below the top keeps what the bands above it drew.
     let keep = d.keep || d.rows.as_ref().is_some_and(|r| r.start > 0);
     let attachment = |view, clear, keep: bool| {
         Some(wgpu::RenderPassColorAttachment {
@@ -294,16 +295,11 @@ fn encode(
             },
         })
     };
-    // The prepass covers a row more on each side of a band: the shading pass reads the facets of
-    // each pixel's four neighbours (where `balanced` takes its outline samples).
-    let scissor = |pass: &mut wgpu::RenderPass<'_>, target: &wgpu::TextureView, margin: u32| {
+    // The prepass is drawn whole even for a band (its caller draws it once a view: its vertices,
+    // every lens's, cost the same for a band as for the image).
+    let scissor = |pass: &mut wgpu::RenderPass<'_>, target: &wgpu::TextureView| {
         if let Some(rows) = &d.rows {
-            let (width, height) = (target.texture().width(), target.texture().height());
-            let (start, end) = (
-                rows.start.saturating_sub(margin),
-                (rows.end + margin).min(height),
-            );
-            pass.set_scissor_rect(0, start, width, end - start);
+            pass.set_scissor_rect(0, rows.start, target.texture().width(), rows.len() as u32);
         }
     };
     let depth_attachment = |view| {
@@ -319,22 +315,28 @@ fn encode(
     // Timestamps 0 and 1 bracket the prepass, then the draw; without a prepass, the draw.
     let draw_queries = if d.prepass.is_some() { 2 } else { 0 };
     if let Some(p) = &d.prepass {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: None,
-            color_attachments: &[attachment(p.target, no_lens, false)],
-            depth_stencil_attachment: depth_attachment(p.depth),
-            timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
-                query_set,
-                beginning_of_pass_write_index: Some(0),
-                end_of_pass_write_index: Some(1),
-            }),
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        scissor(&mut pass, p.target, 1);
-        pass.set_pipeline(p.pipeline);
-        pass.set_bind_group(0, p.bind_group, &[]);
-        pass.draw(0..p.vertices, 0..p.instances);
+        let last = p.targets.len() - 1;
+        for (k, target) in p.targets.iter().enumerate() {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: None,
+                color_attachments: &[attachment(target, no_lens, false)],
+                depth_stencil_attachment: depth_attachment(p.depth),
+                // The first layer's start and the last one's end time them all.
+                timestamp_writes: timestamps.filter(|_| k == 0 || k == last).map(|query_set| {
+                    wgpu::RenderPassTimestampWrites {
+                        query_set,
+                        beginning_of_pass_write_index: (k == 0).then_some(0),
+                        end_of_pass_write_index: (k == last).then_some(1),
+                    }
+                }),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(p.pipeline);
+            pass.set_bind_group(0, p.bind_group, &[]);
+            let first = k as u32;
+            pass.draw(0..p.vertices, first..first + p.instances);
+        }
     }
     let [r, g, b] = d.background.map(f64::from);
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -352,7 +354,7 @@ fn encode(
         occlusion_query_set: None,
         multiview_mask: None,
     });
-    scissor(&mut pass, color_view, 0);
+    scissor(&mut pass, color_view);
     pass.set_pipeline(&d.pipeline);
     pass.set_bind_group(0, d.bind_group, &[]);
     for (slot, vb) in d.vertex_buffers.iter().enumerate() {

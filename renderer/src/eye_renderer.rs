@@ -190,6 +190,9 @@ pub(crate) struct Bound {
     drawn: Option<Prepared>,
     /// What [`EyeRenderer::set_sample_pass`] chose since.
     sample_pass: SamplePass,
+    /// Whether the facet pass has been recorded since the last prepare: a view's bands and sample
+    /// passes all read what its first encode drew.
+    facets_drawn: std::cell::Cell<bool>,
 }
 
 /// The pipeline and the draw's few settings for one view.
@@ -200,6 +203,8 @@ struct Prepared {
     screen: bool,
     /// Facet lenses: the facet pass draws prisms.
     facet_lens: bool,
+    /// The facet pass's layers drawn.
+    facet_layers: u32,
 }
 
 impl Bound {
@@ -217,7 +222,8 @@ impl Bound {
             wgpu::BufferUsages::UNIFORM,
         );
         let u = uploaded;
-        let facets = hashed.facet_pass().targets(gpu, &globals, u, w, h);
+        let layers = Self::stages(gpu, view).facet_layers;
+        let facets = hashed.facet_pass().targets(gpu, &globals, u, w, h, layers);
         let environment = Environment::new(gpu, view.optics.environment_map.as_ref());
         let bind_group = Self::bind_group(gpu, hashed, u, &globals, &facets, &environment);
         let vertices = |label| buffer(gpu, label, &[0; 36], wgpu::BufferUsages::VERTEX);
@@ -231,7 +237,17 @@ impl Bound {
             screen: [vertices("screen positions"), vertices("screen normals")],
             drawn: None,
             sample_pass: SamplePass::All,
+            facets_drawn: Default::default(),
         }
+    }
+
+    /// The view's stages, with the facet layers its size affords.
+    fn stages(gpu: &Gpu, v: &View<'_>) -> Stages {
+        Stages::of(v.quality, v.optics, v.camera).fitted(
+            gpu.limits.max_texture_array_layers,
+            v.width,
+            v.height,
+        )
     }
 
     fn bind_group(
@@ -270,9 +286,26 @@ impl Bound {
         v: &View<'_>,
         format: wgpu::TextureFormat,
     ) {
+        let stages = Self::stages(gpu, v);
+        // The facet layers are made for the most samples any view has asked for (views with fewer
+        // draw into the first), so that a viewer moving between presets makes them once.
+        let more_layers = stages.facet_layers > self.facets.layers;
+        if more_layers {
+            self.facets = hashed.facet_pass().targets(
+                gpu,
+                &self.globals,
+                &self.layout,
+                v.width,
+                v.height,
+                stages.facet_layers,
+            );
+        }
         let map = v.optics.environment_map.as_ref();
-        if !self.environment.holds(map) {
+        let new_environment = !self.environment.holds(map);
+        if new_environment {
             self.environment = Environment::new(gpu, map);
+        }
+        if more_layers || new_environment {
             self.bind_group = Self::bind_group(
                 gpu,
                 hashed,
@@ -287,6 +320,7 @@ impl Bound {
         gpu.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
         self.sample_pass = SamplePass::All;
+        self.facets_drawn.set(false);
         // A focusing camera's samples spread the eye's image past the proxy's outline (out of
         // focus, each point is a disk): it shades every pixel.
         let screen = v.camera.thin_lens.is_some();
@@ -296,12 +330,12 @@ impl Bound {
             gpu.queue
                 .write_buffer(&self.screen[0], 0, bytemuck::cast_slice(&corners));
         }
-        let stages = Stages::of(v.quality, v.optics, v.camera);
         self.drawn = Some(Prepared {
             pipeline: hashed.pipelines().get(gpu, &stages, format),
             background: v.optics.background,
             screen,
             facet_lens: stages.facet_lens,
+            facet_layers: stages.facet_layers,
         });
     }
 
@@ -326,6 +360,13 @@ impl Bound {
                 u.index_count,
             )
         };
+        // The facet pass once a view (its layers draw every lens, whatever the band).
+        let fresh = !self.facets_drawn.replace(true);
+        // (A timed frame's timer brackets its facet pass: it follows a prepare.)
+        debug_assert!(
+            fresh || !timed,
+            "a timed frame is the first encode of its view"
+        );
         let d = Draw {
             pipeline: p.pipeline.clone(),
             bind_group: &self.bind_group,
@@ -333,11 +374,16 @@ impl Bound {
             indices,
             count,
             background: p.background,
-            prepass: Some(self.facets.prepass(hashed.facet_pass(), p.facet_lens)),
+            prepass: fresh.then(|| {
+                self.facets
+                    .prepass(hashed.facet_pass(), p.facet_lens, p.facet_layers)
+            }),
             rows,
             keep: self.sample_pass == SamplePass::Supersampled,
         };
-        self.facets.clear(encoder);
+        if fresh {
+            self.facets.clear(encoder);
+        }
         self.targets.encode(encoder, &d, color, timed);
     }
 

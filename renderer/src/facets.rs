@@ -12,13 +12,13 @@ use crate::upload::UploadedLayout;
 pub static FACETS_WGSL: std::sync::LazyLock<String> =
     std::sync::LazyLock::new(|| crate::wgsl::with_common(include_str!("facets.wgsl")));
 
-/// Vertices a lens draws: two quads of two triangles.
-const VERTICES_PER_LENS: u32 = 12;
+/// Vertices a lens draws: a triangle around its sphere's outline, and one around its disk.
+const VERTICES_PER_LENS: u32 = 6;
 
-/// Vertices a facet lens draws with polygons of up to `k` vertices: its disk's quad, then the
+/// Vertices a facet lens draws with polygons of up to `k` vertices: its disk's triangle, then the
 /// prism over its facet (two fans of `k − 2` triangles and `k` side quads).
 fn facet_lens_vertices(k: u32) -> u32 {
-    6 + 3 * (4 * k.max(3) - 4)
+    3 + 3 * (4 * k.max(3) - 4)
 }
 
 /// The compiled pass: for spheres, and for facet lenses.
@@ -28,11 +28,15 @@ pub(crate) struct FacetPass {
     layout: wgpu::BindGroupLayout,
 }
 
-/// One view size's facet targets: each pixel's facet (read by the shading pass), the depth
-/// test's target, and each pixel's test count (cleared by [`FacetTargets::clear`] before each
-/// frame).
+/// One view size's facet targets: each pixel's facet at each of its first `layers` samples, a
+/// layer a sample (read by the shading pass), the depth test's target (shared by the layers, drawn
+/// one after another), and each pixel's test count (cleared by [`FacetTargets::clear`] before
+/// each frame).
 pub(crate) struct FacetTargets {
     pub facets: wgpu::TextureView,
+    /// Each layer's view, drawn into.
+    layer_views: Vec<wgpu::TextureView>,
+    pub layers: u32,
     depth: wgpu::TextureView,
     pub tests: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -42,8 +46,14 @@ pub(crate) struct FacetTargets {
 }
 
 impl FacetTargets {
-    /// The pass for spheres, or with `facet_lens` for facet lenses.
-    pub fn prepass<'a>(&'a self, pass: &'a FacetPass, facet_lens: bool) -> Prepass<'a> {
+    /// The pass for spheres into the first `layers` layers, or with `facet_lens` for facet
+    /// lenses (into the first).
+    pub fn prepass<'a>(
+        &'a self,
+        pass: &'a FacetPass,
+        facet_lens: bool,
+        layers: u32,
+    ) -> Prepass<'a> {
         Prepass {
             pipeline: if facet_lens {
                 &pass.facet_lens
@@ -51,13 +61,16 @@ impl FacetTargets {
                 &pass.pipeline
             },
             bind_group: &self.bind_group,
+            // Spheres: one instance of every lens's vertices a layer (a draw of many vertices
+            // each: llvmpipe pays for every instance, and 20,000 lenses of 6 vertices each took
+            // a layer 27 ms at 512 x 512 drawn as instances); a facet lens's instance is its lens.
             vertices: if facet_lens {
                 facet_lens_vertices(self.facet_vertices)
             } else {
-                VERTICES_PER_LENS
+                VERTICES_PER_LENS * self.lenses
             },
-            instances: self.lenses,
-            target: &self.facets,
+            instances: if facet_lens { self.lenses } else { 1 },
+            targets: &self.layer_views[..layers.clamp(1, self.layers) as usize],
             depth: &self.depth,
         }
     }
@@ -150,7 +163,8 @@ impl FacetPass {
         }
     }
 
-    /// Targets for `width × height` frames of `uploaded`'s lenses, with the view's uniforms.
+    /// Targets for `width × height` frames of `uploaded`'s lenses with `layers` layers, with the
+    /// view's uniforms.
     pub fn targets(
         &self,
         gpu: &Gpu,
@@ -158,10 +172,44 @@ impl FacetPass {
         uploaded: &UploadedLayout,
         width: u32,
         height: u32,
+        layers: u32,
     ) -> FacetTargets {
-        let texture = |format, usage| render_target(gpu, format, usage, width, height);
-        let facets = texture(FACET_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING);
-        let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::empty());
+        let layers = layers.max(1);
+        let facets = gpu.create_texture(&wgpu::TextureDescriptor {
+            label: Some("facets"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: layers,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FACET_FORMAT,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let view = |dimension, base_array_layer, array_layer_count| {
+            gpu.create_view_with(
+                &facets,
+                &wgpu::TextureViewDescriptor {
+                    dimension: Some(dimension),
+                    base_array_layer,
+                    array_layer_count: Some(array_layer_count),
+                    ..Default::default()
+                },
+            )
+        };
+        let layer_views = (0..layers)
+            .map(|layer| view(wgpu::TextureViewDimension::D2, layer, 1))
+            .collect();
+        let depth = render_target(
+            gpu,
+            DEPTH_FORMAT,
+            wgpu::TextureUsages::empty(),
+            width,
+            height,
+        );
         let tests = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("facet tests"),
             size: 4 * width as u64 * height as u64,
@@ -185,7 +233,9 @@ impl FacetPass {
             }),
         });
         FacetTargets {
-            facets: gpu.create_view(&facets),
+            facets: view(wgpu::TextureViewDimension::D2Array, 0, layers),
+            layer_views,
+            layers,
             depth: gpu.create_view(&depth),
             tests,
             bind_group,

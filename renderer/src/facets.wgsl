@@ -14,20 +14,36 @@ struct FacetVertex {
     @location(0) @interpolate(flat) lens: u32,
     // 0: the sphere; 1: its disk of pigment layer.
     @location(1) @interpolate(flat) part: u32,
+    // The layer drawn: that sample's ray through each pixel (layer 0 the pixel centre's).
+    @location(2) @interpolate(flat) layer: u32,
 }
 
-// How much larger than the sphere's outline its quad is drawn, for rounding.
+// Layer `layer` holds the first lens of each pixel's sample `layer`, so the pixel centre the
+// rasteriser tests stands for the sample's position: this far from it, in pixels.
+fn layer_shift(layer: u32) -> vec2<f32> {
+    return sample_offset(layer, globals.spp) - 0.5;
+}
+
+// `clip` moved so that a point seen at a sample's position is rasterised at its pixel's centre.
+fn shifted(clip: vec4<f32>, layer: u32) -> vec4<f32> {
+    let s = layer_shift(layer) * vec2<f32>(-2.0 / globals.width, 2.0 / globals.height);
+    return vec4<f32>(clip.xy + s * clip.w, clip.zw);
+}
+
+// How much larger than the sphere's outline its triangle is drawn, for rounding.
 const OUTLINE_MARGIN: f32 = 1.01;
 
-// Corner `vertex % 6` of a square's two triangles, over the corners (0, 1, 2) and (2, 1, 3).
-fn quad_corner(vertex: u32) -> vec2<f32> {
-    let k = vertex % 6u;
-    let q = select(k, select(select(3u, 1u, k == 4u), 2u, k == 3u), k >= 3u);
-    return vec2<f32>(f32(q & 1u), f32(q >> 1u)) * 2.0 - 1.0;
+// Corner `vertex % 3` of the equilateral triangle around the unit circle: one triangle a disk
+// rather than a square's two, since the rasteriser's setup of each triangle is what a layer of
+// tens of thousands of small lenses costs on llvmpipe (12 vertices a lens took a layer 37 ms at
+// 512 x 512 with 20,000 lenses, its fragments discarded).
+fn disk_corner(vertex: u32) -> vec2<f32> {
+    let k = vertex % 3u;
+    return select(select(vec2<f32>(1.7320508, -1.0), vec2<f32>(-1.7320508, -1.0), k == 1u), vec2<f32>(0.0, 2.0), k == 0u);
 }
 
-// Clip position of `corner` of the square of half-side `half` about `centre`, facing `normal`.
-fn quad_clip(centre: vec3<f32>, normal: vec3<f32>, half: f32, corner: vec2<f32>) -> vec4<f32> {
+// Clip position of `corner` about `centre` at scale `half`, facing `normal`.
+fn facing_clip(centre: vec3<f32>, normal: vec3<f32>, half: f32, corner: vec2<f32>) -> vec4<f32> {
     let n = normalize(normal);
     let u = normalize(cross(n, select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(n.x) > 0.7)));
     let v = cross(n, u);
@@ -36,19 +52,23 @@ fn quad_clip(centre: vec3<f32>, normal: vec3<f32>, half: f32, corner: vec2<f32>)
 
 // The disk of pigment layer around the axis of `lens` (FLOOR_REACH spacings).
 fn disk_clip(lens: Lens, corner: vec2<f32>) -> vec4<f32> {
-    return quad_clip(pigment_foot(lens), lens.axis, FLOOR_REACH * lens.spacing, corner);
+    return facing_clip(pigment_foot(lens), lens.axis, FLOOR_REACH * lens.spacing, corner);
 }
 
-// Six vertices of the sphere's quad, then six of its disk's, per lens (one instance each).
+// Three vertices of the sphere's triangle, then three of its disk's, lens after lens (a draw of
+// all of them a layer; the instance is the layer).
 @vertex
-fn vs_facet(@builtin(vertex_index) vertex: u32, @builtin(instance_index) id: u32) -> FacetVertex {
+fn vs_facet(@builtin(vertex_index) index: u32, @builtin(instance_index) layer: u32) -> FacetVertex {
+    let id = index / 6u;
+    let vertex = index % 6u;
     let lens = lenses[id];
-    let corner = quad_corner(vertex);
+    let corner = disk_corner(vertex);
     var out: FacetVertex;
     out.lens = id;
-    out.part = vertex / 6u;
+    out.layer = layer;
+    out.part = vertex / 3u;
     if (out.part == 1u) {
-        out.clip = disk_clip(lens, corner);
+        out.clip = shifted(disk_clip(lens, corner), out.layer);
         return out;
     }
     // The section through the centre of the cone tangent to the sphere from the eye; nothing
@@ -57,7 +77,7 @@ fn vs_facet(@builtin(vertex_index) vertex: u32, @builtin(instance_index) id: u32
     let d2 = dot(normal, normal);
     let r2 = lens.radius * lens.radius;
     let half = select(0.0, OUTLINE_MARGIN * lens.radius * sqrt(d2 / (d2 - r2)), d2 > r2);
-    out.clip = quad_clip(lens.center, normal, half, corner);
+    out.clip = shifted(facing_clip(lens.center, normal, half, corner), out.layer);
     return out;
 }
 
@@ -73,7 +93,7 @@ struct Facet {
 fn fs_facet(in: FacetVertex) -> Facet {
     let pixel = vec2<u32>(in.clip.xy);
     atomicAdd(&facet_tests[pixel.x + pixel.y * u32(globals.width)], select(1u, 1u << DISK_TESTS_SHIFT, in.part == 1u));
-    let dir = camera_ray(in.clip.xy);
+    let dir = camera_ray(in.clip.xy + layer_shift(in.layer));
     let lens = lenses[in.lens];
     var t = floor_t(globals.eye, dir, lens);
     if (in.part == 0u) {
@@ -90,7 +110,7 @@ fn fs_facet(in: FacetVertex) -> Facet {
     return Facet(in.lens | select(0u, FLOOR_FACET, in.part == 1u), at.z / at.w);
 }
 
-// With facet lenses: six vertices of the lens's pigment disk, then the prism over its facet that
+// With facet lenses: three vertices of the lens's pigment disk, then the prism over its facet that
 // holds its outer surface: the facet polygon at the apex, the same polygon one sag deeper and the
 // sides between, 4 K - 4 triangles for a polygon of K vertices. The draw gives every lens the
 // layout's largest K; a smaller polygon leaves the rest of its triangles degenerate.
@@ -100,15 +120,16 @@ fn vs_facet_lens(@builtin(vertex_index) vertex: u32, @builtin(instance_index) id
     var out: FacetVertex;
     out.lens = id;
     out.part = 0u;
-    if (vertex < 6u) {
+    out.layer = 0u;
+    if (vertex < 3u) {
         out.part = 1u;
-        out.clip = disk_clip(lens, quad_corner(vertex));
+        out.clip = disk_clip(lens, disk_corner(vertex));
         return out;
     }
     let range = facet_ranges[id];
     let n = range.count;
-    let tri = (vertex - 6u) / 3u;
-    let corner = (vertex - 6u) % 3u;
+    let tri = (vertex - 3u) / 3u;
+    let corner = (vertex - 3u) % 3u;
     if (n < 3u || tri >= 4u * n - 4u) {
         out.clip = vec4<f32>(0.0, 0.0, 0.0, 1.0);
         return out;

@@ -51,7 +51,7 @@ impl HashedRenderer {
                 visibility: wgpu::ShaderStages::FRAGMENT,
                 ty: wgpu::BindingType::Texture {
                     sample_type: wgpu::TextureSampleType::Uint,
-                    view_dimension: wgpu::TextureViewDimension::D2,
+                    view_dimension: wgpu::TextureViewDimension::D2Array,
                     multisampled: false,
                 },
                 count: None,
@@ -225,6 +225,7 @@ pub fn globals(
         grid: layout.grid,
         focus: camera.thin_lens.map_or(0.0, |l| l.focus) as f32,
         sample_pass: crate::SamplePass::All.to_raw(),
+        spp: quality.spp.max(1),
         ..facet_globals(optics)
     }
 }

@@ -8,10 +8,10 @@
 @group(0) @binding(1) var<storage, read> lenses: array<Lens>;
 @group(0) @binding(2) var<storage, read> slots: array<CellSlot>;
 @group(0) @binding(3) var<storage, read> lens_ids: array<u32>;
-// The facet pass (facets.wgsl): each pixel centre's first lens or pigment disk, and the tests made
-// finding it.
+// The facet pass (facets.wgsl): each pixel's first lens or pigment disk at its centre (layer 0)
+// and at its next FACET_LAYERS - 1 samples (a layer each), and the tests made finding them.
 @group(0) @binding(4) var<storage, read> facet_tests: array<u32>;
-@group(0) @binding(6) var facets: texture_2d<u32>;
+@group(0) @binding(6) var facets: texture_2d_array<u32>;
 // Per lens, its rhabdomere pattern's x axis and mirror (the layout's orientations section).
 @group(0) @binding(7) var<storage, read> orientations: array<vec4<f32>>;
 // Per lens, NEIGHBOUR_SLOTS neighbours within NEIGHBOUR_REACH of its spacing, nearest first,
@@ -377,9 +377,9 @@ struct Traced {
 }
 
 // One path: a camera ray (from t_start, met by the proxy) or a secondary ray leaving lens `skip`.
-// A camera ray through the pixel centre starts at its facet (`facet`, with `facet_tests`) instead
-// of walking the hash to it.
-fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool, at_centre: bool, facet: u32, tests: u32) -> Traced {
+// A camera sample the facet pass drew (`faceted`) starts at its facet (`facet`, with `tests`)
+// instead of walking the hash to it.
+fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool, faceted: bool, facet: u32, tests: u32) -> Traced {
     var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
     var origin = origin_in;
     var dir = dir_in;
@@ -410,13 +410,13 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         let t_from = select(eps, max(eps, t_start), event == 0u);
         let first = camera && event == 0u;
         var hit = Hit(INFINITY, NO_LENS, 0u, NO_LENS, INFINITY);
-        if (first && (SPP == 1u || at_centre)) {
+        if (first && (SPP == 1u || faceted)) {
             hit = facet_hit(dir, facet, tests);
         } else if (!first && (MAX_EVENTS > 1u || TRACED_REFLECTIONS > 0u)) {
             // A ray leaving a lens, or reflected off it: that lens's neighbours.
             hit = neighbour_walk(origin, dir, t_from, t_max, last);
-        } else if (SPP > 1u) {
-            // A camera sample off the pixel centre walks the hash.
+        } else if (SPP > FACET_LAYERS) {
+            // A camera sample the facet pass did not draw walks the hash.
             hit = first_hit(origin, dir, t_from, t_max, last, FLOOR_NEAREST);
             // One that finds a lens with the camera behind its pigment layer may have passed
             // between the near lenses and crossed the layer first (on a closed eye): walk it
@@ -649,7 +649,7 @@ fn facet_lens_seen(origin: vec3<f32>, dir: vec3<f32>, t: f32, id: u32) -> FacetS
 fn shade_facet_lens(in: VertexOut) -> FragmentOut {
     let corner = floor(in.clip.xy);
     let pixel = vec2<u32>(corner);
-    let facet = textureLoad(facets, pixel, 0).x;
+    let facet = textureLoad(facets, pixel, 0, 0).x;
     let centre_tests = facet_tests[pixel.x + pixel.y * u32(globals.width)];
     let around = facet & ~FLOOR_FACET;
     var spp = pixel_samples(pixel, facet);
@@ -722,10 +722,10 @@ fn pixel_samples(pixel: vec2<u32>, facet: u32) -> u32 {
 // pixel lies on a lens outline, where one sample aliases.
 fn on_outline(pixel: vec2<u32>, facet: u32) -> bool {
     let last = vec2<u32>(u32(globals.width), u32(globals.height)) - 1u;
-    let left = textureLoad(facets, vec2<u32>(max(pixel.x, 1u) - 1u, pixel.y), 0).x;
-    let right = textureLoad(facets, vec2<u32>(min(pixel.x + 1u, last.x), pixel.y), 0).x;
-    let above = textureLoad(facets, vec2<u32>(pixel.x, max(pixel.y, 1u) - 1u), 0).x;
-    let below = textureLoad(facets, vec2<u32>(pixel.x, min(pixel.y + 1u, last.y)), 0).x;
+    let left = textureLoad(facets, vec2<u32>(max(pixel.x, 1u) - 1u, pixel.y), 0, 0).x;
+    let right = textureLoad(facets, vec2<u32>(min(pixel.x + 1u, last.x), pixel.y), 0, 0).x;
+    let above = textureLoad(facets, vec2<u32>(pixel.x, max(pixel.y, 1u) - 1u), 0, 0).x;
+    let below = textureLoad(facets, vec2<u32>(pixel.x, min(pixel.y + 1u, last.y)), 0, 0).x;
     return any(vec4<u32>(left, right, above, below) != vec4<u32>(facet));
 }
 
@@ -742,7 +742,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     // Every sample starts from the proxy depth at the pixel centre: the margin covers the rest.
     let t_start = in.depth / dot(centre_dir, globals.forward) - 3.0 * globals.proxy_offset;
     let pixel = vec2<u32>(corner);
-    let facet = textureLoad(facets, pixel, 0).x;
+    let facet = textureLoad(facets, pixel, 0, 0).x;
     let centre_tests = facet_tests[pixel.x + pixel.y * u32(globals.width)];
     var spp = pixel_samples(pixel, facet);
     var color = vec3<f32>(0.0);
@@ -761,6 +761,10 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             break;
         }
         let ray = camera_sample(camera_ray(corner + sample_offset(i, spp)), i);
+        // The sample's first lens, where the facet pass drew it (its tests counted at the centre).
+        let faceted = i < FACET_LAYERS;
+        let sample_facet = select(facet, textureLoad(facets, pixel, min(i, FACET_LAYERS - 1u), 0).x, i > 0u && faceted);
+        let sample_tests = select(0u, centre_tests & WALK_TESTS_MASK, i == 0u);
         var origin = ray.origin;
         var dir = ray.dir;
         var weight = 1.0;
@@ -768,7 +772,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         var camera = true;
         var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
         for (var k = 0u; k <= paths; k = k + 1u) {
-            let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, i == 0u, facet, centre_tests & WALK_TESTS_MASK);
+            let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, faceted, sample_facet, sample_tests);
             color = color + weight * path.color;
             if (TRACED_REFLECTIONS > 0u && !camera) {
                 reflection_tests = reflection_tests + path.tests;

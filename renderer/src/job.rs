@@ -373,6 +373,7 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
             "facet_pixels": quality.facet_pixels,
             "outline_samples": quality.outline_samples,
             "sampled_reflections": quality.sampled_reflections,
+            "sample_facets": quality.sample_facets,
         },
         // The lens model, and a facet lens's optics with what the thick-lens formula gives (µm).
         "optics": {

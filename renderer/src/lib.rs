@@ -146,7 +146,7 @@ pub use job::{run, Aperture, Focus, FocusAt, JobError, JobSummary, Method, Rende
 pub use neighbours::{neighbour_lists, NEIGHBOUR_REACH, NEIGHBOUR_SLOTS};
 pub use optics::{LensModel, Optics};
 pub use output::{write_file, write_png, OutputError};
-pub use quality::{Backend, Preset, Quality, Stages, DEFAULT_TARGET_ERROR};
+pub use quality::{Backend, Preset, Quality, Stages, DEFAULT_TARGET_ERROR, FACET_LAYER_BYTES};
 pub use sample_pass::SamplePass;
 pub use sampling::{aperture_offset, sample_offset, shifted_halton};
 pub use scenes::{standard_scenes, StandardScene, STANDARD_LENSES};

@@ -192,6 +192,16 @@ pub struct Quality {
     ///
     /// Default value: `false` ([`Preset::Balanced`]: `true`).
     pub outline_samples: bool,
+    /// GPU: the facet pass finds the first lens of every camera sample, not only the pixel
+    /// centre's, drawing every lens once more for each sample's position (one layer of its target
+    /// a sample), where that can answer: a pinhole camera, spheres, every pixel sampled alike (see
+    /// [`Stages::facet_layers`]). Off, the samples off the pixel centre walk the baked hash (a 3D
+    /// DDA over its cells) to their first lens, as before. The first lens is the same either way
+    /// (the rasteriser tests each lens's outline and pigment disk at the sample's ray); `high` on
+    /// 20,000 lenses at 512² measured 3.4–3.5 s a frame against 4.6–4.8 s walking.
+    ///
+    /// Default value: `true`.
+    pub sample_facets: bool,
 }
 
 impl Quality {
@@ -211,6 +221,7 @@ impl Quality {
         shortcuts: true,
         facet_pixels: 24.0,
         outline_samples: false,
+        sample_facets: true,
     };
 
     pub fn with_backend(mut self, backend: Backend) -> Self {
@@ -284,7 +295,23 @@ pub struct Stages {
     pub rhabdom_pattern: u32,
     /// Whether each lens is a facet lens ([`crate::LensModel::Facet`]).
     pub facet_lens: bool,
+    /// How many of each pixel's samples take their first lens from the facet pass, which draws
+    /// one layer of its target a sample, at the sample's position ([`Stages::fitted`]); the rest
+    /// walk the hash. With [`Quality::sample_facets`], a pinhole camera and spheres sampled
+    /// everywhere, every sample (as far as [`FACET_LAYER_BYTES`] allows); otherwise the pixel
+    /// centre's only: a thin lens's samples
+    /// start across its aperture, a facet lens's samples look among the centre's facet's
+    /// neighbours, and with outline samples too few pixels walk for the layers to pay (`balanced`
+    /// on 20,000 lenses at 512², 642 ms a frame with its four layers against 589 ms without; each
+    /// layer draws every lens again).
+    pub facet_layers: u32,
 }
+
+/// The most memory the facet pass's layers may take (4 bytes a pixel a layer); past it the later
+/// samples walk the hash. 256 MiB holds 16 layers at 2048 × 2048 and 32 at 1920 × 1080.
+///
+/// Default value: `256 << 20`.
+pub const FACET_LAYER_BYTES: u64 = 256 << 20;
 
 impl Stages {
     pub fn of(quality: &Quality, optics: &crate::Optics, camera: &crate::Camera) -> Stages {
@@ -306,11 +333,32 @@ impl Stages {
             aperture: camera.thin_lens.is_some(),
             rhabdom_pattern: optics.rhabdom_pattern.code(),
             facet_lens: optics.lens.facet().is_some(),
+            facet_layers: if quality.sample_facets { u32::MAX } else { 1 },
+        }
+        .fitted(u32::MAX, 1, 1)
+    }
+
+    /// The stages for `width × height` images on a GPU whose texture arrays hold at most
+    /// `max_layers` layers: as many facet layers as those and [`FACET_LAYER_BYTES`] allow (never
+    /// more than the stages had).
+    pub fn fitted(self, max_layers: u32, width: u32, height: u32) -> Stages {
+        let wanted = if self.aperture || self.facet_lens || self.outline_samples {
+            1
+        } else {
+            self.spp.min(self.facet_layers)
+        };
+        let affordable = FACET_LAYER_BYTES / (4 * width.max(1) as u64 * height.max(1) as u64);
+        Stages {
+            facet_layers: wanted
+                .min(max_layers)
+                .min(affordable.min(u32::MAX as u64) as u32)
+                .max(1),
+            ..self
         }
     }
 
     /// The shaders' override constants (declared in `common.wgsl`).
-    pub fn constants(&self) -> [(&'static str, f64); 12] {
+    pub fn constants(&self) -> [(&'static str, f64); 13] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("MAX_EVENTS", self.max_events as f64),
@@ -325,6 +373,7 @@ impl Stages {
             ("APERTURE", flag(self.aperture)),
             ("RHABDOM_PATTERN", self.rhabdom_pattern as f64),
             ("FACET_LENS", flag(self.facet_lens)),
+            ("FACET_LAYERS", self.facet_layers as f64),
         ]
     }
 }

@@ -42,7 +42,8 @@ pub struct GlobalsRaw {
     pub facet_depth: f32,
     /// Which of each pixel's samples the shading pass takes: [`crate::SamplePass::to_raw`].
     pub sample_pass: u32,
-    pub _pad1: u32,
+    /// Samples a pixel takes ([`crate::Quality::spp`]), where the facet pass's layers put theirs.
+    pub spp: u32,
 }
 
 /// `UvGrid` in WGSL: the baseline method's grid.

@@ -1,5 +1,6 @@
 //! The renderer inside another wgpu app ([`EyeRenderer`]): after its first frame a frame makes no
-//! GPU object, whatever the camera, preset or rhabdoms do; a host's own device and a BGRA target
+//! GPU object, whatever the camera, preset or rhabdoms do (except that the first frame of a preset
+//! with more samples a pixel than any before makes the facet pass's layers for them); a host's own device and a BGRA target
 //! (what swapchains often are) get exactly the image `render` reads back; and encoding before
 //! preparing is an error, not a panic.
 // The host's device, target and readback here are the host's objects, not the renderer's.
@@ -64,8 +65,13 @@ fn frames_after_the_first_make_no_gpu_object() {
     let before = gpu.created();
     eye.render(&gpu, &uploaded, &view(&first, &optics, &fast, 96))
         .unwrap();
+    assert!(gpu.created().since(&before).total() > 0);
+    // The first `high` frame makes the facet layers for its 16 samples, once.
+    let high = Preset::High.quality();
+    eye.render(&gpu, &uploaded, &view(&first, &optics, &high, 96))
+        .unwrap();
     let after_first = gpu.created();
-    assert!(after_first.since(&before).total() > 0);
+    assert!(after_first.since(&before).textures > 1);
     // Moving, another preset, the rhabdoms off (the pupil's judging frame), read back or drawn
     // into the renderer's own texture only: nothing new.
     for k in 1..7 {

@@ -124,7 +124,7 @@ fn globals_uniform_mirrors_its_rust_struct() {
             ("cone_ior", cone_ior),
             ("facet_depth", facet_depth),
             ("sample_pass", sample_pass),
-            ("pad1", _pad1),
+            ("spp", spp),
         ]
     );
 }

@@ -135,6 +135,10 @@ struct Args {
     /// one (off) [default: the preset's: on for high].
     #[arg(long, value_parser = ["on", "off"])]
     sampled_reflections: Option<String>,
+    /// GPU: the facet pass finds every camera sample's first lens (on), or only the pixel
+    /// centre's, the other samples walking the hash (off) [default: on].
+    #[arg(long, value_parser = ["on", "off"])]
+    sample_facets: Option<String>,
     /// Which renderer: `hashed` finds lenses from the baked hash; `uv-grid` is the published
     /// baseline that derives them from the mesh's UVs (for comparison: it breaks at UV seams).
     #[arg(long, default_value = "hashed", value_parser = ["hashed", "uv-grid"])]
@@ -292,6 +296,9 @@ fn main() -> ExitCode {
     quality.sampled_reflections = args
         .sampled_reflections
         .map_or(quality.sampled_reflections, |o| o == "on");
+    quality.sample_facets = args
+        .sample_facets
+        .map_or(quality.sample_facets, |o| o == "on");
     // Say so when the CPU tracer was asked for something less than the reference: a fixed count,
     // or other knobs than exact's (its target and sample counts may change).
     let exact = Preset::Exact.quality();

@@ -1,0 +1,98 @@
+//! The facet pass's layers (`Quality::sample_facets`, needs an adapter): every camera sample of
+//! `high` takes its first lens from a layer the rasteriser drew at the sample's position, instead
+//! of walking the baked hash to it. The walk is the independent answer: with the layers the image
+//! must be the walk's, on an open and a closed eye from several directions, up to the pigment
+//! gaps, where the walk takes the lens its ray passes nearest as the floor and the layers the
+//! pigment disk the ray meets (the two differ only in which disk of one pigment colour is seen).
+//! A layer drawn a quarter pixel off its sample would move the image far more.
+
+mod common;
+
+use glam::DVec3;
+use placement::{procedural, LensLayout};
+use renderer::{luminance_error, Camera, Frame, Optics, Preset, Quality};
+
+const SIZE: u32 = 128;
+/// Most mean |difference| of luminance between the layers' image and the walk's.
+const SAME: f64 = 0.002;
+
+fn draw(layout: &LensLayout, camera: &Camera, quality: &Quality) -> Frame {
+    let (gpu, hashed) = common::gpu();
+    hashed
+        .render(
+            gpu,
+            layout,
+            "eye",
+            camera,
+            &Optics::DEFAULT,
+            quality,
+            SIZE,
+            SIZE,
+        )
+        .unwrap()
+}
+
+/// `camera` turned so that its image moves a quarter pixel sideways.
+fn quarter_pixel_over(camera: &Camera) -> Camera {
+    let (right, _, forward) = camera.basis();
+    let distance = camera.from.distance(camera.at);
+    let pixel = 2.0 * (0.5 * camera.fov.to_radians()).tan() / SIZE as f64;
+    let at = camera.from + (forward + right * (0.25 * pixel)) * distance;
+    Camera { at, ..*camera }
+}
+
+fn assert_layers_match_the_walk(layout: &LensLayout, name: &str, toward: DVec3) {
+    let framed = Camera::framing(layout, 30.0);
+    let camera = Camera::toward(framed.at, toward, framed.from.distance(framed.at), 30.0);
+    let layers = Preset::High.quality();
+    assert!(
+        layers.sample_facets,
+        "high takes its samples' first lenses from the facet pass"
+    );
+    let walk = Quality {
+        sample_facets: false,
+        ..layers
+    };
+    let background = Optics::DEFAULT.background;
+    let (with_layers, walked) = (draw(layout, &camera, &layers), draw(layout, &camera, &walk));
+    let e = luminance_error(&with_layers, &walked, background);
+    let moved = luminance_error(
+        &draw(layout, &quarter_pixel_over(&camera), &walk),
+        &walked,
+        background,
+    );
+    eprintln!(
+        "{name} toward {toward:?}: layers against the walk {:.4} (signed {:+.4}); a quarter pixel over {:.4}",
+        e.mean, e.signed, moved.mean
+    );
+    assert!(
+        e.mean <= SAME,
+        "{name} toward {toward:?}: mean |diff| {:.4} > {SAME}",
+        e.mean
+    );
+    assert!(
+        moved.mean > 5.0 * SAME,
+        "{name}: a quarter pixel moves the image only {:.4}",
+        moved.mean
+    );
+}
+
+#[test]
+fn every_samples_first_lens_from_the_facet_layers_is_the_walks_on_an_open_eye() {
+    let layout = common::bake(&procedural::hemisphere(1.0, 24, 48), 1500);
+    for toward in [
+        DVec3::Z,
+        DVec3::new(0.6, 0.0, 0.8),
+        DVec3::new(-0.2, 0.9, 0.4),
+    ] {
+        assert_layers_match_the_walk(&layout, "hemisphere", toward);
+    }
+}
+
+#[test]
+fn every_samples_first_lens_from_the_facet_layers_is_the_walks_on_a_closed_eye() {
+    let layout = common::bake(&procedural::uv_sphere(1.0, 32, 64), 1500);
+    for toward in [DVec3::Z, DVec3::new(0.3, -0.8, 0.5)] {
+        assert_layers_match_the_walk(&layout, "uv sphere", toward);
+    }
+}
