@@ -34,14 +34,15 @@ pub(crate) struct Draw<'a> {
 }
 
 /// A pass before the draw, once for each of its targets: `vertices` vertices for each of
-/// `instances` instances (numbered from the target's index, so that the shader knows which
-/// target it draws), no vertex buffers, into an integer target cleared to [`NO_LENS`] and a
-/// depth target.
+/// `instances` instances (numbered from the target's index counted from `first`, so that the
+/// shader knows which layer it draws), no vertex buffers, into an integer target cleared to
+/// [`NO_LENS`] and a depth target.
 pub(crate) struct Prepass<'a> {
     pub pipeline: &'a wgpu::RenderPipeline,
     pub bind_group: &'a wgpu::BindGroup,
     pub vertices: u32,
     pub instances: u32,
+    pub first: u32,
     pub targets: &'a [wgpu::TextureView],
     pub depth: &'a wgpu::TextureView,
 }
@@ -334,7 +335,7 @@ fn encode(
             });
             pass.set_pipeline(p.pipeline);
             pass.set_bind_group(0, p.bind_group, &[]);
-            let first = k as u32;
+            let first = p.first + k as u32;
             pass.draw(0..p.vertices, first..first + p.instances);
         }
     }

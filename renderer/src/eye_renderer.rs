@@ -190,9 +190,10 @@ pub(crate) struct Bound {
     drawn: Option<Prepared>,
     /// What [`EyeRenderer::set_sample_pass`] chose since.
     sample_pass: SamplePass,
-    /// Whether the facet pass has been recorded since the last prepare: a view's bands and sample
-    /// passes all read what its first encode drew.
-    facets_drawn: std::cell::Cell<bool>,
+    /// How many of the facet pass's layers have been recorded since the last prepare: a view's
+    /// bands and sample passes read what its encodes drew before (the one-sample pass the first
+    /// layer only).
+    facets_drawn: std::cell::Cell<u32>,
 }
 
 /// The pipeline and the draw's few settings for one view.
@@ -320,7 +321,7 @@ impl Bound {
         gpu.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
         self.sample_pass = SamplePass::All;
-        self.facets_drawn.set(false);
+        self.facets_drawn.set(0);
         // A focusing camera's samples spread the eye's image past the proxy's outline (out of
         // focus, each point is a disk): it shades every pixel.
         let screen = v.camera.thin_lens.is_some();
@@ -360,11 +361,17 @@ impl Bound {
                 u.index_count,
             )
         };
-        // The facet pass once a view (its layers draw every lens, whatever the band).
-        let fresh = !self.facets_drawn.replace(true);
+        // Each facet layer once a view (a layer draws every lens, whatever the band), when a pass
+        // first reads it.
+        let drawn = self.facets_drawn.get();
+        let needed = match self.sample_pass {
+            SamplePass::First => 1,
+            SamplePass::All | SamplePass::Supersampled => p.facet_layers,
+        };
+        self.facets_drawn.set(drawn.max(needed));
         // (A timed frame's timer brackets its facet pass: it follows a prepare.)
         debug_assert!(
-            fresh || !timed,
+            drawn == 0 || !timed,
             "a timed frame is the first encode of its view"
         );
         let d = Draw {
@@ -374,14 +381,14 @@ impl Bound {
             indices,
             count,
             background: p.background,
-            prepass: fresh.then(|| {
+            prepass: (needed > drawn).then(|| {
                 self.facets
-                    .prepass(hashed.facet_pass(), p.facet_lens, p.facet_layers)
+                    .prepass(hashed.facet_pass(), p.facet_lens, drawn..needed)
             }),
             rows,
             keep: self.sample_pass == SamplePass::Supersampled,
         };
-        if fresh {
+        if drawn == 0 {
             self.facets.clear(encoder);
         }
         self.targets.encode(encoder, &d, color, timed);

@@ -46,14 +46,16 @@ pub(crate) struct FacetTargets {
 }
 
 impl FacetTargets {
-    /// The pass for spheres into the first `layers` layers, or with `facet_lens` for facet
+    /// The pass for spheres into `layers` (within those made), or with `facet_lens` for facet
     /// lenses (into the first).
     pub fn prepass<'a>(
         &'a self,
         pass: &'a FacetPass,
         facet_lens: bool,
-        layers: u32,
+        layers: std::ops::Range<u32>,
     ) -> Prepass<'a> {
+        let end = layers.end.clamp(1, self.layers);
+        let start = layers.start.min(end - 1);
         Prepass {
             pipeline: if facet_lens {
                 &pass.facet_lens
@@ -70,7 +72,8 @@ impl FacetTargets {
                 VERTICES_PER_LENS * self.lenses
             },
             instances: if facet_lens { self.lenses } else { 1 },
-            targets: &self.layer_views[..layers.clamp(1, self.layers) as usize],
+            first: start,
+            targets: &self.layer_views[start as usize..end as usize],
             depth: &self.depth,
         }
     }
