@@ -377,3 +377,44 @@ impl Stages {
         ]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sample_gets_a_facet_layer_where_the_facet_pass_can_answer_and_memory_allows() {
+        let camera = crate::Camera::toward(glam::DVec3::ZERO, glam::DVec3::Z, 3.0, 30.0);
+        let optics = crate::Optics::DEFAULT;
+        let layers = |quality: &Quality, camera: &crate::Camera| {
+            Stages::of(quality, &optics, camera).facet_layers
+        };
+        let high = Preset::High.quality();
+        assert_eq!(layers(&high, &camera), 16);
+        assert_eq!(
+            layers(&Preset::Balanced.quality(), &camera),
+            1,
+            "outline samples walk"
+        );
+        let walking = Quality {
+            sample_facets: false,
+            ..high
+        };
+        assert_eq!(layers(&walking, &camera), 1);
+        let focusing = crate::Camera {
+            thin_lens: Some(crate::ThinLens::from_na(3.0, crate::ThinLens::DEFAULT_NA)),
+            ..camera
+        };
+        assert_eq!(
+            layers(&high, &focusing),
+            1,
+            "a thin lens's samples start off the pinhole"
+        );
+        // Capped by the GPU's array layers and by FACET_LAYER_BYTES, never below one.
+        let stages = Stages::of(&high, &optics, &camera);
+        assert_eq!(stages.fitted(4, 512, 512).facet_layers, 4);
+        let pixels = FACET_LAYER_BYTES / 4 / 5;
+        assert_eq!(stages.fitted(256, pixels as u32, 1).facet_layers, 5);
+        assert_eq!(stages.fitted(256, 1 << 15, 1 << 15).facet_layers, 1);
+    }
+}
