@@ -296,8 +296,8 @@ fn encode(
             },
         })
     };
-    // The prepass is drawn whole even for a band (its caller draws it once a view: its vertices,
-    // every lens's, cost the same for a band as for the image).
+    // The prepass is drawn whole even for a band: its caller draws it once a view, and the bands
+    // after the first read what it drew.
     let scissor = |pass: &mut wgpu::RenderPass<'_>, target: &wgpu::TextureView| {
         if let Some(rows) = &d.rows {
             pass.set_scissor_rect(0, rows.start, target.texture().width(), rows.len() as u32);
