@@ -204,7 +204,7 @@ struct Prepared {
     screen: bool,
     /// Facet lenses: the facet pass draws prisms.
     facet_lens: bool,
-    /// The facet pass's layers drawn.
+    /// The facet layers the view's samples read ([`Stages::facet_layers`]).
     facet_layers: u32,
 }
 

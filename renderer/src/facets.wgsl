@@ -34,9 +34,8 @@ fn shifted(clip: vec4<f32>, layer: u32) -> vec4<f32> {
 const OUTLINE_MARGIN: f32 = 1.01;
 
 // Corner `vertex % 3` of the equilateral triangle around the unit circle: one triangle a disk
-// rather than a square's two, since the rasteriser's setup of each triangle is what a layer of
-// tens of thousands of small lenses costs on llvmpipe (12 vertices a lens took a layer 37 ms at
-// 512 x 512 with 20,000 lenses, its fragments discarded).
+// rather than a square's two (on llvmpipe a layer of 20,000 lenses at 512 x 512 took 27 ms
+// against 37-40 ms, though the triangles cover more pixels).
 fn disk_corner(vertex: u32) -> vec2<f32> {
     let k = vertex % 3u;
     return select(select(vec2<f32>(1.7320508, -1.0), vec2<f32>(-1.7320508, -1.0), k == 1u), vec2<f32>(0.0, 2.0), k == 0u);
