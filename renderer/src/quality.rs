@@ -198,7 +198,7 @@ pub struct Quality {
     /// [`Stages::facet_layers`]). Off, the samples off the pixel centre walk the baked hash (a 3D
     /// DDA over its cells) to their first lens, as before. The first lens is the same either way
     /// (the rasteriser tests each lens's outline and pigment disk at the sample's ray); `high` on
-    /// 20,000 lenses at 512² measured 3.4–3.5 s a frame against 4.6–4.8 s walking.
+    /// 20,000 lenses at 512² measured 3.3–3.8 s a frame against 4.6–4.8 s walking.
     ///
     /// Default value: `true`.
     pub sample_facets: bool,
