@@ -290,7 +290,7 @@ impl Bound {
         let stages = Self::stages(gpu, v);
         // The facet layers are made for the most samples any view has asked for (views with fewer
         // draw into the first), so that a viewer moving between presets makes them once.
-        let more_layers = stages.facet_layers > self.facets.layers;
+        let more_layers = stages.facet_layers > self.facets.layers();
         if more_layers {
             self.facets = hashed.facet_pass().targets(
                 gpu,

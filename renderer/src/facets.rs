@@ -36,7 +36,6 @@ pub(crate) struct FacetTargets {
     pub facets: wgpu::TextureView,
     /// Each layer's view, drawn into.
     layer_views: Vec<wgpu::TextureView>,
-    pub layers: u32,
     depth: wgpu::TextureView,
     pub tests: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -54,7 +53,7 @@ impl FacetTargets {
         facet_lens: bool,
         layers: std::ops::Range<u32>,
     ) -> Prepass<'a> {
-        let end = layers.end.clamp(1, self.layers);
+        let end = layers.end.clamp(1, self.layers());
         let start = layers.start.min(end - 1);
         Prepass {
             pipeline: if facet_lens {
@@ -76,6 +75,11 @@ impl FacetTargets {
             targets: &self.layer_views[start as usize..end as usize],
             depth: &self.depth,
         }
+    }
+
+    /// The layers made.
+    pub fn layers(&self) -> u32 {
+        self.layer_views.len() as u32
     }
 
     /// Records the zeroing of the test counts, which the pass adds to.
@@ -238,7 +242,6 @@ impl FacetPass {
         FacetTargets {
             facets: view(wgpu::TextureViewDimension::D2Array, 0, layers),
             layer_views,
-            layers,
             depth: gpu.create_view(&depth),
             tests,
             bind_group,

@@ -763,7 +763,10 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         let ray = camera_sample(camera_ray(corner + sample_offset(i, spp)), i);
         // The sample's first lens, where the facet pass drew it (its tests counted at the centre).
         let faceted = i < FACET_LAYERS;
-        let sample_facet = select(facet, textureLoad(facets, pixel, min(i, FACET_LAYERS - 1u), 0).x, i > 0u && faceted);
+        var sample_facet = facet;
+        if (i > 0u && faceted) {
+            sample_facet = textureLoad(facets, pixel, i, 0).x;
+        }
         let sample_tests = select(0u, centre_tests & WALK_TESTS_MASK, i == 0u);
         var origin = ray.origin;
         var dir = ray.dir;

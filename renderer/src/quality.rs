@@ -316,10 +316,14 @@ pub const FACET_LAYER_BYTES: u64 = 256 << 20;
 impl Stages {
     pub fn of(quality: &Quality, optics: &crate::Optics, camera: &crate::Camera) -> Stages {
         let black = optics.environment == [0.0; 3];
+        let aperture = camera.thin_lens.is_some();
+        let facet_lens = optics.lens.facet().is_some();
+        let spp = quality.spp.max(1);
+        let layered = quality.sample_facets && !aperture && !facet_lens && !quality.outline_samples;
         Stages {
             max_events: quality.max_events.max(1),
             fresnel: quality.fresnel,
-            spp: quality.spp.max(1),
+            spp,
             outline_samples: quality.outline_samples,
             shortcuts: quality.shortcuts,
             reflections: quality.fresnel && !(quality.shortcuts && black),
@@ -330,26 +334,21 @@ impl Stages {
                 0
             },
             sampled_reflections: quality.sampled_reflections,
-            aperture: camera.thin_lens.is_some(),
+            aperture,
             rhabdom_pattern: optics.rhabdom_pattern.code(),
-            facet_lens: optics.lens.facet().is_some(),
-            facet_layers: if quality.sample_facets { u32::MAX } else { 1 },
+            facet_lens,
+            facet_layers: if layered { spp } else { 1 },
         }
-        .fitted(u32::MAX, 1, 1)
     }
 
     /// The stages for `width × height` images on a GPU whose texture arrays hold at most
     /// `max_layers` layers: as many facet layers as those and [`FACET_LAYER_BYTES`] allow (never
     /// more than the stages had).
     pub fn fitted(self, max_layers: u32, width: u32, height: u32) -> Stages {
-        let wanted = if self.aperture || self.facet_lens || self.outline_samples {
-            1
-        } else {
-            self.spp.min(self.facet_layers)
-        };
         let affordable = FACET_LAYER_BYTES / (4 * width.max(1) as u64 * height.max(1) as u64);
         Stages {
-            facet_layers: wanted
+            facet_layers: self
+                .facet_layers
                 .min(max_layers)
                 .min(affordable.min(u32::MAX as u64) as u32)
                 .max(1),
