@@ -9,15 +9,18 @@
 //! (`-- OUT_DIR SIZE sizes` runs only this part, a few minutes).
 //!
 //! `-- OUT_DIR SIZE dense` runs only the dense end, `tradeoff_dense.csv`: the hemisphere with 20,000
-//! lenses at 512² (about 3.6 pixels a lens), `balanced` and `high` against the exact image, and
-//! `high` with its samples off the pixel centre walking the hash to their first lens (as before
-//! the facet pass drew them), timed alternately in one run.
+//! lenses at 512² (about 3.6 pixels a lens), `balanced` and `high` against the exact image, over
+//! the whole eye and its limb (`renderer::limb_error`), with `high` as it was before two changes:
+//! the later lenses' reflections untraced (`traced_reflections` 4), and its samples off the pixel
+//! centre walking the hash to their first lens (before the facet pass drew them); timed
+//! alternately in one run.
 
 use placement::{bake_mesh, procedural, BakeOptions};
 use plotters::prelude::*;
 use renderer::{
-    jaccard, lens_stats, luminance_error, pupil, standard_scenes, Backend, Camera, CpuRenderer,
-    Frame, Gpu, HashedRenderer, Optics, Preset, Quality, StandardScene, STANDARD_LENSES,
+    jaccard, lens_stats, limb_error, luminance_error, pupil, standard_scenes, Backend, Camera,
+    CpuRenderer, Frame, Gpu, HashedRenderer, Optics, Preset, Quality, StandardScene,
+    STANDARD_LENSES,
 };
 use std::path::PathBuf;
 
@@ -349,9 +352,9 @@ const DENSE_IMAGE: u32 = 512;
 /// in the host's speed falls on all of them alike).
 const DENSE_ROUNDS: usize = 3;
 
-/// `balanced`, `high` and `high` as it was before the facet pass drew a layer for each sample
-/// (the samples off the pixel centre walking the hash to their first lens), on the dense
-/// hemisphere against the exact image.
+/// `balanced`, `high`, and `high` as it was before it traced the later lenses' reflections and
+/// before the facet pass drew a layer for each sample (the samples off the pixel centre walking
+/// the hash to their first lens), on the dense hemisphere against the exact image.
 fn measure_dense(gpu: &Gpu, hashed: &HashedRenderer, out: &std::path::Path) -> anyhow::Result<()> {
     let scene = head_on_hemisphere(DENSE_LENSES)?;
     let size = DENSE_IMAGE;
@@ -364,9 +367,17 @@ fn measure_dense(gpu: &Gpu, hashed: &HashedRenderer, out: &std::path::Path) -> a
         sample_facets: false,
         ..Preset::High.quality()
     };
+    let first_two_lenses = Quality {
+        traced_reflections: 4,
+        ..Preset::High.quality()
+    };
     let variants = [
         ("balanced", Preset::Balanced.quality()),
         ("high", Preset::High.quality()),
+        (
+            "high, the later lenses' reflections untraced",
+            first_two_lenses,
+        ),
         ("high, samples walking the hash", walking),
     ];
     let optics = Optics::DEFAULT;
@@ -379,19 +390,27 @@ fn measure_dense(gpu: &Gpu, hashed: &HashedRenderer, out: &std::path::Path) -> a
         }
     }
     let mut csv = String::from(
-        "variant,frame_ms,mean_abs_error,signed_error,p99_abs_error,pupil_jaccard,dark_lenses,exact_dark_lenses\n",
+        "variant,frame_ms,mean_abs_error,signed_error,p99_abs_error,limb_signed_error,pupil_jaccard,dark_lenses,exact_dark_lenses\n",
     );
     for ((name, quality), times) in variants.iter().zip(times) {
         let frame = draw(quality, &optics)?;
         let off_rhabdom = draw(quality, &optics.without_rhabdoms())?;
         let error = luminance_error(&frame, &exact, optics.background);
+        let limb = limb_error(
+            &frame,
+            &exact,
+            &scene.layout,
+            &scene.camera,
+            optics.background,
+        );
         let dark = dark_lenses(&frame, &off_rhabdom, &scene);
         csv += &format!(
-            "{name},{:.1},{:.5},{:+.5},{:.5},{:.3},{},{}\n",
+            "{name},{:.1},{:.5},{:+.5},{:.5},{:+.5},{:.3},{},{}\n",
             1e3 * median(times),
             error.mean,
             error.signed,
             error.p99,
+            limb.signed,
             jaccard(&dark, &exact_dark),
             dark.len(),
             exact_dark.len()

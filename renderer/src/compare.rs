@@ -1,8 +1,11 @@
 //! How far a frame is from the exact one: the figures `tradeoff` reports and the accuracy tests
 //! assert.
 
+use crate::camera::Camera;
 use crate::color::{encode_srgb, luminance};
-use crate::frame::Frame;
+use crate::frame::{Frame, NO_LENS};
+use crate::stats::view_angle;
+use placement::LensLayout;
 
 /// Error of linear luminance over the eye's pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,6 +23,44 @@ pub struct LuminanceError {
 /// Luminance error of `frame` against `exact` (same size) over the pixels where either shows the
 /// eye, that is differs from `background` (linear RGB).
 pub fn luminance_error(frame: &Frame, exact: &Frame, background: [f32; 3]) -> LuminanceError {
+    luminance_error_where(frame, exact, background, |_| true)
+}
+
+/// Where the limb begins: pixels whose first lens (in the exact frame) is seen more than this many
+/// degrees off its axis ([`view_angle`]). There a camera ray crosses lens after lens, and what a
+/// model does with the light reflected at each shows most.
+///
+/// Default value for [`limb_error`]: `60` (on a hemisphere seen head-on from afar, the ring
+/// beyond sin 60° ≈ 0.87 of its radius in the image: the quarter of its pixels where the bright
+/// bias of `traced_reflections` 4 lay).
+pub const LIMB_VIEW_ANGLE: f64 = 60.0;
+
+/// [`luminance_error`] over the limb's pixels ([`LIMB_VIEW_ANGLE`]) of `layout` seen from
+/// `camera`.
+pub fn limb_error(
+    frame: &Frame,
+    exact: &Frame,
+    layout: &LensLayout,
+    camera: &Camera,
+    background: [f32; 3],
+) -> LuminanceError {
+    let limb: Vec<bool> = (0..layout.lenses().len() as u32)
+        .map(|id| view_angle(layout, camera, id) > LIMB_VIEW_ANGLE)
+        .collect();
+    luminance_error_where(frame, exact, background, |i| {
+        let id = exact.lens_ids[i];
+        id != NO_LENS && limb.get(id as usize).copied().unwrap_or(false)
+    })
+}
+
+/// [`luminance_error`] over the pixels (by index, row after row) that `keep` selects among those
+/// where either frame shows the eye.
+pub fn luminance_error_where(
+    frame: &Frame,
+    exact: &Frame,
+    background: [f32; 3],
+    keep: impl Fn(usize) -> bool,
+) -> LuminanceError {
     assert_eq!(
         (frame.width, frame.height),
         (exact.width, exact.height),
@@ -31,8 +72,9 @@ pub fn luminance_error(frame: &Frame, exact: &Frame, background: [f32; 3]) -> Lu
         .rgba
         .chunks_exact(4)
         .zip(exact.rgba.chunks_exact(4))
-        .filter(|(a, b)| !(is_bg(a) && is_bg(b)))
-        .map(|(a, b)| luminance(a) - luminance(b))
+        .enumerate()
+        .filter(|(i, (a, b))| !(is_bg(a) && is_bg(b)) && keep(*i))
+        .map(|(_, (a, b))| luminance(a) - luminance(b))
         .collect();
     if signed.is_empty() {
         return LuminanceError {

@@ -374,13 +374,46 @@ struct Traced {
     second_dir: vec3<f32>,
     second_weight: f32,
     second_lens: u32,
+    // With sampled reflections, the one the sample follows: where it starts, its direction, the
+    // lens it leaves, and the weight of every traced reflection (see `pool`).
+    chosen_origin: vec3<f32>,
+    chosen_dir: vec3<f32>,
+    chosen_weight: f32,
+    chosen_lens: u32,
 }
+
+// Reflection `weight` from `origin` along `dir`, leaving lens `lens`, joins the pool of a camera
+// path's traced reflections, of which the sample follows one carrying the weight of all (weighted
+// reservoir sampling of one: each is kept with probability its weight over the total so far, so
+// the pool's choice is the one-sample estimator of their sum). One uniform `choice` decides each
+// step and is rescaled to [0, 1) after it, so the stratification of a pixel's choices carries
+// through to the last.
+fn pool(path: ptr<function, Traced>, choice: ptr<function, f32>, weight: f32, origin: vec3<f32>, dir: vec3<f32>, lens: u32) {
+    if (weight <= 0.0) {
+        return;
+    }
+    (*path).chosen_weight = (*path).chosen_weight + weight;
+    let p = weight / (*path).chosen_weight;
+    if (*choice < p) {
+        *choice = *choice / p;
+        (*path).chosen_origin = origin;
+        (*path).chosen_dir = dir;
+        (*path).chosen_lens = lens;
+    } else {
+        *choice = min((*choice - p) / (1.0 - p), ONE_BELOW);
+    }
+}
+
+// The largest f32 below 1.
+const ONE_BELOW: f32 = 0.99999994;
 
 // One path: a camera ray (from t_start, met by the proxy) or a secondary ray leaving lens `skip`.
 // A camera sample the facet pass drew (`faceted`) starts at its facet (`facet`, with `tests`)
-// instead of walking the hash to it.
-fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool, faceted: bool, facet: u32, tests: u32) -> Traced {
-    var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
+// instead of walking the hash to it. With sampled reflections, `choice` in [0, 1) picks the
+// reflection the sample follows.
+fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool, faceted: bool, facet: u32, tests: u32, choice_in: f32) -> Traced {
+    var choice = choice_in;
+    var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
     var origin = origin_in;
     var dir = dir_in;
     var weight = 1.0;
@@ -441,55 +474,40 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         }
         let entry = origin + dir * hit.t;
         let passage = through_lens(lenses[hit.lens], entry, dir);
-        // The first lens's reflections can be traced on as second paths: with one, the light
-        // reflected back inside at its exit; with two, also the reflection at its surface; with
-        // three, also the light reflected inside it twice or more, from where it first leaves;
-        // with four, also the light reflected back inside the second lens. Otherwise the surface
-        // reflection is taken to see the environment and the internal one is lost.
+        // The reflections traced on as second paths (`Quality::traced_reflections`): with one, the
+        // light reflected back inside the first lens at its exit; with two, also the reflection at
+        // its surface; with three, also the light reflected inside it twice or more, from where it
+        // first leaves; with four, also the light reflected back inside the second lens; with
+        // five (sampled only), every one of the three at every lens the camera ray enters.
         let first_lens = camera && event == 0u;
-        let split = first_lens && TRACED_REFLECTIONS >= 1u;
-        let trace_entry = split && TRACED_REFLECTIONS >= 2u;
-        if (REFLECTIONS && !trace_entry) {
+        let every = camera && TRACED_REFLECTIONS >= 5u;
+        let trace_internal = (first_lens && TRACED_REFLECTIONS >= 1u) || (camera && event == 1u && TRACED_REFLECTIONS >= 4u) || every;
+        let trace_surface = (first_lens && TRACED_REFLECTIONS >= 2u) || every;
+        let trace_multiple = (first_lens && TRACED_REFLECTIONS >= 3u) || every;
+        // Untraced, the surface reflection is taken to see the environment. (At the lenses after
+        // the first that is too bright where the camera ray crosses lens after lens: near the limb
+        // of 20,000 lenses on the hemisphere, with lenses 4 pixels across, `high` with four traced
+        // measured 0.024 too bright against the exact tracer; the same reflections sent to the
+        // pigment instead, 0.027 too dark.)
+        if (REFLECTIONS && !trace_surface) {
             out.color = out.color + weight * passage.reflected * environment(passage.reflected_dir);
         }
         // Untraced, the light reflected back inside the first lens sees the environment too: it
         // leaves through the lens's front, mostly back out of the eye. (Measured against tracing
         // it, `balanced`'s error was the same within 0.001 with lenses 6, 12 and 24 pixels across,
         // for half the cost of a sample; lost instead, the eye measured 0.03–0.05 too dark.)
-        if (REFLECTIONS && first_lens && !split) {
+        // Untraced past the first lens it heads back up the way it came, into lenses already
+        // crossed, and is dropped.
+        if (REFLECTIONS && first_lens && !trace_internal) {
             out.color = out.color + weight * passage.internal * environment(passage.internal_dir);
         }
-        if (split) {
-            out.split_origin = passage.internal_origin;
-            out.split_dir = passage.internal_dir;
-            out.split_weight = passage.internal;
-            out.split_lens = hit.lens;
-        }
-        if (trace_entry) {
-            out.entry_origin = entry;
-            out.entry_dir = passage.reflected_dir;
-            out.entry_weight = passage.reflected;
-        }
-        if (split && TRACED_REFLECTIONS >= 3u) {
-            out.multiple_origin = passage.multiple_origin;
-            out.multiple_dir = passage.multiple_dir;
-            out.multiple_weight = passage.multiple;
-        }
-        if (camera && event == 1u && TRACED_REFLECTIONS >= 4u) {
-            out.second_origin = passage.internal_origin;
-            out.second_dir = passage.internal_dir;
-            out.second_weight = weight * passage.internal;
-            out.second_lens = hit.lens;
-        }
         // The light reflected inside twice or more leaves the lens sideways, mostly into the eye:
-        // past the first lens it lands on that lens's own pigment plane (or, heading out, sees the
-        // environment). (The light reflected once inside there heads back up the way it came,
-        // into lenses already crossed; past the second lens, or past the first where four are
-        // not traced, it is dropped. Its fate depends on how the eye curves under a few lenses: sent
+        // untraced past the first lens it lands on that lens's own pigment plane (or, heading out,
+        // sees the environment). (Its fate depends on how the eye curves under a few lenses: sent
         // to the environment or landed on the lens's plane it measured 0.016 too bright with
         // 2,133 lenses on the hemisphere, dropped 0.013 too dark with 133, traced from the second
-        // lens within 0.004 at both.)
-        if (FRESNEL && !first_lens) {
+        // lens within 0.004 at both.) Untraced at the first lens it is dropped.
+        if (FRESNEL && !first_lens && !trace_multiple) {
             let lens = lenses[hit.lens];
             let t_layer = plane_t(passage.multiple_origin, passage.multiple_dir, lens);
             var seen = globals.pigment;
@@ -499,6 +517,41 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
                 seen = globals.rhabdom_color;
             }
             out.color = out.color + weight * passage.multiple * seen;
+        }
+        if (SAMPLED_REFLECTIONS) {
+            // Each traced reflection joins the sample's pool: it keeps one, chosen by weight.
+            if (trace_internal) {
+                pool(&out, &choice, weight * passage.internal, passage.internal_origin, passage.internal_dir, hit.lens);
+            }
+            if (trace_surface) {
+                pool(&out, &choice, weight * passage.reflected, entry, passage.reflected_dir, hit.lens);
+            }
+            if (trace_multiple) {
+                pool(&out, &choice, weight * passage.multiple, passage.multiple_origin, passage.multiple_dir, hit.lens);
+            }
+        } else {
+            if (first_lens && trace_internal) {
+                out.split_origin = passage.internal_origin;
+                out.split_dir = passage.internal_dir;
+                out.split_weight = passage.internal;
+                out.split_lens = hit.lens;
+            }
+            if (trace_surface) {
+                out.entry_origin = entry;
+                out.entry_dir = passage.reflected_dir;
+                out.entry_weight = passage.reflected;
+            }
+            if (trace_multiple) {
+                out.multiple_origin = passage.multiple_origin;
+                out.multiple_dir = passage.multiple_dir;
+                out.multiple_weight = passage.multiple;
+            }
+            if (!first_lens && trace_internal) {
+                out.second_origin = passage.internal_origin;
+                out.second_dir = passage.internal_dir;
+                out.second_weight = weight * passage.internal;
+                out.second_lens = hit.lens;
+            }
         }
         weight = weight * passage.transmitted;
         if (!passage.escaped) {
@@ -729,9 +782,89 @@ fn on_outline(pixel: vec2<u32>, facet: u32) -> bool {
     return any(vec4<u32>(left, right, above, below) != vec4<u32>(facet));
 }
 
-// Every sample of the pixel, each the camera ray's path and then, where traced, the two
-// reflections at its first lens. One loop runs every path, so the shader holds one copy of the
-// walk (SIMD rasterisers such as llvmpipe run every branch of divergent code).
+// One camera sample of the pixel: the camera ray's path and then, where traced, its reflections.
+// One loop runs every path, so the shader holds one copy of the walk (SIMD rasterisers such as
+// llvmpipe run every branch of divergent code).
+struct Shaded {
+    color: vec3<f32>,
+    // Sphere tests along the camera path, and along its reflections.
+    tests: u32,
+    reflection_tests: u32,
+    on_eye: bool,
+    // The first lens the camera ray entered (NO_LENS if none), and where.
+    first: u32,
+    t_first: f32,
+}
+
+// Sample i of spp of the pixel at `corner`: its first lens from the facet pass (`sample_facet`,
+// with `sample_tests`) where it has a layer; `choice` picks its reflection where they are sampled.
+fn shade_sample(corner: vec2<f32>, i: u32, spp: u32, sample_facet: u32, sample_tests: u32, t_start: f32, choice: f32) -> Shaded {
+    var out = Shaded(vec3<f32>(0.0), 0u, 0u, false, NO_LENS, INFINITY);
+    let paths = select(TRACED_REFLECTIONS, min(TRACED_REFLECTIONS, 1u), SAMPLED_REFLECTIONS);
+    let ray = camera_sample(camera_ray(corner + sample_offset(i, spp)), i);
+    let faceted = i < FACET_LAYERS;
+    var origin = ray.origin;
+    var dir = ray.dir;
+    var weight = 1.0;
+    var skip = NO_LENS;
+    var camera = true;
+    var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
+    for (var k = 0u; k <= paths; k = k + 1u) {
+        let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, faceted, sample_facet, sample_tests, choice);
+        out.color = out.color + weight * path.color;
+        if (TRACED_REFLECTIONS > 0u && !camera) {
+            out.reflection_tests = out.reflection_tests + path.tests;
+            if (k == paths) {
+                break;
+            }
+            // Then the reflection at the first lens's surface, the light reflected inside it
+            // twice or more, and the light reflected back inside the second lens.
+            let second = k == 3u;
+            origin = select(select(entry.multiple_origin, entry.second_origin, second), entry.entry_origin, k == 1u);
+            dir = select(select(entry.multiple_dir, entry.second_dir, second), entry.entry_dir, k == 1u);
+            weight = select(select(entry.multiple_weight, entry.second_weight, second), entry.entry_weight, k == 1u);
+            skip = select(skip, entry.second_lens, second);
+            continue;
+        }
+        out.tests = path.tests;
+        out.on_eye = path.on_eye;
+        out.first = path.first;
+        out.t_first = path.t_first;
+        camera = false;
+        if (SAMPLED_REFLECTIONS) {
+            // The one reflection the pool kept, carrying the weight of all.
+            if (path.chosen_weight == 0.0) {
+                break;
+            }
+            origin = path.chosen_origin;
+            dir = path.chosen_dir;
+            weight = path.chosen_weight;
+            skip = path.chosen_lens;
+            continue;
+        }
+        if (path.split_weight == 0.0 && path.entry_weight == 0.0 && path.multiple_weight == 0.0 && path.second_weight == 0.0) {
+            break;
+        }
+        // First the light reflected inside the first lens (a zero weight adds nothing).
+        entry = path;
+        origin = path.split_origin;
+        dir = path.split_dir;
+        weight = path.split_weight;
+        skip = path.split_lens;
+    }
+    return out;
+}
+
+// Sample i's first lens, where the facet pass drew it (`facet` is the pixel centre's).
+fn sample_facet(pixel: vec2<u32>, i: u32, facet: u32) -> u32 {
+    var f = facet;
+    if (i > 0u && i < FACET_LAYERS) {
+        f = textureLoad(facets, pixel, i, 0).x;
+    }
+    return f;
+}
+
+// Every sample of the pixel.
 @fragment
 fn fs_main(in: VertexOut) -> FragmentOut {
     if (FACET_LENS) {
@@ -750,89 +883,30 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     var reflection_tests = 0u;
     var on_eye = false;
     var first = NO_LENS;
-    // With sampled reflections a sample traces one of its reflections: the choices of a pixel's
+    // With sampled reflections a sample follows one of its reflections: the choices of a pixel's
     // samples are a radical inverse in base 7 (the sequence's dimensions 1 to 4 are the pixel
     // and the aperture) under a shift hashed from the pixel.
-    let paths = select(TRACED_REFLECTIONS, min(TRACED_REFLECTIONS, 1u), SAMPLED_REFLECTIONS);
     let choice_shift = f32(cell_hash(pixel.x | (pixel.y << 16u)) >> 8u) / 16777216.0;
     // Loops bounded by the pipeline constants, so that a stage a preset leaves out compiles away.
     for (var i = 0u; i < SPP; i = i + 1u) {
         if (i >= spp) {
             break;
         }
-        let ray = camera_sample(camera_ray(corner + sample_offset(i, spp)), i);
-        // The sample's first lens, where the facet pass drew it (its tests counted at the centre).
-        let faceted = i < FACET_LAYERS;
-        var sample_facet = facet;
-        if (i > 0u && faceted) {
-            sample_facet = textureLoad(facets, pixel, i, 0).x;
-        }
-        let sample_tests = select(0u, centre_tests & WALK_TESTS_MASK, i == 0u);
-        var origin = ray.origin;
-        var dir = ray.dir;
-        var weight = 1.0;
-        var skip = NO_LENS;
-        var camera = true;
-        var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
-        for (var k = 0u; k <= paths; k = k + 1u) {
-            let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, faceted, sample_facet, sample_tests);
-            color = color + weight * path.color;
-            if (TRACED_REFLECTIONS > 0u && !camera) {
-                reflection_tests = reflection_tests + path.tests;
-                if (k == paths) {
-                    break;
+        let choice = fract(radical_inverse(i, 7u) + choice_shift);
+        let s = shade_sample(corner, i, spp, sample_facet(pixel, i, facet), select(0u, centre_tests & WALK_TESTS_MASK, i == 0u), t_start, choice);
+        color = color + s.color;
+        tests = tests + s.tests;
+        reflection_tests = reflection_tests + s.reflection_tests;
+        on_eye = on_eye || s.on_eye;
+        if (i == 0u) {
+            first = s.first;
+            if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
+                // A facet many pixels wide is smooth inside; sampling it more only sharpens
+                // its rim.
+                let pixel = 2.0 * globals.tan_half_fov / globals.height * s.t_first;
+                if (2.0 * lenses[first].radius > globals.facet_pixels * pixel) {
+                    spp = 1u;
                 }
-                // Then the reflection at the first lens's surface, the light reflected inside it
-                // twice or more, and the light reflected back inside the second lens.
-                let second = k == 3u;
-                origin = select(select(entry.multiple_origin, entry.second_origin, second), entry.entry_origin, k == 1u);
-                dir = select(select(entry.multiple_dir, entry.second_dir, second), entry.entry_dir, k == 1u);
-                weight = select(select(entry.multiple_weight, entry.second_weight, second), entry.entry_weight, k == 1u);
-                skip = select(skip, entry.second_lens, second);
-                continue;
-            }
-            tests = tests + path.tests;
-            on_eye = on_eye || path.on_eye;
-            if (i == 0u) {
-                first = path.first;
-                if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
-                    // A facet many pixels wide is smooth inside; sampling it more only sharpens
-                    // its rim.
-                    let pixel = 2.0 * globals.tan_half_fov / globals.height * path.t_first;
-                    if (2.0 * lenses[first].radius > globals.facet_pixels * pixel) {
-                        spp = 1u;
-                    }
-                }
-            }
-            if (path.split_weight == 0.0 && path.entry_weight == 0.0 && path.multiple_weight == 0.0 && path.second_weight == 0.0) {
-                break;
-            }
-            // First the light reflected inside the first lens (a zero weight adds nothing).
-            entry = path;
-            origin = path.split_origin;
-            dir = path.split_dir;
-            weight = path.split_weight;
-            skip = path.split_lens;
-            camera = false;
-            if (SAMPLED_REFLECTIONS) {
-                // Or one reflection, chosen in proportion to its weight, carrying all of theirs.
-                let total = path.split_weight + path.entry_weight + path.multiple_weight + path.second_weight;
-                let u = fract(radical_inverse(i, 7u) + choice_shift) * total;
-                let past_split = u >= path.split_weight;
-                let past_entry = u >= path.split_weight + path.entry_weight;
-                let past_multiple = u >= total - path.second_weight && path.second_weight > 0.0;
-                if (past_multiple) {
-                    origin = path.second_origin;
-                    dir = path.second_dir;
-                    skip = path.second_lens;
-                } else if (past_entry && path.multiple_weight > 0.0) {
-                    origin = path.multiple_origin;
-                    dir = path.multiple_dir;
-                } else if (past_split && path.entry_weight > 0.0) {
-                    origin = path.entry_origin;
-                    dir = path.entry_dir;
-                }
-                weight = total;
             }
         }
     }

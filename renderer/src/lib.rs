@@ -134,7 +134,9 @@ mod wgsl;
 pub use axis_pupil::{dark_threshold, eye_axes, predicted_pupil, pupil_shape, PupilShape};
 pub use camera::{Camera, PixelRays, ThinLens};
 pub use color::{decode_srgb, encode_srgb, linear_luminance, luminance};
-pub use compare::{jaccard, luminance_error, LuminanceError};
+pub use compare::{
+    jaccard, limb_error, luminance_error, luminance_error_where, LuminanceError, LIMB_VIEW_ANGLE,
+};
 pub use cpu::CpuRenderer;
 pub use created::Created;
 pub use eye_renderer::EyeRenderer;
@@ -154,8 +156,8 @@ pub use seam_image::{
     image_seam_score, pixels_per_spacing, FacetJumps, ImageFeatures, ImageSeamOptions, SeamView,
 };
 pub use stats::{
-    lens_stats, mean_tests_per_pixel, pupil, side_pupil, LensStat, Pupil, SidePupil, TestsPerPixel,
-    BETWEEN_NEIGHBOURS, FACING_NEIGHBOUR,
+    lens_stats, mean_tests_per_pixel, pupil, side_pupil, view_angle, LensStat, Pupil, SidePupil,
+    TestsPerPixel, BETWEEN_NEIGHBOURS, FACING_NEIGHBOUR,
 };
 pub use upload::UploadedLayout;
 pub use uv_grid::{default_cells, uv_grid_centres, UvGridRenderer, UV_GRID_STEPS, UV_GRID_WGSL};

@@ -23,12 +23,14 @@ pub enum Preset {
     /// across and 0.044 at 12, over the 0.04 budget; README, "The trade against lens size").
     #[default]
     Balanced,
-    /// As balanced with up to 8 events, the first lens's reflections traced (at its surface,
-    /// once inside and twice or more inside) and the light reflected back inside the second
-    /// lens, 16 samples a pixel (against the converged exact tracer 8 samples measured 0.0223 on
-    /// the accuracy test's hemisphere, over the 0.02 budget; 16 measure 0.0199; with lenses 24
-    /// pixels across, the light reflected twice inside untraced measured 0.0259, traced 0.0198,
-    /// and with the second lens's internal reflection traced too 0.0169).
+    /// As balanced with up to 8 events, every reflection at every lens the camera ray enters
+    /// traced (at its surface, once inside and twice or more inside), one of them a sample chosen
+    /// by weight, 16 samples a pixel (against the converged exact tracer 8 samples measured
+    /// 0.0223 on the accuracy test's hemisphere, over the 0.02 budget; 16 measure 0.0199; with
+    /// lenses 24 pixels across, the light reflected twice inside untraced measured 0.0259, traced
+    /// 0.0198, and with the second lens's internal reflection traced too 0.0169; with lenses 4
+    /// pixels across, tracing the later lenses' reflections too took the limb from 0.024 too
+    /// bright to 0.001 and the whole eye from 0.0158 to 0.0139).
     High,
     /// The CPU reference tracer: Fresnel branches to depth 256 (split while a path carries much
     /// light, chosen at random below), samples spent until the estimated error is at most
@@ -68,7 +70,7 @@ impl Preset {
             }
             Preset::High => {
                 let mut q = q.with_max_events(8).with_spp(16);
-                q.traced_reflections = 4;
+                q.traced_reflections = 5;
                 q.sampled_reflections = true;
                 q
             }
@@ -124,29 +126,37 @@ pub struct Quality {
     ///
     /// Default value: `true`.
     pub neighbour_rhabdoms: bool,
-    /// GPU: how many of the reflections at the first lens a camera ray enters are traced on as
-    /// second paths through the hash (looking for neighbouring lenses within two spacings): 1
-    /// traces the light reflected back inside at its exit, 2 also the reflection at its surface
+    /// GPU: how many of the reflections along a camera path are traced on as second paths
+    /// through the hash (looking for neighbouring lenses within two spacings): 1 traces the light
+    /// reflected back inside the first lens at its exit, 2 also the reflection at its surface
     /// (about 4% each at normal incidence, much more near grazing), 3 also the light reflected
     /// inside it twice or more, from where it first leaves (near grazing entry most of what
     /// entered: every inner wall meets the ray close to the critical angle), 4 also the light
-    /// reflected back inside the second lens the ray enters. An untraced reflection at the first
-    /// lens (at its surface, or back inside it at its exit) is taken to see the environment
-    /// (for the internal one `balanced` measured the same error as tracing it, at half the cost
-    /// of a sample); one inside a later lens is lost, which darkens the eye by a few percent
-    /// against the exact tracer (most where each lens sees the eye curve: 0.013 of luminance on
-    /// average with 133 lenses on a hemisphere, at 3 against 4). At the lenses after
-    /// the first, the light reflected inside twice or more lands on that lens's own pigment
-    /// plane. Needs `fresnel`. (Facet lenses follow their surface reflection into the
-    /// neighbouring facet lens whenever `fresnel` is on.)
+    /// reflected back inside the second lens the ray enters, 5 (with
+    /// [`Quality::sampled_reflections`] only; without, 5 traces what 4 does, since every one as
+    /// its own path would be three paths a lens) all three at every lens the camera ray enters.
+    /// An untraced reflection at the first lens (at its surface, or back inside it at its exit)
+    /// is taken to see the environment (for the internal one `balanced` measured the same error
+    /// as tracing it, at half the cost of a sample); one inside a later lens is lost, which
+    /// darkens the eye by a few percent against the exact tracer (most where each lens sees the
+    /// eye curve: 0.013 of luminance on average with 133 lenses on a hemisphere, at 3 against 4).
+    /// At the lenses after the first, an untraced surface reflection sees the environment, which
+    /// brightens the limb, where the camera ray crosses lens after lens (with 20,000 lenses on
+    /// the hemisphere at 512², `high`'s outer ring measured 0.024 too bright at 4 against 0.001 at
+    /// 5), and the light reflected inside twice or more lands on that lens's own pigment plane.
+    /// Needs `fresnel`. (Facet lenses follow their surface reflection into the neighbouring facet
+    /// lens whenever `fresnel` is on.)
     ///
-    /// Default value: `1`.
+    /// Default value: `1` ([`Preset::High`]: `5`).
     pub traced_reflections: u32,
     /// GPU: each camera sample follows one of its [`Quality::traced_reflections`], chosen at
     /// random with probability in proportion to its weight and carrying all their weight, instead
     /// of every one (the one-sample estimator of their sum: unbiased, the mean over a pixel's
-    /// samples is every reflection traced). The choices are stratified over a pixel's samples (a
-    /// radical inverse in base 7 under a shift hashed from the pixel), so the same pixel and
+    /// samples is every reflection traced). The choice is made as the camera path goes, each
+    /// reflection kept over the one before with probability its weight over the total so far
+    /// (weighted reservoir sampling of one), so a path may offer a reflection at every lens it
+    /// enters for the cost of one second path. The choices are stratified over a pixel's samples
+    /// (a radical inverse in base 7 under a shift hashed from the pixel), so the same pixel and
     /// sample always choose the same branch. A sample then traces two paths, not five.
     ///
     /// Default value: `false` ([`Preset::High`]: `true`).
@@ -285,7 +295,7 @@ pub struct Stages {
     /// Whether reflections are looked up: not, with shortcuts, when the environment is black.
     pub reflections: bool,
     pub neighbour_rhabdoms: bool,
-    /// 0 without Fresnel; at most 4.
+    /// 0 without Fresnel; at most 5 with sampled reflections, else 4.
     pub traced_reflections: u32,
     /// Whether a sample follows one traced reflection, chosen by weight.
     pub sampled_reflections: bool,
@@ -328,10 +338,10 @@ impl Stages {
             shortcuts: quality.shortcuts,
             reflections: quality.fresnel && !(quality.shortcuts && black),
             neighbour_rhabdoms: quality.neighbour_rhabdoms,
-            traced_reflections: if quality.fresnel {
-                quality.traced_reflections.min(4)
-            } else {
-                0
+            traced_reflections: match (quality.fresnel, quality.sampled_reflections) {
+                (false, _) => 0,
+                (true, true) => quality.traced_reflections.min(5),
+                (true, false) => quality.traced_reflections.min(4),
             },
             sampled_reflections: quality.sampled_reflections,
             aperture,

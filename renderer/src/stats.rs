@@ -63,6 +63,14 @@ pub const MIN_PIXEL_FRACTION: f64 = 0.25;
 /// sees no rhabdom.
 pub const DARK_FRACTION: f64 = 0.5;
 
+/// Degrees between lens `id`'s optical axis and the direction from its centre to `camera`: 0 where
+/// the lens faces the camera, 90 where it is seen edge-on.
+pub fn view_angle(layout: &LensLayout, camera: &Camera, id: u32) -> f64 {
+    let axis = Vec3::from(layout.lenses()[id as usize].axis).as_dvec3();
+    let view = camera.direction_from(layout.world_center(id as usize));
+    axis.dot(view).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
 /// Statistics of every lens of `layout` in `frame`, rendered from `camera`.
 pub fn lens_stats(frame: &Frame, layout: &LensLayout, camera: &Camera) -> Vec<LensStat> {
     let mut sums = vec![(0u32, 0.0f64); layout.lenses().len()];

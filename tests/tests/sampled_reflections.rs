@@ -36,6 +36,11 @@ fn one_reflection_chosen_by_weight_converges_to_every_reflection_traced() {
     };
     let high = Preset::High.quality().with_spp(SPP);
     assert!(high.sampled_reflections, "high samples its reflections");
+    // The most reflections that can also be traced one path each.
+    let high = Quality {
+        traced_reflections: 4,
+        ..high
+    };
     let every = Quality {
         sampled_reflections: false,
         ..high
