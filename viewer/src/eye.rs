@@ -450,8 +450,10 @@ mod tests {
     #[test]
     fn a_moved_view_whose_whole_frame_fits_the_budget_is_drawn_whole_not_previewed() {
         // As on a real GPU: a view this small draws whole within the frame budget, as its first
-        // drawing measured.
+        // drawing measured. (The budget is one no band of this view takes even on a loaded host:
+        // at the default 0.05 s a busy moment in a parallel test run could make it preview.)
         let mut s = setup();
+        s.renderers.progressive.set_frame_budget(1.0);
         let settings = Settings::new(renderer::Preset::Balanced, false);
         let size = (16, 12);
         let camera = s.camera;

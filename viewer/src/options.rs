@@ -93,7 +93,7 @@ pub struct ViewerOptions {
     ///
     /// Default value: `None`.
     pub facet_lens: Option<placement::FacetLens>,
-    /// A scripted orbit: turn the view a step ([`crate::script::ORBIT_STEP`]) each of this many
+    /// A scripted orbit: turn the view a step (`script::ORBIT_STEP`) each of this many
     /// frames, then hold still until the view settles, and exit.
     ///
     /// Default value: `None`.

@@ -58,6 +58,8 @@ pub struct Progressive {
     rest_seconds: f64,
     /// Whether the last step drew a preview.
     previewing: bool,
+    /// [`Progressive::set_frame_budget`].
+    frame_budget: f64,
 }
 
 impl Progressive {
@@ -67,6 +69,8 @@ impl Progressive {
     pub const PREVIEW_DIVISOR: u32 = 3;
     /// Seconds of drawing a frame may take while the view moves: a preview is drawn instead of
     /// the full view where the full view would take longer.
+    ///
+    /// Default value for [`Progressive::set_frame_budget`]: `0.05` (20 frames a second).
     pub const FRAME_BUDGET: f64 = 0.05;
     /// Seconds of drawing a band of the still view may take, or the rest of the window's frame
     /// where that takes longer: the refinement gets at least half of each frame. Each frame costs
@@ -94,7 +98,14 @@ impl Progressive {
             pace: Default::default(),
             rest_seconds: 0.0,
             previewing: false,
+            frame_budget: Self::FRAME_BUDGET,
         }
+    }
+
+    /// Seconds of drawing a frame may take while the view moves ([`Progressive::FRAME_BUDGET`]
+    /// until set).
+    pub fn set_frame_budget(&mut self, seconds: f64) {
+        self.frame_budget = seconds.max(0.0);
     }
 
     /// Tells the refinement how long the window's last frame took besides the eye's drawing.
@@ -135,7 +146,7 @@ impl Progressive {
             self.stage = Stage::Refining { rows: 0, pass };
             // The still view's first pass in one frame, where it fits, else the preview.
             let first_pass = &self.pace[Which::Full(pass).pace()];
-            if !first_pass.fits_whole(view.height, Self::FRAME_BUDGET) {
+            if !first_pass.fits_whole(view.height, self.frame_budget) {
                 self.draw_preview(gpu, uploaded, view)?;
                 // The still view's pipeline compiled now, on the motion's first frame (a software
                 // driver takes tens of milliseconds), not in the first band after it stops.

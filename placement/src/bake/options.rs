@@ -57,7 +57,7 @@ pub struct BakeOptions {
     /// Keep only faces whose normal is within `acos(cos)` of this direction, as `(direction, cos)`;
     /// overrides `outer_side`. Default value: `None` (all faces).
     pub facing: Option<(DVec3, f64)>,
-    /// On a closed mesh, keep only its outer side ([`Surface::outer_faces`]); `None` bakes every
+    /// On a closed mesh, keep only its outer side ([`crate::Surface::outer_faces`]); `None` bakes every
     /// face. Default value: `Some(OuterOptions::DEFAULT)`.
     pub outer_side: Option<OuterOptions>,
     /// Default value: [`RadiusMode::HalfNearest`].

@@ -7,7 +7,7 @@ use glam::DVec3;
 /// nearest one (a hexagonal lattice's six; not the long diagonals of a square resample or a rim).
 pub const RING: f64 = 1.3;
 
-/// Measurements of one eye. A lens's *ring* is its triangulation neighbours within [`RING`] × its
+/// Measurements of one eye. A lens's *ring* is its triangulation neighbours within `RING` (1.3) × its
 /// nearest neighbour's distance.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EyeStats {

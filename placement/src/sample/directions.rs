@@ -153,7 +153,7 @@ fn rim_at(rim: &[f64; RIM_BINS], bin: f64) -> f64 {
 /// do not reach every axis at all.
 ///
 /// 1. The eye's smooth normal field: an ellipsoid `(p − c)ᵀ M (p − c) = 1` fitted to the surface
-///    ([`crate::fit::fit_ellipsoid`]) gives every point `p` the direction `g(p) = M (p − c) / |…|`,
+///    (`fit::fit_ellipsoid`) gives every point `p` the direction `g(p) = M (p − c) / |…|`,
 ///    the normal of the ellipsoid where the ray from `c` through `p` meets it: smooth and one to
 ///    one over the eye.
 /// 2. Both fields in polar angles about the directions' mean axis `a`: the directions reach

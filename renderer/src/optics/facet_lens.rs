@@ -27,7 +27,7 @@ pub struct FacetCaps {
 
 impl FacetCaps {
     /// `model` scaled to `lens`: every length over its facet diameter times the lens's spacing,
-    /// the outer radius at least [`FACET_COVER`] times `reach` (its facet's farthest vertex).
+    /// the outer radius at least `FACET_COVER` (`wgsl.rs`) times `reach` (its facet's farthest vertex).
     pub fn of(lens: &LensFrame, model: &FacetLens, reach: f64) -> FacetCaps {
         let k = lens.spacing / model.diameter;
         let r1 = (model.r1 * k).max(FACET_COVER * reach);
@@ -52,7 +52,7 @@ impl FacetCaps {
 }
 
 /// Whether `p`, projected along the lens's axis, lies in its facet `polygon` (counter-clockwise in
-/// [`placement::facet_frame`], relative to the centre), or within [`FACET_SEAM`] spacings of it.
+/// [`placement::facet_frame`], relative to the centre), or within `FACET_SEAM` (`wgsl.rs`) spacings of it.
 pub fn in_facet(p: DVec3, lens: &LensFrame, polygon: &[[f32; 2]]) -> bool {
     let (t1, t2) = placement::facet_frame(lens.axis);
     let d = p - lens.center;
