@@ -631,6 +631,7 @@ impl ApplicationHandler for App {
             size: self.options.window,
             vsync: self.settings.vsync,
             capture: self.options.capture_window.is_some(),
+            frame_budget: self.options.frame_budget,
             display: &self.display,
             egui_ctx: &self.egui_ctx,
         };

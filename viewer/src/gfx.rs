@@ -37,6 +37,8 @@ pub struct WindowOptions<'a> {
     pub vsync: bool,
     /// Whether the window's pixels will be read back (`--capture-window`).
     pub capture: bool,
+    /// [`crate::ViewerOptions::frame_budget`].
+    pub frame_budget: f64,
     pub display: &'a OwnedDisplayHandle,
     pub egui_ctx: &'a egui::Context,
 }
@@ -114,8 +116,10 @@ impl Gfx {
         );
         let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, raw, Default::default());
         let eye_blit = EyeBlit::new(&gpu.device, raw);
+        let mut renderers = Renderers::new(&gpu);
+        renderers.progressive.set_frame_budget(o.frame_budget);
         Ok(Gfx {
-            renderers: Renderers::new(&gpu),
+            renderers,
             window,
             surface,
             config,

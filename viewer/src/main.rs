@@ -58,6 +58,10 @@ struct Args {
     /// Do not wait for the display's refresh between frames.
     #[arg(long)]
     no_vsync: bool,
+    /// Seconds of drawing a frame may take while the view moves; a longer full view is
+    /// previewed at a third of its size instead [default: 0.05].
+    #[arg(long, value_name = "SECONDS", value_parser = parse_budget)]
+    frame_budget: Option<f64>,
     /// With --frames: print the `render` command for the final view on exit (for a mesh the
     /// viewer baked, after the `bake` command that makes its layout).
     #[arg(long, requires = "frames")]
@@ -125,6 +129,9 @@ fn main() -> ExitCode {
         turntable_frames: args.turntable_frames,
         view_size: args.size,
         vsync: !args.no_vsync,
+        frame_budget: args
+            .frame_budget
+            .unwrap_or(ViewerOptions::DEFAULT.frame_budget),
         lose_device_at_frame: args.lose_device_at_frame,
         print_command: args.print_command,
         focus_depth: args.focus_depth,
@@ -153,5 +160,13 @@ fn main() -> ExitCode {
             let input = matches!(error, ViewerError::Layout(_));
             ExitCode::from(if input { 2 } else { 1 })
         }
+    }
+}
+
+/// A frame budget: a finite number of seconds, not negative.
+fn parse_budget(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a number of seconds (0 or more)")),
     }
 }

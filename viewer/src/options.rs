@@ -62,6 +62,11 @@ pub struct ViewerOptions {
     ///
     /// Default value: `true`.
     pub vsync: bool,
+    /// Seconds of drawing a frame may take while the view moves: where the full view would take
+    /// longer (as its rows cost when last drawn), a third-size preview is drawn instead.
+    ///
+    /// Default value: `0.05` (20 frames a second, what llvmpipe on 2 cores holds).
+    pub frame_budget: f64,
     /// Fault injection, for tests: destroy the GPU device before this frame, as a driver reset
     /// would.
     ///
@@ -127,6 +132,7 @@ impl ViewerOptions {
         turntable_frames: 36,
         view_size: None,
         vsync: true,
+        frame_budget: crate::progressive::Progressive::FRAME_BUDGET,
         lose_device_at_frame: None,
         print_command: false,
         focus_depth: None,
