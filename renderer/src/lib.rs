@@ -33,12 +33,12 @@
 //!   the landing point (so the layer curves with the eye) and shaded by that lens's rhabdom; where
 //!   no lens lies around the landing point it has left the eye and sees the environment. Fresnel
 //!   reflection at the lens surface, and in `balanced` the light reflected back inside at the
-//!   first lens's exit, show the environment; in `high` these, the light reflected inside the
-//!   first lens twice or more and the light reflected back inside the second lens are traced on
-//!   as second paths ([`Quality::traced_reflections`]), each sample following one of them chosen
-//!   by weight and carrying all their weight ([`Quality::sampled_reflections`]: unbiased, two paths
-//!   a sample instead of five); past the first lens the twice-reflected
-//!   light lands on that lens's pigment plane. A secondary ray that
+//!   first lens's exit, show the environment (past the first lens the twice-reflected light lands
+//!   on that lens's pigment plane); in `high` every reflection at every lens the camera ray enters
+//!   (at its surface, back inside at its exit, and inside twice or more) is traced on as a second
+//!   path ([`Quality::traced_reflections`]), each sample following one of them, chosen by weight
+//!   from a pool the camera path fills as it goes, and carrying all their weight
+//!   ([`Quality::sampled_reflections`]: unbiased, two paths a sample). A secondary ray that
 //!   meets no lens but heads into the eye lands on the pigment. A ray that passes between the
 //!   spheres sees the pigment layer directly, which stops it: on a closed eye no lens of the far
 //!   side shows through the gaps between the near lenses.
