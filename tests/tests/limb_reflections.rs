@@ -12,14 +12,13 @@
 use renderer::{limb_error, standard_scenes, CpuRenderer, Optics, Preset, Quality};
 mod common;
 
-use common::gpu;
+use common::draw_scene;
 
 const SIZE: u32 = 256;
 const LENSES: usize = 2_133;
 
 #[test]
 fn tracing_the_later_lenses_reflections_keeps_the_limb_from_brightening() {
-    let (gpu, hashed) = gpu();
     let scene = standard_scenes(LENSES).unwrap().swap_remove(0);
     let exact = CpuRenderer::new(&scene.layout, &Optics::DEFAULT).render(
         scene.layout.origin(),
@@ -28,23 +27,9 @@ fn tracing_the_later_lenses_reflections_keeps_the_limb_from_brightening() {
         SIZE,
         SIZE,
     );
-    let draw = |quality: &Quality| {
-        hashed
-            .render(
-                gpu,
-                &scene.layout,
-                scene.name,
-                &scene.camera,
-                &Optics::DEFAULT,
-                quality,
-                SIZE,
-                SIZE,
-            )
-            .unwrap()
-    };
     let limb = |quality: &Quality| {
         limb_error(
-            &draw(quality),
+            &draw_scene(&scene, quality, SIZE),
             &exact,
             &scene.layout,
             &scene.camera,

@@ -9,7 +9,7 @@
 use renderer::{luminance_error, standard_scenes, Frame, Optics, Preset, Quality};
 mod common;
 
-use common::gpu;
+use common::draw_scene;
 
 const SIZE: u32 = 128;
 const LENSES: usize = 133;
@@ -18,22 +18,8 @@ const SPP: u32 = 64;
 
 #[test]
 fn one_reflection_chosen_by_weight_converges_to_every_reflection_traced() {
-    let (gpu, hashed) = gpu();
     let scene = standard_scenes(LENSES).unwrap().swap_remove(0);
-    let draw = |quality: &Quality| -> Frame {
-        hashed
-            .render(
-                gpu,
-                &scene.layout,
-                scene.name,
-                &scene.camera,
-                &Optics::DEFAULT,
-                quality,
-                SIZE,
-                SIZE,
-            )
-            .unwrap()
-    };
+    let draw = |quality: &Quality| -> Frame { draw_scene(&scene, quality, SIZE) };
     let high = Preset::High.quality().with_spp(SPP);
     assert!(high.sampled_reflections, "high samples its reflections");
     // The most reflections that can also be traced one path each.

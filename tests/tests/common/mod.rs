@@ -52,3 +52,25 @@ pub fn pupil_in(
         camera,
     )
 }
+
+/// `scene` drawn by the hashed renderer with the default optics at `quality`, `size` × `size`.
+#[allow(dead_code)] // Not every test binary draws a standard scene.
+pub fn draw_scene(
+    scene: &renderer::StandardScene,
+    quality: &renderer::Quality,
+    size: u32,
+) -> renderer::Frame {
+    let (gpu, hashed) = gpu();
+    hashed
+        .render(
+            gpu,
+            &scene.layout,
+            scene.name,
+            &scene.camera,
+            &renderer::Optics::DEFAULT,
+            quality,
+            size,
+            size,
+        )
+        .unwrap()
+}
