@@ -48,7 +48,7 @@ pub fn limb_error(
         .map(|id| view_angle(layout, camera, id) > LIMB_VIEW_ANGLE)
         .collect();
     luminance_error_where(frame, exact, background, |i| {
-        let id = exact.lens_ids[i];
+        let id = exact.lens_ids.get(i).copied().unwrap_or(NO_LENS);
         id != NO_LENS && limb.get(id as usize).copied().unwrap_or(false)
     })
 }
