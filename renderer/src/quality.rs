@@ -29,8 +29,8 @@ pub enum Preset {
     /// 0.0223 on the accuracy test's hemisphere, over the 0.02 budget; 16 measure 0.0199; with
     /// lenses 24 pixels across, the light reflected twice inside untraced measured 0.0259, traced
     /// 0.0198, and with the second lens's internal reflection traced too 0.0169; with lenses 4
-    /// pixels across, tracing the later lenses' reflections too took the limb from 0.024 too
-    /// bright to 0.001 and the whole eye from 0.0158 to 0.0139).
+    /// pixels across, tracing the later lenses' reflections too took the limb from 0.025 too
+    /// bright to 0.004 and the whole eye from 0.0158 to 0.0139, for the same frame).
     High,
     /// The CPU reference tracer: Fresnel branches to depth 256 (split while a path carries much
     /// light, chosen at random below), samples spent until the estimated error is at most
@@ -142,8 +142,9 @@ pub struct Quality {
     /// eye curve: 0.013 of luminance on average with 133 lenses on a hemisphere, at 3 against 4).
     /// At the lenses after the first, an untraced surface reflection sees the environment, which
     /// brightens the limb, where the camera ray crosses lens after lens (with 20,000 lenses on
-    /// the hemisphere at 512², `high`'s outer ring measured 0.024 too bright at 4 against 0.001 at
-    /// 5), and the light reflected inside twice or more lands on that lens's own pigment plane.
+    /// the hemisphere at 512², `high`'s limb, [`crate::limb_error`], measured 0.025 too bright at
+    /// 4 against 0.004 at 5), and the light reflected inside twice or more lands on that lens's own
+    /// pigment plane.
     /// Needs `fresnel`. (Facet lenses follow their surface reflection into the neighbouring facet
     /// lens whenever `fresnel` is on.)
     ///
