@@ -407,13 +407,18 @@ fn pool(path: ptr<function, Traced>, choice: ptr<function, f32>, weight: f32, or
 // The largest f32 below 1.
 const ONE_BELOW: f32 = 0.99999994;
 
+// A path before it is traced: no light, no lens met, no reflection to follow.
+fn untraced() -> Traced {
+    return Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
+}
+
 // One path: a camera ray (from t_start, met by the proxy) or a secondary ray leaving lens `skip`.
 // A camera sample the facet pass drew (`faceted`) starts at its facet (`facet`, with `tests`)
 // instead of walking the hash to it. With sampled reflections, `choice` in [0, 1) picks the
 // reflection the sample follows.
 fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, camera: bool, faceted: bool, facet: u32, tests: u32, choice_in: f32) -> Traced {
     var choice = choice_in;
-    var out = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
+    var out = untraced();
     var origin = origin_in;
     var dir = dir_in;
     var weight = 1.0;
@@ -478,9 +483,10 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         // light reflected back inside the first lens at its exit; with two, also the reflection at
         // its surface; with three, also the light reflected inside it twice or more, from where it
         // first leaves; with four, also the light reflected back inside the second lens; with
-        // five (sampled only), every one of the three at every lens the camera ray enters.
+        // five (sampled only: traced one path each they would be three a lens), every one of the
+        // three at every lens the camera ray enters.
         let first_lens = camera && event == 0u;
-        let every = camera && TRACED_REFLECTIONS >= 5u;
+        let every = camera && SAMPLED_REFLECTIONS && TRACED_REFLECTIONS >= 5u;
         let trace_internal = (first_lens && TRACED_REFLECTIONS >= 1u) || (camera && event == 1u && TRACED_REFLECTIONS >= 4u) || every;
         let trace_surface = (first_lens && TRACED_REFLECTIONS >= 2u) || every;
         let trace_multiple = (first_lens && TRACED_REFLECTIONS >= 3u) || every;
@@ -808,7 +814,7 @@ fn shade_sample(corner: vec2<f32>, i: u32, spp: u32, sample_facet: u32, sample_t
     var weight = 1.0;
     var skip = NO_LENS;
     var camera = true;
-    var entry = Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
+    var entry = untraced();
     for (var k = 0u; k <= paths; k = k + 1u) {
         let path = trace_path(origin, dir, select(0.0, t_start, camera && (i == 0u || !APERTURE)), skip, camera, faceted, sample_facet, sample_tests, choice);
         out.color = out.color + weight * path.color;
