@@ -71,6 +71,11 @@ struct Globals {
     sample_pass: u32,
     // Samples a pixel takes (SPP), for the facet pass's layers.
     spp: u32,
+    // The pixel's samples this pass takes: from `sample_from` up to, not including, `sample_to`
+    // (a frame whose pixels ran past the driver's loop limit is drawn again in parts; see
+    // `loops_cut_short`).
+    sample_from: u32,
+    sample_to: u32,
 }
 
 // The quality knobs that decide which stages run are pipeline constants (`quality::Stages`), not
@@ -104,6 +109,9 @@ override FACET_LENS: bool = false;
 // How many of each pixel's samples take their first lens from the facet pass's layers
 // (`Stages::facet_layers`); the rest walk the hash.
 override FACET_LAYERS: u32 = 1u;
+// Whether the environment is a map (`Optics::environment_map`); without one it is the uniform
+// colour `globals.environment`, and a lookup needs no direction.
+override ENVIRONMENT_MAP: bool = true;
 
 // NO_LENS, FLOOR_FACET, FLOOR_REACH and the other constants shared with Rust come before this
 // file, generated from `wgsl.rs`.
@@ -366,6 +374,9 @@ struct FragmentOut {
 @group(0) @binding(9) var environment_sampler: sampler;
 
 fn environment(dir: vec3<f32>) -> vec3<f32> {
+    if (!ENVIRONMENT_MAP) {
+        return globals.environment;
+    }
     let d = normalize(dir);
     let uv = vec2<f32>(atan2(d.y, d.x) / 6.2831853 + 0.5, acos(clamp(d.z, -1.0, 1.0)) / 3.1415927);
     return globals.environment * textureSampleLevel(environment_map, environment_sampler, uv, 0.0).rgb;

@@ -6,7 +6,9 @@
 
 use crate::frame::{Frame, PassSeconds, NO_LENS};
 use crate::gpu::{gpu_error, Gpu, RenderError, WAIT};
-use crate::wgsl::{NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT, WALK_TESTS_MASK};
+use crate::wgsl::{
+    LOOP_LIMIT_BIT, NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT, WALK_TESTS_MASK,
+};
 
 pub(crate) const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -210,6 +212,16 @@ impl Targets {
         encoder: wgpu::CommandEncoder,
         spheres: Spheres,
     ) -> Result<Frame, RenderError> {
+        Ok(self.submit_and_read_info(gpu, encoder, spheres)?.0)
+    }
+
+    /// [`Targets::submit_and_read`], with the info target as read (four words a pixel).
+    pub fn submit_and_read_info(
+        &self,
+        gpu: &Gpu,
+        encoder: wgpu::CommandEncoder,
+        spheres: Spheres,
+    ) -> Result<(Frame, Vec<u32>), RenderError> {
         let Some([color_rows, info_rows]) = &self.readback else {
             unreachable!("the readback is recorded before it is read");
         };
@@ -244,7 +256,11 @@ impl Targets {
             })
             .collect();
         let non_finite_pixels = packed.iter().filter(|&&t| t & NON_FINITE_BIT != 0).count();
-        Ok(Frame {
+        let loop_limited_pixels = info
+            .chunks_exact(4)
+            .filter(|p| p[3] & LOOP_LIMIT_BIT != 0)
+            .count();
+        let frame = Frame {
             width: self.width,
             height: self.height,
             rgba,
@@ -254,12 +270,14 @@ impl Targets {
             walk_tests,
             disk_tests,
             non_finite_pixels,
+            loop_limited_pixels,
             timestamps: timer.is_some(),
             gpu_seconds,
             passes,
             readback_seconds,
             convergence: None,
-        })
+        };
+        Ok((frame, info))
     }
 }
 

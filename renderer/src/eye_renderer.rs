@@ -12,6 +12,7 @@ use crate::hashed::{globals, screen_triangle, HashedRenderer, View};
 use crate::pipeline::{bind_group, buffer, Environment};
 use crate::quality::Stages;
 use crate::raw::GlobalsRaw;
+use crate::sample_parts;
 use crate::sample_pass::SamplePass;
 use crate::upload::UploadedLayout;
 use std::sync::Arc;
@@ -394,12 +395,65 @@ impl Bound {
         self.targets.encode(encoder, &d, color, timed);
     }
 
-    /// Draws the prepared frame into the own target and reads it back.
+    /// Draws the prepared frame into the own target and reads it back. Where the driver's loop
+    /// limit left pixels incomplete, the frame's samples are drawn again in parts, each halved
+    /// until it runs within the limit, and put back together (`sample_parts`).
     pub fn render(&mut self, gpu: &Gpu, hashed: &HashedRenderer) -> Result<Frame, RenderError> {
+        let (whole, info) = self.render_samples(gpu, hashed, 0..u32::MAX, true)?;
+        let Some(halves) = (whole.loop_limited_pixels > 0)
+            .then(|| sample_parts::halves(0..sample_parts::most_samples(&info)))
+            .flatten()
+        else {
+            return Ok(whole);
+        };
+        let mut spent = whole.gpu_seconds;
+        let mut parts = Vec::new();
+        let mut pending = Vec::from(halves);
+        pending.reverse();
+        while let Some(samples) = pending.pop() {
+            let (frame, info) = self.render_samples(gpu, hashed, samples.clone(), false)?;
+            match (frame.loop_limited_pixels > 0)
+                .then(|| sample_parts::halves(samples.clone()))
+                .flatten()
+            {
+                Some([a, b]) => {
+                    spent += frame.gpu_seconds;
+                    pending.extend([b, a]);
+                }
+                None => parts.push(sample_parts::Part {
+                    samples,
+                    frame,
+                    info,
+                }),
+            }
+        }
+        self.write_samples(gpu, 0..u32::MAX);
+        Ok(sample_parts::combine(&parts, spent))
+    }
+
+    /// Draws `samples` of each pixel's into the own target and reads them back with the info
+    /// target as read; `timed` as for [`Bound::encode`].
+    fn render_samples(
+        &mut self,
+        gpu: &Gpu,
+        hashed: &HashedRenderer,
+        samples: std::ops::Range<u32>,
+        timed: bool,
+    ) -> Result<(Frame, Vec<u32>), RenderError> {
+        self.write_samples(gpu, samples);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        self.encode(hashed, &mut encoder, None, None, true);
+        self.encode(hashed, &mut encoder, None, None, timed);
         self.targets.record_readback(gpu, &mut encoder);
         self.targets
-            .submit_and_read(gpu, encoder, Spheres::LayoutLenses)
+            .submit_and_read_info(gpu, encoder, Spheres::LayoutLenses)
+    }
+
+    /// Writes which of each pixel's samples the next pass takes (two uniforms).
+    fn write_samples(&self, gpu: &Gpu, samples: std::ops::Range<u32>) {
+        gpu.queue.write_buffer(
+            &self.globals,
+            std::mem::offset_of!(GlobalsRaw, sample_from) as u64,
+            bytemuck::cast_slice(&[samples.start, samples.end]),
+        );
     }
 }

@@ -26,6 +26,12 @@ pub struct Frame {
     /// Pixels whose colour came out NaN or infinite (before the 8-bit target clamped it); always 0
     /// unless something is wrong.
     pub non_finite_pixels: usize,
+    /// Pixels the driver's loop limit left incomplete: llvmpipe ends every loop of a shader
+    /// invocation once it has run 65,535 iterations in all, and a pixel of a few hundred heavy
+    /// samples runs past that. A rendered frame draws such a frame's samples again in parts
+    /// ([`crate::HashedRenderer::render`]), so this is 0 unless one sample alone runs past it (a
+    /// frame drawn in bands, as the viewer draws, is not redrawn: it counts them).
+    pub loop_limited_pixels: usize,
     /// Whether `gpu_seconds` comes from GPU timestamp queries around the render pass (else it is
     /// submit-to-idle wall time, readback included).
     pub timestamps: bool,

@@ -226,6 +226,8 @@ pub fn globals(
         focus: camera.thin_lens.map_or(0.0, |l| l.focus) as f32,
         sample_pass: crate::SamplePass::All.to_raw(),
         spp: quality.spp.max(1),
+        sample_from: 0,
+        sample_to: u32::MAX,
         ..facet_globals(optics)
     }
 }

@@ -350,9 +350,8 @@ struct Traced {
     // reflections.
     tests: u32,
     reflection_tests: u32,
-    // The first lens the camera ray entered (NO_LENS if none), and where.
+    // The first lens the camera ray entered (NO_LENS if none).
     first: u32,
-    t_first: f32,
     // Whether the ray met the eye (a lens or the pigment between lenses).
     on_eye: bool,
     // The light reflected inside the first lens at its exit, to be traced on: where it leaves
@@ -409,7 +408,7 @@ const ONE_BELOW: f32 = 0.99999994;
 
 // A path before it is traced: no light, no lens met, no reflection to follow.
 fn untraced() -> Traced {
-    return Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, INFINITY, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
+    return Traced(vec3<f32>(0.0), 0u, 0u, NO_LENS, false, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, NO_LENS);
 }
 
 // One path: a camera ray (from t_start, met by the proxy) or a secondary ray leaving lens `skip`.
@@ -475,7 +474,6 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
         }
         if (out.first == NO_LENS) {
             out.first = hit.lens;
-            out.t_first = hit.t;
         }
         let entry = origin + dir * hit.t;
         let passage = through_lens(lenses[hit.lens], entry, dir);
@@ -712,12 +710,22 @@ fn shade_facet_lens(in: VertexOut) -> FragmentOut {
     let centre_tests = facet_tests[pixel.x + pixel.y * u32(globals.width)];
     let around = facet & ~FLOOR_FACET;
     var spp = pixel_samples(pixel, facet);
+    if (SPP > 1u && SHORTCUTS && !APERTURE && facet != NO_LENS && (facet & FLOOR_FACET) == 0u) {
+        // As for spheres: a facet many pixels wide is sampled once.
+        let centre = camera_sample(camera_ray(corner + sample_offset(0u, spp)), 0u);
+        let t = facet_entry(centre.origin, centre.dir, lenses[facet], facet, 0.0);
+        let size = 2.0 * globals.tan_half_fov / globals.height * t;
+        if (t < INFINITY && lenses[facet].spacing > globals.facet_pixels * size) {
+            spp = 1u;
+        }
+    }
+    let to = min(spp, globals.sample_to);
     var color = vec3<f32>(0.0);
     var tests = 0u;
     var on_eye = false;
     var first = NO_LENS;
-    for (var i = 0u; i < SPP; i = i + 1u) {
-        if (i >= spp) {
+    for (var i = globals.sample_from; i < SPP; i = i + 1u) {
+        if (i >= to) {
             break;
         }
         let ray = camera_sample(camera_ray(corner + sample_offset(i, spp)), i);
@@ -740,29 +748,40 @@ fn shade_facet_lens(in: VertexOut) -> FragmentOut {
         }
         if (i == 0u) {
             first = hit.lens;
-            if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
-                // As for spheres: a facet many pixels wide is sampled once.
-                let size = 2.0 * globals.tan_half_fov / globals.height * hit.t;
-                if (lenses[first].spacing > globals.facet_pixels * size) {
-                    spp = 1u;
-                }
-            }
         }
     }
     if (!on_eye) {
         discard;
     }
-    return fragment_out(color / f32(spp), first, tests + (centre_tests & WALK_TESTS_MASK), 0u, centre_tests);
+    let taken = f32(to - min(globals.sample_from, to));
+    return fragment_out(color / taken, first, tests + (centre_tests & WALK_TESTS_MASK), 0u, centre_tests, spp);
 }
 
-// A pixel's colour and info: its first lens, its walk tests, reflection tests (each saturating)
-// and whether the colour is not finite (exponent bits all ones: NaN or infinity), packed as
-// `wgsl.rs` says, and the facet pass's disk tests.
-fn fragment_out(rgb: vec3<f32>, first: u32, tests: u32, reflection_tests: u32, centre_tests: u32) -> FragmentOut {
+// A pixel's colour (the mean of the samples this pass took) and info: its first lens, its walk
+// tests, reflection tests (each saturating) and whether the colour is not finite (exponent bits
+// all ones: NaN or infinity), packed as `wgsl.rs` says, the facet pass's disk tests, and the
+// samples the pixel takes in all with whether the driver's loop limit cut this pass short.
+fn fragment_out(rgb: vec3<f32>, first: u32, tests: u32, reflection_tests: u32, centre_tests: u32, spp: u32) -> FragmentOut {
     let bits = bitcast<vec3<u32>>(rgb) & vec3<u32>(0x7f800000u);
     let non_finite = select(0u, NON_FINITE_BIT, any(bits == vec3<u32>(0x7f800000u)));
     let packed = min(tests, WALK_TESTS_MASK) | (min(reflection_tests, REFLECTION_TESTS_MASK) << REFLECTION_TESTS_SHIFT) | non_finite;
-    return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, centre_tests >> DISK_TESTS_SHIFT, 0u));
+    let samples = min(spp, SAMPLES_MASK) | select(0u, LOOP_LIMIT_BIT, loops_cut_short());
+    return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, centre_tests >> DISK_TESTS_SHIFT, samples));
+}
+
+// Whether the driver's loop limit ended this invocation's loops early. llvmpipe counts every
+// iteration of every loop of an invocation against one budget of 65,535 (its
+// LP_MAX_TGSI_LOOP_ITERATIONS) and, once that is spent, ends each loop after its current
+// iteration: a pixel of many heavy samples (`high` at a few hundred samples) comes out
+// incomplete, and darker. This loop of two iterations, whose count the compiler cannot know, runs
+// its second only while the budget lasts.
+fn loops_cut_short() -> bool {
+    let two = select(2u, 3u, globals.width < 0.0);
+    var runs = 0u;
+    for (var k = 0u; k < two; k = k + 1u) {
+        runs = runs + 1u;
+    }
+    return runs < two;
 }
 
 // The samples a pixel takes: SPP, or with OUTLINE_SAMPLES one off the lens outlines (a pinhole
@@ -797,15 +816,14 @@ struct Shaded {
     tests: u32,
     reflection_tests: u32,
     on_eye: bool,
-    // The first lens the camera ray entered (NO_LENS if none), and where.
+    // The first lens the camera ray entered (NO_LENS if none).
     first: u32,
-    t_first: f32,
 }
 
 // Sample i of spp of the pixel at `corner`: its first lens from the facet pass (`sample_facet`,
 // with `sample_tests`) where it has a layer; `choice` picks its reflection where they are sampled.
 fn shade_sample(corner: vec2<f32>, i: u32, spp: u32, sample_facet: u32, sample_tests: u32, t_start: f32, choice: f32) -> Shaded {
-    var out = Shaded(vec3<f32>(0.0), 0u, 0u, false, NO_LENS, INFINITY);
+    var out = Shaded(vec3<f32>(0.0), 0u, 0u, false, NO_LENS);
     let paths = select(TRACED_REFLECTIONS, min(TRACED_REFLECTIONS, 1u), SAMPLED_REFLECTIONS);
     let ray = camera_sample(camera_ray(corner + sample_offset(i, spp)), i);
     let faceted = i < FACET_LAYERS;
@@ -835,7 +853,6 @@ fn shade_sample(corner: vec2<f32>, i: u32, spp: u32, sample_facet: u32, sample_t
         out.tests = path.tests;
         out.on_eye = path.on_eye;
         out.first = path.first;
-        out.t_first = path.t_first;
         camera = false;
         if (SAMPLED_REFLECTIONS) {
             // The one reflection the pool kept, carrying the weight of all.
@@ -884,6 +901,17 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     let facet = textureLoad(facets, pixel, 0, 0).x;
     let centre_tests = facet_tests[pixel.x + pixel.y * u32(globals.width)];
     var spp = pixel_samples(pixel, facet);
+    if (SPP > 1u && SHORTCUTS && !APERTURE) {
+        // A facet many pixels wide is smooth inside; sampling it more only sharpens its rim.
+        // (The centre sample's first lens is its facet's: decided before any sample, every part
+        // of a frame drawn in parts decides alike.)
+        let centre = facet_hit(centre_dir, facet, 0u);
+        let size = 2.0 * globals.tan_half_fov / globals.height * centre.t;
+        if (centre.lens != NO_LENS && 2.0 * lenses[centre.lens].radius > globals.facet_pixels * size) {
+            spp = 1u;
+        }
+    }
+    let to = min(spp, globals.sample_to);
     var color = vec3<f32>(0.0);
     var tests = 0u;
     var reflection_tests = 0u;
@@ -894,8 +922,8 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     // and the aperture) under a shift hashed from the pixel.
     let choice_shift = f32(cell_hash(pixel.x | (pixel.y << 16u)) >> 8u) / 16777216.0;
     // Loops bounded by the pipeline constants, so that a stage a preset leaves out compiles away.
-    for (var i = 0u; i < SPP; i = i + 1u) {
-        if (i >= spp) {
+    for (var i = globals.sample_from; i < SPP; i = i + 1u) {
+        if (i >= to) {
             break;
         }
         let choice = fract(radical_inverse(i, 7u) + choice_shift);
@@ -906,18 +934,11 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         on_eye = on_eye || s.on_eye;
         if (i == 0u) {
             first = s.first;
-            if (SPP > 1u && SHORTCUTS && !APERTURE && first != NO_LENS) {
-                // A facet many pixels wide is smooth inside; sampling it more only sharpens
-                // its rim.
-                let pixel = 2.0 * globals.tan_half_fov / globals.height * s.t_first;
-                if (2.0 * lenses[first].radius > globals.facet_pixels * pixel) {
-                    spp = 1u;
-                }
-            }
         }
     }
     if (!on_eye) {
         discard;
     }
-    return fragment_out(color / f32(spp), first, tests, reflection_tests, centre_tests);
+    let taken = f32(to - min(globals.sample_from, to));
+    return fragment_out(color / taken, first, tests, reflection_tests, centre_tests, spp);
 }

@@ -412,6 +412,8 @@ pub fn run(job: &RenderJob) -> Result<JobSummary, JobError> {
         // Ray-disk tests of the pigment layer between the lenses, besides.
         "mean_disk_tests_per_pixel": tests.disks,
         "non_finite_pixels": frame.non_finite_pixels,
+        // Pixels one sample of which ran past the driver's loop limit (`Frame`): incomplete.
+        "loop_limited_pixels": frame.loop_limited_pixels,
         "pupil": {
             "dark_lenses": pupil.dark_lenses.len(),
             "mean_axis": pupil.mean_axis.map(|a| a.to_array()),

@@ -120,6 +120,7 @@ pub mod parse;
 mod pipeline;
 mod quality;
 pub mod raw;
+mod sample_parts;
 mod sample_pass;
 mod sampling;
 mod scenes;

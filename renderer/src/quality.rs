@@ -316,6 +316,10 @@ pub struct Stages {
     /// on 20,000 lenses at 512², 642 ms a frame with its four layers against 589 ms without; each
     /// layer draws every lens again).
     pub facet_layers: u32,
+    /// Whether the environment is a map ([`crate::Optics::environment_map`]); without one, its
+    /// lookups are the uniform colour, with no direction to turn into map coordinates (an
+    /// `atan2`, an `acos` and a texture sample, several times a sample).
+    pub environment_map: bool,
 }
 
 /// The most memory the facet pass's layers may take (4 bytes a pixel a layer); past it the later
@@ -349,6 +353,7 @@ impl Stages {
             rhabdom_pattern: optics.rhabdom_pattern.code(),
             facet_lens,
             facet_layers: if layered { spp } else { 1 },
+            environment_map: optics.environment_map.is_some(),
         }
     }
 
@@ -368,7 +373,7 @@ impl Stages {
     }
 
     /// The shaders' override constants (declared in `common.wgsl`).
-    pub fn constants(&self) -> [(&'static str, f64); 13] {
+    pub fn constants(&self) -> [(&'static str, f64); 14] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("MAX_EVENTS", self.max_events as f64),
@@ -384,6 +389,7 @@ impl Stages {
             ("RHABDOM_PATTERN", self.rhabdom_pattern as f64),
             ("FACET_LENS", flag(self.facet_lens)),
             ("FACET_LAYERS", self.facet_layers as f64),
+            ("ENVIRONMENT_MAP", flag(self.environment_map)),
         ]
     }
 }

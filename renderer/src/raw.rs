@@ -44,6 +44,12 @@ pub struct GlobalsRaw {
     pub sample_pass: u32,
     /// Samples a pixel takes ([`crate::Quality::spp`]), where the facet pass's layers put theirs.
     pub spp: u32,
+    /// The pixel's samples this pass takes: `sample_from..sample_to` (`0..u32::MAX`: all; a frame
+    /// whose pixels ran past the driver's loop limit is drawn again in parts).
+    pub sample_from: u32,
+    pub sample_to: u32,
+    /// To the WGSL struct's size (a multiple of its 16-byte alignment).
+    pub _pad: [u32; 2],
 }
 
 /// `UvGrid` in WGSL: the baseline method's grid.

@@ -24,6 +24,7 @@ fn frame(size: u32, id_at: impl Fn(u32, u32) -> u32) -> Frame {
         walk_tests: vec![0; n],
         disk_tests: vec![0; n],
         non_finite_pixels: 0,
+        loop_limited_pixels: 0,
         timestamps: false,
         gpu_seconds: 0.0,
         passes: None,

@@ -74,6 +74,13 @@ const _: () = assert!(
     (REFLECTION_TESTS_MASK << REFLECTION_TESTS_SHIFT) & (WALK_TESTS_MASK | NON_FINITE_BIT) == 0
 );
 
+/// The info target's fourth channel holds the samples a pixel takes in all (below this mask)...
+pub const SAMPLES_MASK: u32 = 0x7fff_ffff;
+/// ...and this bit where the driver's loop limit cut the pass short (the shader's
+/// `loops_cut_short`; llvmpipe allows 65,535 loop iterations an invocation).
+pub const LOOP_LIMIT_BIT: u32 = 1 << 31;
+const _: () = assert!(SAMPLES_MASK & LOOP_LIMIT_BIT == 0);
+
 /// The facet pass counts each pixel's sphere tests in the low bits of one counter and its
 /// pigment-disk tests from this bit up.
 pub const DISK_TESTS_SHIFT: u32 = 16;
@@ -102,6 +109,8 @@ pub const SHADER_CONSTANTS: &[(&str, ShaderValue)] = {
         ("REFLECTION_TESTS_MASK", U32(REFLECTION_TESTS_MASK)),
         ("NON_FINITE_BIT", U32(NON_FINITE_BIT)),
         ("DISK_TESTS_SHIFT", U32(DISK_TESTS_SHIFT)),
+        ("SAMPLES_MASK", U32(SAMPLES_MASK)),
+        ("LOOP_LIMIT_BIT", U32(LOOP_LIMIT_BIT)),
         ("LENS_BOUNCES", U32(crate::optics::LENS_BOUNCES)),
         (
             "NEIGHBOUR_SLOTS",

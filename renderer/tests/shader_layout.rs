@@ -125,6 +125,8 @@ fn globals_uniform_mirrors_its_rust_struct() {
             ("facet_depth", facet_depth),
             ("sample_pass", sample_pass),
             ("spp", spp),
+            ("sample_from", sample_from),
+            ("sample_to", sample_to),
         ]
     );
 }

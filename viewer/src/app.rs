@@ -396,6 +396,7 @@ impl App {
         self.readout.dark_lenses = reading.dark_lenses;
         self.readout.pupil_angle = reading.pupil_angle;
         self.readout.side_pupil = reading.side_pupil;
+        self.readout.incomplete_pixels = reading.incomplete_pixels;
     }
 
     /// One frame: the eye (drawn again only when it changed), the panels, presentation, and a

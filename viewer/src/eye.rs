@@ -61,6 +61,9 @@ pub struct PupilReading {
     pub dark_lenses: usize,
     pub pupil_angle: Option<f64>,
     pub side_pupil: SidePupil,
+    /// Pixels of the converged view the driver's loop limit left incomplete
+    /// ([`Frame::loop_limited_pixels`]: the viewer's bands are not drawn again in parts).
+    pub incomplete_pixels: usize,
 }
 
 /// What [`Eye::refresh`] did this frame.
@@ -264,6 +267,7 @@ impl Eye {
             dark_lenses: p.dark_lenses.len(),
             pupil_angle: p.angle_to_camera,
             side_pupil: side_pupil(&stats, &self.shown, camera, &settings.optics),
+            incomplete_pixels: frame.loop_limited_pixels,
         }
     }
 
@@ -383,6 +387,7 @@ mod tests {
     fn assert_central_pupil(p: &PupilReading) {
         assert!(p.dark_lenses > 3, "{} dark lenses", p.dark_lenses);
         assert!(p.pupil_angle.unwrap() < 5.0);
+        assert_eq!(p.incomplete_pixels, 0, "the converged view is whole");
     }
 
     #[test]

@@ -84,6 +84,8 @@ pub struct Readout {
     pub dark_lenses: usize,
     pub pupil_angle: Option<f64>,
     pub side_pupil: renderer::SidePupil,
+    /// [`crate::eye::PupilReading::incomplete_pixels`].
+    pub incomplete_pixels: usize,
     pub command: String,
     pub status: String,
     /// A bake in progress: what it is doing and how far (0-1).
@@ -128,6 +130,16 @@ pub fn side_panel(ui: &mut egui::Ui, s: &mut Settings, r: &Readout) -> Vec<Actio
         .on_hover_text(
             "mean brightness of the lenses seen about the side-pupil angle off their axes whose \
              view leans toward a neighbour (whose rhabdom the image reaches) or between two",
+        );
+    }
+    if r.incomplete_pixels > 0 {
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            format!(
+                "warning: {} pixels incomplete: the driver's loop limit (llvmpipe) cut their \
+                 samples short; fewer samples draw them whole, as render does",
+                r.incomplete_pixels
+            ),
         );
     }
     if let Some((stage, fraction)) = &r.baking {

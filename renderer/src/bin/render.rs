@@ -372,6 +372,13 @@ fn main() -> ExitCode {
                 summary.adapter,
                 args.output.display()
             );
+            let limited = &summary.report["loop_limited_pixels"];
+            if limited.as_u64().is_some_and(|n| n > 0) {
+                eprintln!(
+                    "warning: {limited} pixels are incomplete: one sample of theirs alone ran \
+                     past the driver's loop limit (llvmpipe: 65,535 iterations a pixel)"
+                );
+            }
             if reference_settings_changed {
                 eprintln!(
                     "note: the CPU tracer drew {} at path depth {}: not the exact reference, \

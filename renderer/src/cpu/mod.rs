@@ -121,6 +121,7 @@ impl CpuRenderer {
             walk_tests: Vec::new(),
             disk_tests: vec![0; pixels.len()],
             non_finite_pixels: 0,
+            loop_limited_pixels: 0,
             timestamps: false,
             gpu_seconds: 0.0,
             passes: None,
