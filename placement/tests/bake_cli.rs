@@ -413,9 +413,11 @@ fn killing_a_bake_at_any_moment_leaves_the_existing_output_whole() {
             .spawn()
             .unwrap();
         std::thread::sleep(std::time::Duration::from_millis(delay_ms));
-        let finished = child.try_wait().unwrap().is_some();
         let _ = child.kill();
-        let _ = child.wait();
+        // Whether it finished on its own before the kill landed, however near (it exits 0 then;
+        // asked before the kill, a bake finishing in between read as killed, and its whole new
+        // layout as a failure).
+        let finished = child.wait().unwrap().success();
         let now = std::fs::read(&out).unwrap();
         assert!(
             now == old || (finished && placement::LensLayout::from_bytes(&now, &out).is_ok()),
