@@ -414,13 +414,13 @@ fn killing_a_bake_at_any_moment_leaves_the_existing_output_whole() {
             .unwrap();
         std::thread::sleep(std::time::Duration::from_millis(delay_ms));
         let _ = child.kill();
-        // Whether it finished on its own before the kill landed, however near (it exits 0 then;
-        // asked before the kill, a bake finishing in between read as killed, and its whole new
-        // layout as a failure).
-        let finished = child.wait().unwrap().success();
+        let _ = child.wait();
+        // Killed before the rename, the old file; after it (or finished), a whole layout. (Asking
+        // whether it had finished before the kill raced: a bake that renamed its layout in
+        // between failed CI once.)
         let now = std::fs::read(&out).unwrap();
         assert!(
-            now == old || (finished && placement::LensLayout::from_bytes(&now, &out).is_ok()),
+            now == old || placement::LensLayout::from_bytes(&now, &out).is_ok(),
             "killed after {delay_ms} ms: the output is neither the old file nor a whole layout"
         );
     }
