@@ -442,7 +442,7 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
             // Only spheres before the pigment layer can intercept the ray, and its own lens's
             // plane bounds the search. (The plane it lands on after crossing into a neighbour's
             // ommatidium, found through the hash, differs only where the eye curves sharply:
-            // bounded by it at every event, `high` took 4.1–5.3 s a frame against 3.3–3.5 s on
+            // bounded by it at every event, `high` took 4.1–5.3 s a frame against 3.3–4.0 s on
             // 20,000 lenses at 512², alternating, the same error to five digits; 16 pixels of
             // 65,536 changed on 2,133 lenses, and with 133 the eye's bias went from −0.0079 to
             // −0.0067. The landing waits for the path's end.)
