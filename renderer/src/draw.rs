@@ -6,9 +6,7 @@
 
 use crate::frame::{Frame, PassSeconds, NO_LENS};
 use crate::gpu::{gpu_error, Gpu, RenderError, WAIT};
-use crate::wgsl::{
-    LOOP_LIMIT_BIT, NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT, WALK_TESTS_MASK,
-};
+use crate::wgsl::{tests_made, LOOP_LIMIT_BIT, NON_FINITE_BIT, WALK_TESTS_MASK};
 
 pub(crate) const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -249,12 +247,7 @@ impl Targets {
             Spheres::GridCells => vec![NO_LENS; facets.len()],
         };
         let walk_tests: Vec<u32> = packed.iter().map(|t| t & WALK_TESTS_MASK).collect();
-        let tests = packed
-            .iter()
-            .map(|t| {
-                (t & WALK_TESTS_MASK) + ((t >> REFLECTION_TESTS_SHIFT) & REFLECTION_TESTS_MASK)
-            })
-            .collect();
+        let tests = packed.iter().map(|&t| tests_made(t)).collect();
         let non_finite_pixels = packed.iter().filter(|&&t| t & NON_FINITE_BIT != 0).count();
         let loop_limited_pixels = info
             .chunks_exact(4)

@@ -10,10 +10,7 @@
 
 use crate::color::{decode_srgb, encode_srgb};
 use crate::frame::Frame;
-use crate::wgsl::{
-    LOOP_LIMIT_BIT, NON_FINITE_BIT, REFLECTION_TESTS_MASK, REFLECTION_TESTS_SHIFT, SAMPLES_MASK,
-    WALK_TESTS_MASK,
-};
+use crate::wgsl::{tests_made, LOOP_LIMIT_BIT, NON_FINITE_BIT, SAMPLES_MASK, WALK_TESTS_MASK};
 use std::ops::Range;
 
 /// One part: the samples it took of each pixel's, its frame and its info target as read (four
@@ -64,10 +61,7 @@ pub(crate) fn combine(parts: &[Part], spent: f64) -> Frame {
             let n = p.samples.end.min(count).saturating_sub(p.samples.start);
             let packed = p.info[4 * i + 1];
             walk_tests[i] = walk_tests[i].saturating_add(packed & WALK_TESTS_MASK);
-            tests[i] = tests[i].saturating_add(
-                (packed & WALK_TESTS_MASK)
-                    + ((packed >> REFLECTION_TESTS_SHIFT) & REFLECTION_TESTS_MASK),
-            );
+            tests[i] = tests[i].saturating_add(tests_made(packed));
             non_finite[i] |= packed & NON_FINITE_BIT != 0;
             limited[i] |= p.info[4 * i + 3] & LOOP_LIMIT_BIT != 0;
             if n > 0 {

@@ -74,6 +74,11 @@ const _: () = assert!(
     (REFLECTION_TESTS_MASK << REFLECTION_TESTS_SHIFT) & (WALK_TESTS_MASK | NON_FINITE_BIT) == 0
 );
 
+/// All the sphere tests a pixel's packed info word counts: its walk tests and its reflection tests.
+pub(crate) fn tests_made(packed: u32) -> u32 {
+    (packed & WALK_TESTS_MASK) + ((packed >> REFLECTION_TESTS_SHIFT) & REFLECTION_TESTS_MASK)
+}
+
 /// The info target's fourth channel holds the samples a pixel takes in all (below this mask)...
 pub const SAMPLES_MASK: u32 = 0x7fff_ffff;
 /// ...and this bit where the driver's loop limit cut the pass short (the shader's
