@@ -33,15 +33,16 @@ pub(crate) struct Draw<'a> {
     pub keep: bool,
 }
 
-/// A pass before the draw, once for each of its targets: `vertices` vertices for each of
-/// `instances` instances (numbered from the target's index counted from `first`, so that the
-/// shader knows which layer it draws), no vertex buffers, into an integer target cleared to
-/// [`NO_LENS`] and a depth target.
+/// A pass before the draw, once for each of its targets: `draw` (a pipeline, its vertices and
+/// instances, numbered from the target's index counted from `first`, so that the shader knows
+/// which layer it draws), then `disks` (a pipeline and its vertices, one instance so numbered), no
+/// vertex buffers, into an integer target cleared to [`NO_LENS`] and a depth target; `disks` adds
+/// to `disk_tests` too, cleared before layer 0.
 pub(crate) struct Prepass<'a> {
-    pub pipeline: &'a wgpu::RenderPipeline,
+    pub draw: (&'a wgpu::RenderPipeline, u32, u32),
+    pub disks: (&'a wgpu::RenderPipeline, u32),
+    pub disk_tests: &'a wgpu::TextureView,
     pub bind_group: &'a wgpu::BindGroup,
-    pub vertices: u32,
-    pub instances: u32,
     pub first: u32,
     pub targets: &'a [wgpu::TextureView],
     pub depth: &'a wgpu::TextureView,
@@ -314,12 +315,20 @@ fn encode(
             pass.set_scissor_rect(0, rows.start, target.texture().width(), rows.len() as u32);
         }
     };
-    let depth_attachment = |view| {
+    let depth_attachment = |view, keep: bool, store: bool| {
         Some(wgpu::RenderPassDepthStencilAttachment {
             view,
             depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Discard,
+                load: if keep {
+                    wgpu::LoadOp::Load
+                } else {
+                    wgpu::LoadOp::Clear(1.0)
+                },
+                store: if store {
+                    wgpu::StoreOp::Store
+                } else {
+                    wgpu::StoreOp::Discard
+                },
             }),
             stencil_ops: None,
         })
@@ -329,25 +338,38 @@ fn encode(
     if let Some(p) = &d.prepass {
         let last = p.targets.len() - 1;
         for (k, target) in p.targets.iter().enumerate() {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: None,
-                color_attachments: &[attachment(target, no_lens, false)],
-                depth_stencil_attachment: depth_attachment(p.depth),
-                // The first layer's start and the last one's end time them all.
-                timestamp_writes: timestamps.filter(|_| k == 0 || k == last).map(|query_set| {
-                    wgpu::RenderPassTimestampWrites {
-                        query_set,
-                        beginning_of_pass_write_index: (k == 0).then_some(0),
-                        end_of_pass_write_index: (k == last).then_some(1),
-                    }
-                }),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(p.pipeline);
-            pass.set_bind_group(0, p.bind_group, &[]);
             let first = p.first + k as u32;
-            pass.draw(0..p.vertices, first..first + p.instances);
+            // The spheres' (or prisms') draw, then the disks' over what it kept, its depth too. The
+            // disk tests add up over the layers from layer 0's, whichever call draws them.
+            for disks in [false, true] {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: None,
+                    color_attachments: &[
+                        attachment(target, no_lens, disks),
+                        attachment(p.disk_tests, wgpu::Color::TRANSPARENT, first > 0),
+                    ][..if disks { 2 } else { 1 }],
+                    depth_stencil_attachment: depth_attachment(p.depth, disks, !disks),
+                    // The first layer's start and the last one's end time them all.
+                    timestamp_writes: timestamps
+                        .filter(|_| (k == 0 && !disks) || (k == last && disks))
+                        .map(|query_set| wgpu::RenderPassTimestampWrites {
+                            query_set,
+                            beginning_of_pass_write_index: (k == 0 && !disks).then_some(0),
+                            end_of_pass_write_index: (k == last && disks).then_some(1),
+                        }),
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_bind_group(0, p.bind_group, &[]);
+                if disks {
+                    pass.set_pipeline(p.disks.0);
+                    pass.draw(0..p.disks.1, first..first + 1);
+                } else {
+                    let (pipeline, vertices, instances) = p.draw;
+                    pass.set_pipeline(pipeline);
+                    pass.draw(0..vertices, first..first + instances);
+                }
+            }
         }
     }
     let [r, g, b] = d.background.map(f64::from);
@@ -357,7 +379,7 @@ fn encode(
             attachment(color_view, wgpu::Color { r, g, b, a: 1.0 }, keep),
             attachment(info_view, no_lens, keep),
         ],
-        depth_stencil_attachment: depth_attachment(depth_view),
+        depth_stencil_attachment: depth_attachment(depth_view, false, false),
         timestamp_writes: timestamps.map(|query_set| wgpu::RenderPassTimestampWrites {
             query_set,
             beginning_of_pass_write_index: Some(draw_queries),

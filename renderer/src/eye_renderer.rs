@@ -275,6 +275,7 @@ impl Bound {
             &[&facets.facets],
             &[&u.orientations],
             &[&u.facet_ranges, &u.facet_vertices],
+            &[&facets.disk_tests],
             environment,
         )
     }

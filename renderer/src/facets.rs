@@ -1,7 +1,8 @@
 //! The hashed method's first pass (`facets.wgsl`): the rasteriser finds each pixel centre's first
 //! lens (or the pigment layer between lenses), so the shading pass starts there instead of walking
-//! the hash from the camera. Each lens draws two quads, its sphere's outline and its disk of
-//! pigment layer; each fragment tests one sphere or disk and writes the hit's exact depth.
+//! the hash from the camera. Each lens draws two triangles, its sphere's outline (or its facet
+//! lens's prism) and, in a second draw after every lens's first, its disk of pigment layer; each
+//! fragment tests one sphere or disk.
 
 use crate::draw::{render_target, Prepass, DEPTH_FORMAT, FACET_FORMAT};
 use crate::gpu::Gpu;
@@ -12,18 +13,24 @@ use crate::upload::UploadedLayout;
 pub static FACETS_WGSL: std::sync::LazyLock<String> =
     std::sync::LazyLock::new(|| crate::wgsl::with_common(include_str!("facets.wgsl")));
 
-/// Vertices a lens draws: a triangle around its sphere's outline, and one around its disk.
-const VERTICES_PER_LENS: u32 = 6;
+/// Vertices a lens draws in each of the two draws of a layer: a triangle around its sphere's
+/// outline, then one around its disk.
+const VERTICES_PER_LENS: u32 = 3;
 
-/// Vertices a facet lens draws with polygons of up to `k` vertices: its disk's triangle, then the
-/// prism over its facet (two fans of `k − 2` triangles and `k` side quads).
+/// Vertices a facet lens's prism over its facet takes with polygons of up to `k` vertices (two
+/// fans of `k − 2` triangles and `k` side quads).
 fn facet_lens_vertices(k: u32) -> u32 {
-    3 + 3 * (4 * k.max(3) - 4)
+    3 * (4 * k.max(3) - 4)
 }
 
-/// The compiled pass: for spheres, and for facet lenses.
+/// The disk tests' target: one 16-bit float a pixel, each disk fragment kept adding 1 by blending
+/// (exact to 2048 tests a pixel, then adding nothing).
+pub(crate) const DISK_TESTS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
+
+/// The compiled pass: for spheres, for facet lenses, and for the pigment disks of either.
 pub(crate) struct FacetPass {
     pipeline: wgpu::RenderPipeline,
+    disks: wgpu::RenderPipeline,
     facet_lens: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
 }
@@ -38,6 +45,8 @@ pub(crate) struct FacetTargets {
     layer_views: Vec<wgpu::TextureView>,
     depth: wgpu::TextureView,
     pub tests: wgpu::Buffer,
+    /// Per pixel, the pigment disks' tests over every layer ([`DISK_TESTS_FORMAT`]).
+    pub disk_tests: wgpu::TextureView,
     bind_group: wgpu::BindGroup,
     lenses: u32,
     /// The most vertices any lens's facet polygon has.
@@ -55,22 +64,23 @@ impl FacetTargets {
     ) -> Prepass<'a> {
         let end = layers.end.clamp(1, self.layers());
         let start = layers.start.min(end - 1);
+        // Every lens's vertices once a layer (a draw of many vertices each: llvmpipe pays for
+        // every instance, and 20,000 lenses drawn as instances took a layer 27 ms at 512 x 512);
+        // a facet lens's instance is its lens.
+        let all = VERTICES_PER_LENS * self.lenses;
         Prepass {
-            pipeline: if facet_lens {
-                &pass.facet_lens
+            draw: if facet_lens {
+                (
+                    &pass.facet_lens,
+                    facet_lens_vertices(self.facet_vertices),
+                    self.lenses,
+                )
             } else {
-                &pass.pipeline
+                (&pass.pipeline, all, 1)
             },
+            disks: (&pass.disks, all),
+            disk_tests: &self.disk_tests,
             bind_group: &self.bind_group,
-            // Spheres: one instance of every lens's vertices a layer (a draw of many vertices
-            // each: llvmpipe pays for every instance, and 20,000 lenses of 6 vertices each took
-            // a layer 27 ms at 512 x 512 drawn as instances); a facet lens's instance is its lens.
-            vertices: if facet_lens {
-                facet_lens_vertices(self.facet_vertices)
-            } else {
-                VERTICES_PER_LENS * self.lenses
-            },
-            instances: if facet_lens { self.lenses } else { 1 },
             first: start,
             targets: &self.layer_views[start as usize..end as usize],
             depth: &self.depth,
@@ -87,6 +97,22 @@ impl FacetTargets {
         encoder.clear_buffer(&self.tests, 0, None);
     }
 }
+
+/// What a pipeline of the pass draws.
+#[derive(Clone, Copy, PartialEq)]
+enum Part {
+    Spheres,
+    FacetLenses,
+    /// The pigment disks, after either.
+    Disks,
+}
+
+/// A target's value plus the fragment's.
+const ADD: wgpu::BlendComponent = wgpu::BlendComponent {
+    src_factor: wgpu::BlendFactor::One,
+    dst_factor: wgpu::BlendFactor::One,
+    operation: wgpu::BlendOperation::Add,
+};
 
 impl FacetPass {
     pub fn new(gpu: &Gpu) -> FacetPass {
@@ -124,11 +150,44 @@ impl FacetPass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let compile = |vertex: &str, facet_lens: bool| {
+        let compile = |part: Part| {
+            let facet_lens = part == Part::FacetLenses;
             let constants = [("FACET_LENS", if facet_lens { 1.0 } else { 0.0 })];
             let options = wgpu::PipelineCompilationOptions {
                 constants: &constants,
                 ..Default::default()
+            };
+            // A sphere's triangle faces the camera; a pigment disk is seen from its front only,
+            // which the fragment's plane test decides. A prism is convex and wound outward:
+            // its faces toward the camera cover it once (culling the rest took the pass from
+            // 175 to 115 ms on the default eye at 1024² on llvmpipe; the image is the same).
+            let primitive = if facet_lens {
+                wgpu::PrimitiveState {
+                    cull_mode: Some(wgpu::Face::Back),
+                    ..Default::default()
+                }
+            } else {
+                both_faces()
+            };
+            let facet = Some(FACET_FORMAT.into());
+            let (vertex, fragment, targets) = match part {
+                Part::Spheres => ("vs_facet", "fs_facet", vec![facet]),
+                Part::FacetLenses => ("vs_facet_lens", "fs_facet", vec![facet]),
+                Part::Disks => (
+                    "vs_disk",
+                    "fs_disk",
+                    vec![
+                        facet,
+                        Some(wgpu::ColorTargetState {
+                            format: DISK_TESTS_FORMAT,
+                            blend: Some(wgpu::BlendState {
+                                color: ADD,
+                                alpha: ADD,
+                            }),
+                            write_mask: wgpu::ColorWrites::RED,
+                        }),
+                    ],
+                ),
             };
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("facets"),
@@ -139,33 +198,23 @@ impl FacetPass {
                     compilation_options: options.clone(),
                     buffers: &[],
                 },
-                // A sphere's quad faces the camera; a pigment disk is seen from its front only,
-                // which the fragment's plane test decides. A prism is convex and wound outward:
-                // its faces toward the camera cover it once (culling the rest took the pass from
-                // 175 to 115 ms on the default eye at 1024² on llvmpipe; the image is the same).
-                primitive: if facet_lens {
-                    wgpu::PrimitiveState {
-                        cull_mode: Some(wgpu::Face::Back),
-                        ..Default::default()
-                    }
-                } else {
-                    both_faces()
-                },
+                primitive,
                 depth_stencil: nearest_kept(),
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &shader,
-                    entry_point: Some("fs_facet"),
+                    entry_point: Some(fragment),
                     compilation_options: options,
-                    targets: &[Some(FACET_FORMAT.into())],
+                    targets: &targets,
                 }),
                 multiview_mask: None,
                 cache: None,
             })
         };
         FacetPass {
-            pipeline: compile("vs_facet", false),
-            facet_lens: compile("vs_facet_lens", true),
+            pipeline: compile(Part::Spheres),
+            disks: compile(Part::Disks),
+            facet_lens: compile(Part::FacetLenses),
             layout,
         }
     }
@@ -217,6 +266,13 @@ impl FacetPass {
             width,
             height,
         );
+        let disk_tests = render_target(
+            gpu,
+            DISK_TESTS_FORMAT,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+            width,
+            height,
+        );
         let tests = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("facet tests"),
             size: 4 * width as u64 * height as u64,
@@ -244,6 +300,7 @@ impl FacetPass {
             layer_views,
             depth: gpu.create_view(&depth),
             tests,
+            disk_tests: gpu.create_view(&disk_tests),
             bind_group,
             lenses: u.lens_count,
             facet_vertices: u.max_facet_vertices,

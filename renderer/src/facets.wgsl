@@ -1,21 +1,21 @@
 // The hashed method's first pass (after common.wgsl): the camera ray's first lens at every pixel
-// centre, found by the rasteriser instead of a walk through the hash. Each lens draws two quads:
-// one facing the camera that holds its sphere's outline, and the disk of pigment layer around its
-// axis (FLOOR_REACH spacings). Each fragment tests its own pixel's ray against that one sphere or
-// disk and writes the exact depth of the hit, so the depth test keeps the nearest: a sphere before
-// the layer behind it, and the near side's layer before a closed eye's far side.
+// centre, found by the rasteriser instead of a walk through the hash. Each lens draws two
+// triangles: one facing the camera that holds its sphere's outline (or its facet lens's prism),
+// and, in a second draw after every lens's first, the disk of pigment layer around its axis
+// (FLOOR_REACH spacings). Each fragment tests its own pixel's ray against that one sphere or disk;
+// a sphere's writes the exact depth of the hit, and a disk's triangle lies in the disk's plane, so
+// the depth test keeps the nearest: a sphere before the layer behind it, and the near side's layer
+// before a closed eye's far side.
 
 @group(0) @binding(1) var<storage, read> lenses: array<Lens>;
-// Per pixel: the sphere tests its fragments made (bits 0-15) and the disk tests (bits 16-31).
+// Per pixel: the sphere tests its fragments made (the disks count theirs in a target, `fs_disk`).
 @group(0) @binding(2) var<storage, read_write> facet_tests: array<atomic<u32>>;
 
 struct FacetVertex {
     @builtin(position) clip: vec4<f32>,
     @location(0) @interpolate(flat) lens: u32,
-    // 0: the sphere; 1: its disk of pigment layer.
-    @location(1) @interpolate(flat) part: u32,
     // The layer drawn: that sample's ray through each pixel (layer 0 the pixel centre's).
-    @location(2) @interpolate(flat) layer: u32,
+    @location(1) @interpolate(flat) layer: u32,
 }
 
 // Layer `layer` holds the first lens of each pixel's sample `layer`, so the pixel centre the
@@ -54,81 +54,96 @@ fn disk_clip(lens: Lens, corner: vec2<f32>) -> vec4<f32> {
     return facing_clip(pigment_foot(lens), lens.axis, FLOOR_REACH * lens.spacing, corner);
 }
 
-// Three vertices of the sphere's triangle, then three of its disk's, lens after lens (a draw of
-// all of them a layer; the instance is the layer).
+// Three vertices of the triangle around a lens's sphere, lens after lens (a draw of all of them a
+// layer; the instance is the layer).
 @vertex
 fn vs_facet(@builtin(vertex_index) index: u32, @builtin(instance_index) layer: u32) -> FacetVertex {
-    let id = index / 6u;
-    let vertex = index % 6u;
+    let id = index / 3u;
     let lens = lenses[id];
-    let corner = disk_corner(vertex);
     var out: FacetVertex;
     out.lens = id;
     out.layer = layer;
-    out.part = vertex / 3u;
-    if (out.part == 1u) {
-        out.clip = shifted(disk_clip(lens, corner), out.layer);
-        return out;
-    }
     // The section through the centre of the cone tangent to the sphere from the eye; nothing
     // when the eye is inside the sphere (no ray enters it from outside).
     let normal = lens.center - globals.eye;
     let d2 = dot(normal, normal);
     let r2 = lens.radius * lens.radius;
     let half = select(0.0, OUTLINE_MARGIN * lens.radius * sqrt(d2 / (d2 - r2)), d2 > r2);
-    out.clip = shifted(facing_clip(lens.center, normal, half, corner), out.layer);
+    out.clip = shifted(facing_clip(lens.center, normal, half, disk_corner(index)), layer);
+    return out;
+}
+
+// Three vertices of the triangle around a lens's pigment disk, lens after lens, drawn after every
+// sphere or prism (`fs_disk`).
+@vertex
+fn vs_disk(@builtin(vertex_index) index: u32, @builtin(instance_index) layer: u32) -> FacetVertex {
+    let id = index / 3u;
+    var out: FacetVertex;
+    out.lens = id;
+    out.layer = layer;
+    out.clip = shifted(disk_clip(lenses[id], disk_corner(index)), layer);
     return out;
 }
 
 struct Facet {
-    // The lens, with FLOOR_FACET set when the ray met its pigment disk rather than its sphere.
     @location(0) facet: u32,
     @builtin(frag_depth) depth: f32,
 }
 
-// The nearest hit of the pixel's ray: a sphere (or with FACET_LENS a facet lens's outer surface
-// within its facet) or, for part 1, the lens's pigment disk.
+// The nearest hit of the pixel's ray: a sphere, or with FACET_LENS a facet lens's outer surface
+// within its facet.
 @fragment
 fn fs_facet(in: FacetVertex) -> Facet {
     let pixel = vec2<u32>(in.clip.xy);
-    atomicAdd(&facet_tests[pixel.x + pixel.y * u32(globals.width)], select(1u, 1u << DISK_TESTS_SHIFT, in.part == 1u));
+    atomicAdd(&facet_tests[pixel.x + pixel.y * u32(globals.width)], 1u);
     let dir = camera_ray(in.clip.xy + layer_shift(in.layer));
     let lens = lenses[in.lens];
-    var t = floor_t(globals.eye, dir, lens);
-    if (in.part == 0u) {
-        if (FACET_LENS) {
-            t = facet_entry(globals.eye, dir, lens, in.lens, 0.0);
-        } else {
-            t = sphere_hit(globals.eye, dir, lens, 0.0).x;
-        }
+    var t = sphere_hit(globals.eye, dir, lens, 0.0).x;
+    if (FACET_LENS) {
+        t = facet_entry(globals.eye, dir, lens, in.lens, 0.0);
     }
     if (t == INFINITY) {
         discard;
     }
     let at = project(globals.eye + dir * t);
-    return Facet(in.lens | select(0u, FLOOR_FACET, in.part == 1u), at.z / at.w);
+    return Facet(in.lens, at.z / at.w);
 }
 
-// With facet lenses: three vertices of the lens's pigment disk, then the prism over its facet that
-// holds its outer surface: the facet polygon at the apex, the same polygon one sag deeper and the
-// sides between, 4 K - 4 triangles for a polygon of K vertices. The draw gives every lens the
-// layout's largest K; a smaller polygon leaves the rest of its triangles degenerate.
+struct Disk {
+    // The lens, with FLOOR_FACET set: the ray met its pigment disk.
+    @location(0) facet: u32,
+    // 1, added up by the target's blending: the pixel's disk tests.
+    @location(1) test: f32,
+}
+
+// A pixel's ray on a lens's pigment disk (spheres): the triangle lies in the disk's plane, so the
+// rasteriser's depth is the hit's, and with no depth written and nothing stored the depth test
+// runs before the shader, which then runs only where no sphere or nearer disk was drawn. (Tested
+// after the shader, as spheres are, the disks took most of the pass: 20,000 lenses at 512²,
+// their triangles two spacings across against a sphere's one.)
+@fragment
+fn fs_disk(in: FacetVertex) -> Disk {
+    let dir = camera_ray(in.clip.xy + layer_shift(in.layer));
+    if (floor_t(globals.eye, dir, lenses[in.lens]) == INFINITY) {
+        discard;
+    }
+    return Disk(in.lens | FLOOR_FACET, 1.0);
+}
+
+// With facet lenses: the prism over the lens's facet that holds its outer surface: the facet
+// polygon at the apex, the same polygon one sag deeper and the sides between, 4 K - 4 triangles
+// for a polygon of K vertices. The draw gives every lens the layout's largest K; a smaller polygon
+// leaves the rest of its triangles degenerate.
 @vertex
 fn vs_facet_lens(@builtin(vertex_index) vertex: u32, @builtin(instance_index) id: u32) -> FacetVertex {
     let lens = lenses[id];
     var out: FacetVertex;
     out.lens = id;
-    out.part = 0u;
     out.layer = 0u;
-    if (vertex < 3u) {
-        out.part = 1u;
-        out.clip = disk_clip(lens, disk_corner(vertex));
-        return out;
-    }
     let range = facet_ranges[id];
     let n = range.count;
-    let tri = (vertex - 3u) / 3u;
-    let corner = (vertex - 3u) % 3u;
+    let tri = vertex / 3u;
+    let corner = vertex % 3u;
     if (n < 3u || tri >= 4u * n - 4u) {
         out.clip = vec4<f32>(0.0, 0.0, 0.0, 1.0);
         return out;

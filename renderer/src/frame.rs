@@ -21,7 +21,10 @@ pub struct Frame {
     /// else is traced.
     pub walk_tests: Vec<u32>,
     /// Per pixel: ray–disk tests of the pigment layer (the hashed method's facet pass), besides
-    /// `tests`.
+    /// `tests`: those its depth test let through that met their disk. The disks are drawn after
+    /// the spheres, with the depth test before their shader, so a disk behind a sphere or a nearer
+    /// disk is not tested; a test that misses its disk is not counted (counting it would take a
+    /// store, which moves the depth test after the shader).
     pub disk_tests: Vec<u32>,
     /// Pixels whose colour came out NaN or infinite (before the 8-bit target clamped it); always 0
     /// unless something is wrong.

@@ -8,7 +8,9 @@ use crate::facets::FacetPass;
 use crate::frame::Frame;
 use crate::gpu::{Gpu, RenderError};
 use crate::optics::Optics;
-use crate::pipeline::{environment_entries, storage_entry, uniform_entry, Pipelines};
+use crate::pipeline::{
+    environment_entries, storage_entry, texture_entry, uniform_entry, Pipelines,
+};
 use crate::quality::Quality;
 use crate::raw::GlobalsRaw;
 use crate::upload::UploadedLayout;
@@ -46,21 +48,22 @@ impl HashedRenderer {
             storage_entry(3),
             storage_entry(4),
             storage_entry(5),
-            wgpu::BindGroupLayoutEntry {
-                binding: 6,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Uint,
-                    view_dimension: wgpu::TextureViewDimension::D2Array,
-                    multisampled: false,
-                },
-                count: None,
-            },
+            texture_entry(
+                6,
+                wgpu::TextureSampleType::Uint,
+                wgpu::TextureViewDimension::D2Array,
+            ),
             storage_entry(7),
             environment_entries()[0],
             environment_entries()[1],
             storage_entry(10),
             storage_entry(11),
+            // The facet pass's disk tests.
+            texture_entry(
+                12,
+                wgpu::TextureSampleType::Float { filterable: false },
+                wgpu::TextureViewDimension::D2,
+            ),
         ];
         HashedRenderer {
             facets: FacetPass::new(gpu),

@@ -9,8 +9,10 @@
 @group(0) @binding(2) var<storage, read> slots: array<CellSlot>;
 @group(0) @binding(3) var<storage, read> lens_ids: array<u32>;
 // The facet pass (facets.wgsl): each pixel's first lens or pigment disk at its centre (layer 0)
-// and at its next FACET_LAYERS - 1 samples (a layer each), and the tests made finding them.
+// and at its next FACET_LAYERS - 1 samples (a layer each), and the sphere tests made finding them
+// and (binding 12) the disk tests.
 @group(0) @binding(4) var<storage, read> facet_tests: array<u32>;
+@group(0) @binding(12) var disk_tests: texture_2d<f32>;
 @group(0) @binding(6) var facets: texture_2d_array<u32>;
 // Per lens, its rhabdomere pattern's x axis and mirror (the layout's orientations section).
 @group(0) @binding(7) var<storage, read> orientations: array<vec4<f32>>;
@@ -761,19 +763,20 @@ fn shade_facet_lens(in: VertexOut) -> FragmentOut {
         discard;
     }
     let taken = f32(to - min(globals.sample_from, to));
-    return fragment_out(color / taken, first, tests + (centre_tests & WALK_TESTS_MASK), 0u, centre_tests, spp);
+    return fragment_out(color / taken, first, tests + centre_tests, 0u, pixel, spp);
 }
 
 // A pixel's colour (the mean of the samples this pass took) and info: its first lens, its walk
 // tests, reflection tests (each saturating) and whether the colour is not finite (exponent bits
 // all ones: NaN or infinity), packed as `wgsl.rs` says, the facet pass's disk tests, and the
 // samples the pixel takes in all with whether the driver's loop limit cut this pass short.
-fn fragment_out(rgb: vec3<f32>, first: u32, tests: u32, reflection_tests: u32, centre_tests: u32, spp: u32) -> FragmentOut {
+fn fragment_out(rgb: vec3<f32>, first: u32, tests: u32, reflection_tests: u32, pixel: vec2<u32>, spp: u32) -> FragmentOut {
     let bits = bitcast<vec3<u32>>(rgb) & vec3<u32>(0x7f800000u);
     let non_finite = select(0u, NON_FINITE_BIT, any(bits == vec3<u32>(0x7f800000u)));
     let packed = min(tests, WALK_TESTS_MASK) | (min(reflection_tests, REFLECTION_TESTS_MASK) << REFLECTION_TESTS_SHIFT) | non_finite;
     let samples = min(spp, SAMPLES_MASK) | select(0u, LOOP_LIMIT_BIT, loops_cut_short());
-    return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, centre_tests >> DISK_TESTS_SHIFT, samples));
+    let disks = u32(textureLoad(disk_tests, vec2<u32>(pixel), 0).x);
+    return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, disks, samples));
 }
 
 // Whether the driver's loop limit ended this invocation's loops early. llvmpipe counts every
@@ -934,7 +937,7 @@ fn fs_main(in: VertexOut) -> FragmentOut {
             break;
         }
         let choice = fract(radical_inverse(i, 7u) + choice_shift);
-        let s = shade_sample(corner, i, spp, sample_facet(pixel, i, facet), select(0u, centre_tests & WALK_TESTS_MASK, i == 0u), t_start, choice);
+        let s = shade_sample(corner, i, spp, sample_facet(pixel, i, facet), select(0u, centre_tests, i == 0u), t_start, choice);
         color = color + s.color;
         tests = tests + s.tests;
         reflection_tests = reflection_tests + s.reflection_tests;
@@ -947,5 +950,5 @@ fn fs_main(in: VertexOut) -> FragmentOut {
         discard;
     }
     let taken = f32(to - min(globals.sample_from, to));
-    return fragment_out(color / taken, first, tests, reflection_tests, centre_tests, spp);
+    return fragment_out(color / taken, first, tests, reflection_tests, pixel, spp);
 }

@@ -33,19 +33,32 @@ pub(crate) fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
+/// A texture the fragment shader reads.
+pub(crate) fn texture_entry(
+    binding: u32,
+    sample_type: wgpu::TextureSampleType,
+    view_dimension: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type,
+            view_dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
 /// Bind group layout entries of the environment map (bindings 8 and 9 in every method).
 pub(crate) fn environment_entries() -> [wgpu::BindGroupLayoutEntry; 2] {
     [
-        wgpu::BindGroupLayoutEntry {
-            binding: 8,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        },
+        texture_entry(
+            8,
+            wgpu::TextureSampleType::Float { filterable: true },
+            wgpu::TextureViewDimension::D2,
+        ),
         wgpu::BindGroupLayoutEntry {
             binding: 9,
             visibility: wgpu::ShaderStages::FRAGMENT,
@@ -113,7 +126,7 @@ impl Environment {
 
 /// A bind group of `buffers` at bindings 0, 1, ..., then `textures` at the next bindings, then
 /// `more` buffers after them, the environment map at 8 and 9, as every method's layout has them,
-/// and `after` buffers from binding 10 on.
+/// `after` buffers from binding 10 on and the `last` textures after those.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn bind_group(
     gpu: &Gpu,
@@ -123,6 +136,7 @@ pub(crate) fn bind_group(
     textures: &[&wgpu::TextureView],
     more: &[&wgpu::Buffer],
     after: &[&wgpu::Buffer],
+    last: &[&wgpu::TextureView],
     environment: &Environment,
 ) -> wgpu::BindGroup {
     let mut entries: Vec<wgpu::BindGroupEntry<'_>> = buffers
@@ -158,6 +172,14 @@ pub(crate) fn bind_group(
         binding: 10 + i as u32,
         resource: b.as_entire_binding(),
     }));
+    entries.extend(
+        last.iter()
+            .enumerate()
+            .map(|(i, view)| wgpu::BindGroupEntry {
+                binding: 10 + (after.len() + i) as u32,
+                resource: wgpu::BindingResource::TextureView(view),
+            }),
+    );
     gpu.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some(label),
         layout,

@@ -223,6 +223,7 @@ impl UvGridRenderer {
                 &[],
                 &[],
                 &[],
+                &[],
                 &Environment::new(gpu, optics.environment_map.as_ref()),
             );
             let d = Draw {

@@ -86,10 +86,6 @@ pub const SAMPLES_MASK: u32 = 0x7fff_ffff;
 pub const LOOP_LIMIT_BIT: u32 = 1 << 31;
 const _: () = assert!(SAMPLES_MASK & LOOP_LIMIT_BIT == 0);
 
-/// The facet pass counts each pixel's sphere tests in the low bits of one counter and its
-/// pigment-disk tests from this bit up.
-pub const DISK_TESTS_SHIFT: u32 = 16;
-
 /// A WGSL constant's value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ShaderValue {
@@ -113,7 +109,6 @@ pub const SHADER_CONSTANTS: &[(&str, ShaderValue)] = {
         ("REFLECTION_TESTS_SHIFT", U32(REFLECTION_TESTS_SHIFT)),
         ("REFLECTION_TESTS_MASK", U32(REFLECTION_TESTS_MASK)),
         ("NON_FINITE_BIT", U32(NON_FINITE_BIT)),
-        ("DISK_TESTS_SHIFT", U32(DISK_TESTS_SHIFT)),
         ("SAMPLES_MASK", U32(SAMPLES_MASK)),
         ("LOOP_LIMIT_BIT", U32(LOOP_LIMIT_BIT)),
         ("LENS_BOUNCES", U32(crate::optics::LENS_BOUNCES)),

@@ -295,6 +295,12 @@ fn one_sample_a_pixel_then_the_supersampled_pixels_make_up_the_whole_frame() {
             let two = eye.read(&gpu).unwrap();
             assert!(two.rgba == whole.rgba, "{preset:?}: the colours differ");
             assert!(two.lens_ids == whole.lens_ids && two.tests == whole.tests);
+            // The disk tests add up over the facet layers though the second pass draws all but
+            // the first.
+            assert!(
+                two.disk_tests == whole.disk_tests,
+                "{preset:?}: the disk tests differ"
+            );
         }
     }
 }

@@ -2,7 +2,8 @@
 //! (the default eye) with neighbouring spheres followed (`balanced`, one sample a pixel: its
 //! outline pixels' further samples walk the hash from the camera as `high`'s do), the camera rays'
 //! paths make at most 12 ray–sphere tests per eye pixel on average — the first lens from the facet
-//! pass, then the neighbour walks — and the pigment disks between the lenses add a bounded few.
+//! pass, then the neighbour walks — and the pigment disks between the lenses are tested only where
+//! no sphere covers the pixel.
 
 mod common;
 
@@ -38,8 +39,11 @@ fn the_head_on_hemisphere_costs_at_most_12_sphere_tests_a_pixel_with_neighbours_
     assert!(tests.walk <= 12.0, "{:.2} walk tests a pixel", tests.walk);
     // The first lens alone, from the facet pass: a few overlapping sphere outlines a pixel.
     assert!(tests.walk >= 1.0);
-    // Each pixel lies on the pigment disks (two spacings across) of about 5 lenses.
-    assert!(tests.disks <= 8.0, "{:.2} disk tests a pixel", tests.disks);
+    // Each pixel lies on the pigment disks (two spacings across) of about 5 lenses, tested and met
+    // 5.9 times a pixel when they were drawn with the spheres; drawn after them, with the depth
+    // test before their shader, a disk is tested only where the ray passes between the spheres
+    // in front of it (0.06 a pixel).
+    assert!(tests.disks <= 0.5, "{:.2} disk tests a pixel", tests.disks);
     // The traced internal reflection walks the neighbours too: bounded, not a search.
     assert!(tests.spheres <= 3.0 * tests.walk, "{tests:?}");
 }
