@@ -279,7 +279,11 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
 
 // Clip position of world point `p` (relative to the layout origin), by a perspective projection
 // built from the same basis the fragment rays use, over the depth range [near, far] that holds the
-// eye (set per view, so that depth keeps its precision however far the camera stands).
+// eye (set per view), its depth reversed: near is 1 and far 0, the depth test keeps the greater
+// (`pipeline::nearest_kept`). A float's precision then follows the distance's, wherever near lies:
+// with near at 1 and far at 0 the other way round, a camera close to the eye (near a small fraction
+// of its distance) resolved depth only to a tenth of the eye's radius, and the facet pass chose
+// between a sphere and a neighbour's pigment disk at random there.
 fn project(p: vec3<f32>) -> vec4<f32> {
     let d = p - globals.eye;
     let view = vec3<f32>(dot(d, globals.right), dot(d, globals.up), dot(d, globals.forward));
@@ -288,7 +292,7 @@ fn project(p: vec3<f32>) -> vec4<f32> {
     return vec4<f32>(
         view.x / (globals.tan_half_fov * globals.aspect),
         view.y / globals.tan_half_fov,
-        (view.z * far / (far - near)) - near * far / (far - near),
+        near * far / (far - near) - view.z * near / (far - near),
         view.z,
     );
 }

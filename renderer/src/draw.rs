@@ -322,7 +322,8 @@ fn encode(
                 load: if keep {
                     wgpu::LoadOp::Load
                 } else {
-                    wgpu::LoadOp::Clear(1.0)
+                    // Reversed depth: 0 is the far plane.
+                    wgpu::LoadOp::Clear(0.0)
                 },
                 store: if store {
                     wgpu::StoreOp::Store

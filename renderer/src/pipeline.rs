@@ -230,7 +230,8 @@ pub(crate) fn nearest_kept() -> Option<wgpu::DepthStencilState> {
     Some(wgpu::DepthStencilState {
         format: DEPTH_FORMAT,
         depth_write_enabled: Some(true),
-        depth_compare: Some(wgpu::CompareFunction::Less),
+        // Reversed depth (`project` in common.wgsl): the nearer is the greater.
+        depth_compare: Some(wgpu::CompareFunction::Greater),
         stencil: Default::default(),
         bias: Default::default(),
     })

@@ -88,6 +88,22 @@ fn the_facet_pass_finds_each_pixels_first_lens_on_an_open_eye() {
 }
 
 #[test]
+fn the_facet_pass_finds_each_pixels_first_lens_close_up() {
+    // Closer than the eye's bounding sphere's diameter, the depth range's near plane lies at a
+    // small fraction of the distance: with depth not reversed, it resolved a tenth of the eye's
+    // radius here, and the pass chose between spheres and pigment disks at random.
+    let layout = common::bake(&procedural::hemisphere(1.0, 24, 48), 1500);
+    let framed = Camera::framing(&layout, 30.0);
+    for (toward, distance) in [
+        (DVec3::new(1.0, 0.0, 0.17), 3.0),
+        (DVec3::new(0.6, 0.0, 0.8), 2.2),
+    ] {
+        let camera = Camera::toward(framed.at, toward, distance, 30.0);
+        assert_first_lenses_match(&layout, "hemisphere", &camera);
+    }
+}
+
+#[test]
 fn the_facet_pass_stops_at_the_pigment_layer_of_a_closed_eye() {
     let layout = common::bake(&procedural::uv_sphere(1.0, 32, 64), 1500);
     let framed = Camera::framing(&layout, 30.0);
