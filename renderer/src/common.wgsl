@@ -281,8 +281,8 @@ fn through_lens(lens: Lens, p: vec3<f32>, dir: vec3<f32>) -> Passage {
 // built from the same basis the fragment rays use, over the depth range [near, far] that holds the
 // eye (set per view), its depth reversed: near is 1 and far 0, the depth test keeps the greater
 // (`pipeline::nearest_kept`). A float's precision then follows the distance's, wherever near lies:
-// with near at 1 and far at 0 the other way round, a camera close to the eye (near a small fraction
-// of its distance) resolved depth only to a tenth of the eye's radius, and the facet pass chose
+// the other way round (near 0, far 1), a camera close to the eye (near then a small fraction of
+// its distance) resolved depth only to a tenth of the eye's radius, and the facet pass chose
 // between a sphere and a neighbour's pigment disk at random there.
 fn project(p: vec3<f32>) -> vec4<f32> {
     let d = p - globals.eye;

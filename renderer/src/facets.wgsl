@@ -116,11 +116,12 @@ struct Disk {
     @location(1) test: f32,
 }
 
-// A pixel's ray on a lens's pigment disk (spheres): the triangle lies in the disk's plane, so the
+// A pixel's ray on a lens's pigment disk: the triangle lies in the disk's plane, so the
 // rasteriser's depth is the hit's, and with no depth written and nothing stored the depth test
-// runs before the shader, which then runs only where no sphere or nearer disk was drawn. (Tested
-// after the shader, as spheres are, the disks took most of the pass: 20,000 lenses at 512²,
-// their triangles two spacings across against a sphere's one.)
+// runs before the shader, which then runs only where no sphere, prism or nearer disk was drawn.
+// (Tested after the shader, as a sphere's must be, the disks, their triangles two spacings across
+// against a sphere's one, took most of the pass: `high`'s 16 layers of 20,000 lenses at 512²
+// measured 439-454 ms against 250-339 ms now, alternating.)
 @fragment
 fn fs_disk(in: FacetVertex) -> Disk {
     let dir = camera_ray(in.clip.xy + layer_shift(in.layer));
