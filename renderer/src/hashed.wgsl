@@ -775,7 +775,7 @@ fn fragment_out(rgb: vec3<f32>, first: u32, tests: u32, reflection_tests: u32, p
     let non_finite = select(0u, NON_FINITE_BIT, any(bits == vec3<u32>(0x7f800000u)));
     let packed = min(tests, WALK_TESTS_MASK) | (min(reflection_tests, REFLECTION_TESTS_MASK) << REFLECTION_TESTS_SHIFT) | non_finite;
     let samples = min(spp, SAMPLES_MASK) | select(0u, LOOP_LIMIT_BIT, loops_cut_short());
-    let disks = u32(textureLoad(disk_tests, vec2<u32>(pixel), 0).x);
+    let disks = u32(textureLoad(disk_tests, pixel, 0).x);
     return FragmentOut(vec4<f32>(rgb, 1.0), vec4<u32>(first, packed, disks, samples));
 }
 

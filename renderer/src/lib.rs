@@ -46,10 +46,12 @@
 //! ## Finding the spheres
 //!
 //! - **The camera ray's first lens** at each pixel centre comes from a first pass (`facets.wgsl`):
-//!   every lens draws a quad holding its sphere's outline and a quad over the disk of pigment layer
-//!   around its axis (one spacing in radius); each fragment tests its own ray against that one sphere
-//!   or disk and writes the hit's exact depth, so the depth test keeps whatever the ray meets
-//!   first. The rasteriser does the search; a pixel pays for the few quads that cover it.
+//!   every lens draws a triangle holding its sphere's outline, then, after every sphere, one over
+//!   the disk of pigment layer around its axis (one spacing in radius); each fragment tests its own
+//!   ray against that one sphere or disk. A sphere's writes the hit's exact depth; a disk's
+//!   triangle lies in its plane, so the depth test (reversed: the greater kept) runs before its
+//!   shader. The depth test keeps whatever the ray meets first. The rasteriser does the search; a
+//!   pixel pays for the few triangles that cover it.
 //! - **A ray leaving a lens** (for a neighbouring lens, or reflected off it) tests that lens's
 //!   neighbours: the lenses within 1.5 of its spacings ([`neighbour_lists`], found through the
 //!   baked hash on upload, at most 8, nearest first). Where it enters none, it moves on to
