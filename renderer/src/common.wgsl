@@ -140,11 +140,19 @@ fn pigment_foot(lens: Lens) -> vec3<f32> {
     return lens.center - lens.axis * layer_depth(lens);
 }
 
-// Distance along the ray to the pigment plane of `lens`, or INFINITY when the ray moves away from it.
-fn plane_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
+// Distance along the ray to the pigment plane of `lens` from either side, or INFINITY when the
+// ray runs along it or the plane lies behind the origin (the layer is opaque both ways: a camera
+// behind an open eye sees its back).
+fn layer_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
     let facing = dot(dir, lens.axis);
     let t = dot(pigment_foot(lens) - origin, lens.axis) / facing;
-    return select(INFINITY, t, facing < -1e-6 && t >= 0.0);
+    return select(INFINITY, t, abs(facing) > 1e-6 && t >= 0.0);
+}
+
+// Distance along the ray to the pigment plane of `lens` from its front (light heading into the
+// eye), or INFINITY when the ray moves away from it.
+fn plane_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
+    return select(INFINITY, layer_t(origin, dir, lens), dot(dir, lens.axis) < 0.0);
 }
 
 // Nearest entry of the ray into `lens` from outside beyond `t_min` (INFINITY if none), and how
@@ -165,10 +173,10 @@ fn sphere_hit(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, t_min: f32) -> vec2
     return vec2<f32>(select(INFINITY, -b - s, -b - s > t_min), approach);
 }
 
-// Where the ray crosses the pigment plane of `lens` within FLOOR_REACH spacings of its axis
-// (INFINITY if it does not: it passed outside the eye there).
+// Where the ray crosses the pigment plane of `lens`, from either side, within FLOOR_REACH
+// spacings of its axis (INFINITY if it does not: it passed outside the eye there).
 fn floor_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens) -> f32 {
-    let t = plane_t(origin, dir, lens);
+    let t = layer_t(origin, dir, lens);
     return select(INFINITY, t, t < INFINITY && distance(origin + dir * t, pigment_foot(lens)) < FLOOR_REACH * lens.spacing);
 }
 

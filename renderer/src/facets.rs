@@ -27,11 +27,13 @@ fn facet_lens_vertices(k: u32) -> u32 {
 /// (exact to 2048 tests a pixel, then adding nothing).
 pub(crate) const DISK_TESTS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
 
-/// The compiled pass: for spheres, for facet lenses, and for the pigment disks of either.
+/// The compiled pass: for spheres, for facet lenses, and for the pigment disks of each (a facet
+/// lens's layer lies at its back focal plane, a sphere's `depth` radii down: `layer_depth`).
 pub(crate) struct FacetPass {
     pipeline: wgpu::RenderPipeline,
     disks: wgpu::RenderPipeline,
     facet_lens: wgpu::RenderPipeline,
+    facet_lens_disks: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
 }
 
@@ -78,7 +80,14 @@ impl FacetTargets {
             } else {
                 (&pass.pipeline, all, 1)
             },
-            disks: (&pass.disks, all),
+            disks: (
+                if facet_lens {
+                    &pass.facet_lens_disks
+                } else {
+                    &pass.disks
+                },
+                all,
+            ),
             disk_tests: &self.disk_tests,
             bind_group: &self.bind_group,
             first: start,
@@ -103,8 +112,10 @@ impl FacetTargets {
 enum Part {
     Spheres,
     FacetLenses,
-    /// The pigment disks, after either.
-    Disks,
+    /// The pigment disks, after the spheres or (`facet_lens`) the facet lenses.
+    Disks {
+        facet_lens: bool,
+    },
 }
 
 /// A target's value plus the fragment's.
@@ -151,17 +162,18 @@ impl FacetPass {
             immediate_size: 0,
         });
         let compile = |part: Part| {
-            let facet_lens = part == Part::FacetLenses;
+            let facet_lens = matches!(part, Part::FacetLenses | Part::Disks { facet_lens: true });
             let constants = [("FACET_LENS", if facet_lens { 1.0 } else { 0.0 })];
             let options = wgpu::PipelineCompilationOptions {
                 constants: &constants,
                 ..Default::default()
             };
-            // A sphere's triangle faces the camera; a pigment disk is seen from its front only,
-            // which the fragment's plane test decides. A prism is convex and wound outward:
-            // its faces toward the camera cover it once (culling the rest took the pass from
-            // 175 to 115 ms on the default eye at 1024² on llvmpipe; the image is the same).
-            let primitive = if facet_lens {
+            // A sphere's triangle faces the camera; a pigment disk is seen from either side (the
+            // layer is opaque: behind an open eye the camera sees its back). A prism is convex
+            // and wound outward: its faces toward the camera cover it once (culling the rest
+            // took the pass from 175 to 115 ms on the default eye at 1024² on llvmpipe; the
+            // image is the same).
+            let primitive = if part == Part::FacetLenses {
                 wgpu::PrimitiveState {
                     cull_mode: Some(wgpu::Face::Back),
                     ..Default::default()
@@ -173,7 +185,7 @@ impl FacetPass {
             let (vertex, fragment, targets) = match part {
                 Part::Spheres => ("vs_facet", "fs_facet", vec![facet]),
                 Part::FacetLenses => ("vs_facet_lens", "fs_facet", vec![facet]),
-                Part::Disks => (
+                Part::Disks { .. } => (
                     "vs_disk",
                     "fs_disk",
                     vec![
@@ -213,8 +225,9 @@ impl FacetPass {
         };
         FacetPass {
             pipeline: compile(Part::Spheres),
-            disks: compile(Part::Disks),
+            disks: compile(Part::Disks { facet_lens: false }),
             facet_lens: compile(Part::FacetLenses),
+            facet_lens_disks: compile(Part::Disks { facet_lens: true }),
             layout,
         }
     }

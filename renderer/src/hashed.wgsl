@@ -78,8 +78,10 @@ struct Hit {
 
 // What first_hit tracks besides the hit. FLOOR_NEAREST: the tested lens whose centre the ray's
 // line passes nearest (key: the approach over the radius, squared), whose pigment plane a ray that
-// meets no lens lands on. FLOOR_FIRST: the missed lens whose pigment plane the ray crosses first
-// within FLOOR_REACH spacings of its axis (key: how far along); the hit counts only before it.
+// meets no lens lands on. FLOOR_FIRST: the tested lens whose pigment plane the ray crosses first,
+// from either side, within FLOOR_REACH spacings of its axis (key: how far along); the hit counts
+// only before it. (A hit lens's plane lies behind its sphere from the front, so only a ray from
+// behind the layer crosses it first.)
 const FLOOR_NEAREST: u32 = 1u;
 const FLOOR_FIRST: u32 = 2u;
 
@@ -140,7 +142,7 @@ fn first_hit(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, skip: u3
                 best.floor = id;
                 best.floor_key = hit.y;
             }
-            if (floor_mode == FLOOR_FIRST && hit.x == INFINITY) {
+            if (floor_mode == FLOOR_FIRST) {
                 let t_floor = floor_t(origin, dir, lens);
                 if (t_floor < best.floor_key) {
                     best.floor = id;
@@ -262,7 +264,8 @@ fn neighbour_walk(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, t_max: f32, lef
 const LANDING_HOPS: u32 = 3u;
 
 // Where a ray that last passed lens `id` meets the pigment layer: distance, the lens whose plane
-// it lands on, and whether it left the eye (no lens around the landing point).
+// it lands on, and whether it left the eye (no lens around the landing point). A ray through the
+// lenses lands on the layer's front; a camera ray on the floor (`floor`) may meet its back.
 struct Landing {
     t: f32,
     lens: u32,
@@ -290,9 +293,9 @@ fn lens_near(p: vec3<f32>) -> u32 {
     return best;
 }
 
-fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
+fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32, floor: bool) -> Landing {
     var lens_id = id;
-    var t = plane_t(origin, dir, lenses[id]);
+    var t = select(plane_t(origin, dir, lenses[id]), layer_t(origin, dir, lenses[id]), floor);
     for (var hop = 0u; hop < LANDING_HOPS; hop = hop + 1u) {
         let lens = lenses[lens_id];
         if (t == INFINITY || !NEIGHBOUR_RHABDOMS) {
@@ -305,6 +308,13 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
         }
         // Lift the landing point back to the lens layer, where the hash lists the lenses around it.
         let near = lens_near(q + lift);
+        // A camera ray on the floor met the layer where the facet pass drew its disk (beyond the
+        // eye's last lenses, which the exact tracer's layer reaches too: leaving the eye there,
+        // the default eye seen from (3, 0, 0.5) measured 0.0171 against 0.0134, `high` at 256²,
+        // and from behind a line of sky lay along its rim).
+        if (near == NO_LENS && floor) {
+            break;
+        }
         if (near == NO_LENS) {
             return Landing(t, lens_id, true);
         }
@@ -312,13 +322,13 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32) -> Landing {
             break;
         }
         lens_id = near;
-        t = plane_t(origin, dir, lenses[near]);
+        t = select(plane_t(origin, dir, lenses[near]), layer_t(origin, dir, lenses[near]), floor);
     }
     return Landing(t, lens_id, false);
 }
 
-// Whether the camera lies behind the pigment plane of `lens`: the lens is across the eye, or just
-// past its limb.
+// Whether the camera lies behind the pigment plane of `lens`: the lens is across the eye, just
+// past its limb, or on an open eye seen from behind.
 fn camera_behind(lens: Lens) -> bool {
     return dot(globals.eye - pigment_foot(lens), lens.axis) < 0.0;
 }
@@ -465,9 +475,9 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
             // A camera sample the facet pass did not draw walks the hash.
             hit = first_hit(origin, dir, t_from, t_max, last, FLOOR_NEAREST);
             // One that finds a lens with the camera behind its pigment layer may have passed
-            // between the near lenses and crossed the layer first (on a closed eye): walk it
-            // again to the hit, stopping at the layer. Rare (the limb and the gaps), so the
-            // common walk stays cheap.
+            // between the near lenses and crossed the layer first (on a closed eye), or met the
+            // layer's back (behind an open eye): walk it again to the hit, stopping at the layer.
+            // Rare (the limb, the gaps and the back), so the common walk stays cheap.
             if (hit.lens != NO_LENS && camera_behind(lenses[hit.lens])) {
                 let stop = first_hit(origin, dir, t_from, hit.t, last, FLOOR_FIRST);
                 hit.tests = hit.tests + stop.tests;
@@ -591,17 +601,27 @@ fn trace_path(origin_in: vec3<f32>, dir_in: vec3<f32>, t_start: f32, skip: u32, 
     out.on_eye = true;
     // A secondary ray that meets no lens leaves the eye; so does a ray that never reaches the
     // pigment layer or lands beyond the eye's edge. Otherwise the layer is dark on the rhabdom.
-    var sees_environment = true;
-    var layer = globals.pigment;
+    var seen = Seen(globals.pigment, true);
     if (lands_on != NO_LENS) {
-        let at = landing(origin, dir, lands_on);
-        sees_environment = at.t == INFINITY || at.off_eye;
-        if (!sees_environment && on_rhabdom(origin + dir * at.t, lenses[at.lens], orientations[at.lens])) {
-            layer = globals.rhabdom_color;
-        }
+        seen = layer_seen(origin, dir, lands_on, floor_seen);
     }
-    out.color = out.color + weight * select(layer, environment(dir), sees_environment);
+    out.color = out.color + weight * select(seen.color, environment(dir), seen.environment);
     return out;
+}
+
+// What a ray that last passed lens `id` (or a camera ray on its `floor`) sees of the pigment
+// layer where it lands: the rhabdom or the pigment, or whether it sees the environment instead,
+// having never reached the layer or landed beyond the eye's edge.
+struct Seen {
+    color: vec3<f32>,
+    environment: bool,
+}
+
+fn layer_seen(origin: vec3<f32>, dir: vec3<f32>, id: u32, floor: bool) -> Seen {
+    let at = landing(origin, dir, id, floor);
+    let environment = at.t == INFINITY || at.off_eye;
+    let on = !environment && on_rhabdom(origin + dir * at.t, lenses[at.lens], orientations[at.lens]);
+    return Seen(select(globals.pigment, globals.rhabdom_color, on), environment);
 }
 
 // With facet lenses: the first facet lens the ray enters among lens `around` and its neighbours
@@ -746,17 +766,26 @@ fn shade_facet_lens(in: VertexOut) -> FragmentOut {
             hit = facet_lens_hit(ray.origin, ray.dir, around, NO_LENS);
         }
         tests = tests + hit.tests;
-        if (hit.lens != NO_LENS) {
+        // The floor of the centre's lens: where the sample meets no facet lens, or from behind
+        // (an open eye's back) before the one it meets.
+        var floored = false;
+        if (facet != NO_LENS) {
+            let t_floor = floor_t(ray.origin, ray.dir, lenses[around]);
+            let behind = dot(ray.dir, lenses[around].axis) > 0.0;
+            floored = t_floor < INFINITY && (hit.lens == NO_LENS || (behind && t_floor < hit.t));
+        }
+        if (floored) {
+            on_eye = true;
+            let seen = layer_seen(ray.origin, ray.dir, around, true);
+            color = color + select(seen.color, environment(ray.dir), seen.environment);
+        } else if (hit.lens != NO_LENS) {
             on_eye = true;
             color = color + facet_lens_color(ray.origin, ray.dir, hit.t, hit.lens);
-        } else if (facet != NO_LENS && floor_t(ray.origin, ray.dir, lenses[around]) < INFINITY) {
-            on_eye = true;
-            color = color + globals.pigment;
         } else {
             color = color + globals.background;
         }
         if (i == 0u) {
-            first = hit.lens;
+            first = select(hit.lens, NO_LENS, floored);
         }
     }
     if (!on_eye) {

@@ -120,7 +120,7 @@ fn pigment_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     // The pattern turned across the axis by the case's ray, mirrored by a.w.
     let orientation = vec4<f32>(normalize(cross(lens.axis, c.b.xyz)), c.a.w);
     o.a = vec4<f32>(pigment_foot(lens), f32(on_rhabdom(c.a.xyz, lens, orientation)));
-    o.b = vec4<f32>(plane_t(c.a.xyz, c.b.xyz, lens), floor_t(c.a.xyz, c.b.xyz, lens), 0.0, 0.0);
+    o.b = vec4<f32>(plane_t(c.a.xyz, c.b.xyz, lens), floor_t(c.a.xyz, c.b.xyz, lens), layer_t(c.a.xyz, c.b.xyz, lens), 0.0);
     outs[id.x] = o;
 }
 
@@ -721,13 +721,24 @@ fn the_pigment_plane_floor_and_rhabdom_are_the_rust_ones() {
             .run(&globals(Optics::DEFAULT.ior), &cases);
         let on = outs.iter().filter(|o| o[3] == 1.0).count();
         let floors = outs.iter().filter(|o| o[5] < 1e38).count();
+        // The layer is met from behind too (a camera behind an open eye).
+        let from_behind = cases
+            .iter()
+            .zip(&outs)
+            .filter(|(c, o)| {
+                o[5] < 1e38 && {
+                    let c = c.map(f64::from);
+                    get(&c, 4).dot(lens_of(&c).axis) > 0.0
+                }
+            })
+            .count();
         assert!(
-            on > CASES / 20 && floors > CASES / 20,
-            "{on} on rhabdoms, {floors} on floors"
+            on > CASES / 20 && floors > CASES / 20 && from_behind > CASES / 50,
+            "{on} on rhabdoms, {floors} on floors, {from_behind} of them from behind"
         );
         compare(
             &format!(
-                "pigment_foot, on_rhabdom ({}), plane_t, floor_t",
+                "pigment_foot, on_rhabdom ({}), plane_t, floor_t, layer_t",
                 pattern.name()
             ),
             &cases,
@@ -737,6 +748,7 @@ fn the_pigment_plane_floor_and_rhabdom_are_the_rust_ones() {
                 v.push(Value::Flag(o[3] == 1.0));
                 v.push(num_or_none(o[4]));
                 v.push(num_or_none(o[5]));
+                v.push(num_or_none(o[6]));
                 v
             },
             |c| {
@@ -751,9 +763,10 @@ fn the_pigment_plane_floor_and_rhabdom_are_the_rust_ones() {
                 )));
                 v.push(some_or_none(optics::plane_t(origin, dir, &lens, depth)));
                 v.push(some_or_none(optics::floor_t(origin, dir, &lens, depth)));
+                v.push(some_or_none(optics::layer_t(origin, dir, &lens, depth)));
                 v
             },
-            |c| vec![4e-6 * (get(c, 0).length() + get(c, 8).length() + c[11]).max(1.0); 6],
+            |c| vec![4e-6 * (get(c, 0).length() + get(c, 8).length() + c[11]).max(1.0); 7],
         );
     }
 }

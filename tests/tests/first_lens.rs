@@ -1,7 +1,8 @@
 //! The hashed method's facet pass (needs an adapter): the rasteriser, not a walk through the hash,
 //! finds each pixel centre's first lens. Checked against a brute-force f64 answer over every lens:
 //! the first sphere the pixel's ray enters, unless it first crosses the pigment layer near a
-//! lens's axis (between lenses, or on a closed eye before reaching the far side).
+//! lens's axis (between lenses, on a closed eye before reaching the far side, or from behind an
+//! open eye).
 
 mod common;
 
@@ -13,13 +14,15 @@ use renderer::{Camera, Optics, Quality, NO_LENS};
 const SIZE: u32 = 128;
 
 /// The first lens each pixel centre's ray enters, or NO_LENS where the pigment layer (or nothing)
-/// comes first: every lens's sphere and pigment disk tested, in f64, with the Rust optics.
-fn brute_force_first_lenses(layout: &LensLayout, camera: &Camera, depth: f64) -> Vec<u32> {
+/// comes first, and how many rays met the eye (a lens or the layer): every lens's sphere and
+/// pigment disk tested, in f64, with the Rust optics.
+fn brute_force_first_lenses(layout: &LensLayout, camera: &Camera, depth: f64) -> (Vec<u32>, usize) {
     let rays = camera.pixel_rays(layout.origin(), SIZE, SIZE);
     let lenses: Vec<LensFrame> = (0..layout.lenses().len())
         .map(|i| LensFrame::of(layout, i))
         .collect();
     let mut ids = Vec::with_capacity((SIZE * SIZE) as usize);
+    let mut on_eye = 0;
     for py in 0..SIZE {
         for px in 0..SIZE {
             let dir = rays.dir(px as f64 + 0.5, py as f64 + 0.5);
@@ -36,9 +39,10 @@ fn brute_force_first_lenses(layout: &LensLayout, camera: &Camera, depth: f64) ->
                 }
             }
             ids.push(best);
+            on_eye += usize::from(best_t < f64::INFINITY);
         }
     }
-    ids
+    (ids, on_eye)
 }
 
 fn assert_first_lenses_match(layout: &LensLayout, name: &str, camera: &Camera) {
@@ -56,8 +60,7 @@ fn assert_first_lenses_match(layout: &LensLayout, name: &str, camera: &Camera) {
             SIZE,
         )
         .unwrap();
-    let expected = brute_force_first_lenses(layout, camera, optics.depth_in_radii());
-    let on_lenses = expected.iter().filter(|&&id| id != NO_LENS).count();
+    let (expected, on_eye) = brute_force_first_lenses(layout, camera, optics.depth_in_radii());
     let differing = frame
         .lens_ids
         .iter()
@@ -66,8 +69,8 @@ fn assert_first_lenses_match(layout: &LensLayout, name: &str, camera: &Camera) {
         .count();
     // Only rays within rounding of two surfaces' crossing may disagree.
     assert!(
-        on_lenses > 2000 && differing * 1000 <= on_lenses,
-        "{name} from {:?}: {differing} of {on_lenses} lens pixels have another first lens",
+        on_eye > 2000 && differing * 1000 <= on_eye,
+        "{name} from {:?}: {differing} of {on_eye} pixels on the eye have another first lens",
         camera.from
     );
 }
@@ -99,6 +102,20 @@ fn the_facet_pass_finds_each_pixels_first_lens_close_up() {
         (DVec3::new(0.6, 0.0, 0.8), 2.2),
     ] {
         let camera = Camera::toward(framed.at, toward, distance, 30.0);
+        assert_first_lenses_match(&layout, "hemisphere", &camera);
+    }
+}
+
+#[test]
+fn the_facet_pass_stops_at_the_back_of_an_open_eyes_pigment_layer() {
+    // From behind and below the rim the camera sees the layer's back, and past it the lenses only
+    // where they stand out beyond the layer's edge (the layer was seen from its front only, and
+    // the lenses behind it showed through: 7,046 of the first view's 8,323 pixels wrong).
+    let layout = common::bake(&procedural::hemisphere(1.0, 24, 48), 1500);
+    let framed = Camera::framing(&layout, 30.0);
+    let distance = framed.from.distance(framed.at);
+    for toward in [DVec3::new(0.1, 0.3, -1.0), DVec3::new(-0.2, 0.9, -0.3)] {
+        let camera = Camera::toward(framed.at, toward.normalize(), distance, 30.0);
         assert_first_lenses_match(&layout, "hemisphere", &camera);
     }
 }

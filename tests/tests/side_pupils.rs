@@ -139,19 +139,7 @@ fn a_hex_eye_seen_head_on_has_a_ring_of_side_pupils_where_lenses_face_a_neighbou
         fov: 24.0,
         thin_lens: None,
     };
-    let (gpu, hashed) = common::gpu();
-    let frame = hashed
-        .render(
-            gpu,
-            &layout,
-            "hemisphere",
-            &camera,
-            &optics,
-            &Quality::DEFAULT,
-            768,
-            768,
-        )
-        .unwrap();
+    let frame = common::draw(&layout, &camera, &optics, &Quality::DEFAULT, 768);
     let ring = side_pupil(
         &lens_stats(&frame, &layout, &camera),
         &layout,

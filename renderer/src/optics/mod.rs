@@ -10,7 +10,7 @@
 //! | [`refract`], [`reflect`] | the WGSL built-ins `refract`, `reflect` |
 //! | [`sphere_entry`] | `sphere_hit` |
 //! | [`through_lens`] | `through_lens` |
-//! | [`pigment_foot`], [`plane_t`], [`floor_t`], [`on_rhabdom`] | the same names |
+//! | [`pigment_foot`], [`plane_t`], [`layer_t`], [`floor_t`], [`on_rhabdom`] | the same names |
 //! | [`FLY_RHABDOMERES`] | `FLY_RHABDOMERES` (generated) |
 //! | [`FacetCaps::of`], [`in_facet`], [`through_facet_lens`] | `facet_caps`, `in_facet`, `through_facet_lens` |
 //! | [`crate::PixelRays::dir`] | `camera_ray` |
@@ -28,7 +28,7 @@ pub use facet_lens::{in_facet, through_facet_lens, FacetCaps};
 pub use interface::{fresnel, reflect, refract};
 pub use light::{Light, ANTIDROMIC_PIGMENT, ANTIDROMIC_RHABDOM};
 pub use params::{LensModel, Optics};
-pub use pigment::{floor_t, on_rhabdom, pigment_foot, plane_t, LensFrame};
+pub use pigment::{floor_t, layer_t, on_rhabdom, pigment_foot, plane_t, LensFrame};
 pub(crate) use rhabdom::fly_wgsl;
 pub use rhabdom::{
     on_pattern, pattern_reach, RhabdomPattern, Rhabdomere, FLY_RHABDOMERES, FLY_TIP_STEP,

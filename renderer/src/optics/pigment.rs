@@ -41,19 +41,27 @@ pub fn pigment_foot(lens: &LensFrame, depth: f64) -> DVec3 {
     lens.center - lens.axis * (depth * lens.radius)
 }
 
-/// Distance along the ray to the lens's pigment plane; `None` when the ray moves away from it or
-/// the plane lies behind the origin.
+/// Distance along the ray to the lens's pigment plane from its front (light heading into the
+/// eye); `None` when the ray moves away from it or the plane lies behind the origin.
 pub fn plane_t(origin: DVec3, dir: DVec3, lens: &LensFrame, depth: f64) -> Option<f64> {
-    let facing = dir.dot(lens.axis);
-    let t = (pigment_foot(lens, depth) - origin).dot(lens.axis) / facing;
-    (facing < -1e-6 && t >= 0.0).then_some(t)
+    layer_t(origin, dir, lens, depth).filter(|_| dir.dot(lens.axis) < 0.0)
 }
 
-/// Where the ray crosses the lens's pigment plane within [`FLOOR_REACH`] spacings of its axis:
-/// the disk of pigment layer that stops a ray passing between the spheres. `None` where it does
-/// not (it passed outside the eye there).
+/// Distance along the ray to the lens's pigment plane from either side; `None` when the ray runs
+/// along it or the plane lies behind the origin. The layer is opaque both ways: a camera behind
+/// an open eye sees its back.
+pub fn layer_t(origin: DVec3, dir: DVec3, lens: &LensFrame, depth: f64) -> Option<f64> {
+    let facing = dir.dot(lens.axis);
+    let t = (pigment_foot(lens, depth) - origin).dot(lens.axis) / facing;
+    (facing.abs() > 1e-6 && t >= 0.0).then_some(t)
+}
+
+/// Where the ray crosses the lens's pigment plane, from either side, within [`FLOOR_REACH`]
+/// spacings of its axis: the disk of pigment layer that stops a ray passing between the spheres
+/// (or, from behind an open eye, before it reaches them). `None` where it does not (it passed
+/// outside the eye there).
 pub fn floor_t(origin: DVec3, dir: DVec3, lens: &LensFrame, depth: f64) -> Option<f64> {
-    plane_t(origin, dir, lens, depth).filter(|&t| {
+    layer_t(origin, dir, lens, depth).filter(|&t| {
         (origin + dir * t).distance(pigment_foot(lens, depth)) < FLOOR_REACH * lens.spacing
     })
 }

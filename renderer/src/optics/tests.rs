@@ -1,7 +1,9 @@
 //! The Rust optics against hand-computed answers (the WGSL copy is held to these by
 //! `tests/optics_differential.rs`).
 
-use super::{fresnel, reflect, refract, sphere_entry, sphere_exit};
+use super::{
+    floor_t, fresnel, layer_t, plane_t, reflect, refract, sphere_entry, sphere_exit, LensFrame,
+};
 use glam::DVec3;
 
 const N: f64 = 1.491;
@@ -121,4 +123,40 @@ fn the_passage_accounts_for_all_the_light_the_twice_reflected_included() {
             );
         }
     }
+}
+
+#[test]
+fn the_pigment_floor_stops_rays_from_either_side_and_only_within_its_reach() {
+    // A lens of radius 1 at the origin looking up z, its layer 2 radii down, spacing 2: the floor
+    // is the disk of radius FLOOR_REACH * 2 about (0, 0, -2).
+    let lens = LensFrame {
+        center: DVec3::ZERO,
+        radius: 1.0,
+        axis: DVec3::Z,
+        spacing: 2.0,
+        pattern_x: DVec3::X,
+        mirror: 1.0,
+    };
+    let reach = crate::wgsl::FLOOR_REACH * lens.spacing;
+    let down = DVec3::NEG_Z;
+    // From above, heading in: the plane and the floor 5 along.
+    assert_eq!(
+        plane_t(DVec3::new(0.5, 0.0, 3.0), down, &lens, 2.0),
+        Some(5.0)
+    );
+    assert_eq!(
+        floor_t(DVec3::new(0.5, 0.0, 3.0), down, &lens, 2.0),
+        Some(5.0)
+    );
+    // From below, heading out (a camera behind an open eye): no plane, which a ray through the
+    // lens lands on from its front only, but the floor, since the layer is opaque.
+    let below = DVec3::new(0.5, 0.0, -6.0);
+    assert_eq!(plane_t(below, DVec3::Z, &lens, 2.0), None);
+    assert_eq!(layer_t(below, DVec3::Z, &lens, 2.0), Some(4.0));
+    assert_eq!(floor_t(below, DVec3::Z, &lens, 2.0), Some(4.0));
+    // Outside the reach, along the plane, or moving away from it: none.
+    let wide = DVec3::new(reach * 1.01, 0.0, -6.0);
+    assert_eq!(floor_t(wide, DVec3::Z, &lens, 2.0), None);
+    assert_eq!(floor_t(below, DVec3::X, &lens, 2.0), None);
+    assert_eq!(floor_t(below, down, &lens, 2.0), None);
 }

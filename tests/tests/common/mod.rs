@@ -23,6 +23,21 @@ pub fn bake(mesh: &Mesh, count: usize) -> LensLayout {
         .layout
 }
 
+/// `layout` drawn by the hashed renderer from `camera` with `optics` at `quality`, `size` × `size`.
+#[allow(dead_code)] // Not every test binary draws its own layout.
+pub fn draw(
+    layout: &LensLayout,
+    camera: &renderer::Camera,
+    optics: &renderer::Optics,
+    quality: &renderer::Quality,
+    size: u32,
+) -> renderer::Frame {
+    let (gpu, hashed) = gpu();
+    hashed
+        .render(gpu, layout, "layout", camera, optics, quality, size, size)
+        .unwrap()
+}
+
 /// The square frame size pupils are judged at.
 #[allow(dead_code)]
 pub const PUPIL_SIZE: u32 = 256;
@@ -60,17 +75,11 @@ pub fn draw_scene(
     quality: &renderer::Quality,
     size: u32,
 ) -> renderer::Frame {
-    let (gpu, hashed) = gpu();
-    hashed
-        .render(
-            gpu,
-            &scene.layout,
-            scene.name,
-            &scene.camera,
-            &renderer::Optics::DEFAULT,
-            quality,
-            size,
-            size,
-        )
-        .unwrap()
+    draw(
+        &scene.layout,
+        &scene.camera,
+        &renderer::Optics::DEFAULT,
+        quality,
+        size,
+    )
 }
