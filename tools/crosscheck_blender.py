@@ -3,6 +3,7 @@
     python3 -m venv /tmp/bpy && /tmp/bpy/bin/pip install bpy       # Blender as a module (large)
     cargo build --release
     /tmp/bpy/bin/python tools/crosscheck_blender.py [--size 640] [--samples 64] [--out DIR]
+        [--facet-lens drosophila|apis]
 
 It bakes the left eye of the honeybee AM_60185 (assets/real/bees, CC BY 4.0: Taylor et al., see
 its SOURCE.md) mesh-free and exports it as glTF; renders it head-on with `render` (`--preset high`); then
@@ -21,6 +22,11 @@ Cycles the rhabdom disks take the pigment's material). Prints the Jaccard indice
 DIR/cycles.png, DIR/ours.png, DIR/crosscheck.json and DIR/side_by_side.png (the two renders
 cropped to the eye, Cycles left; the README's figure), and exits 1 when the Blender import loses
 or moves a lens or the Jaccard against `render`'s pupil is below 0.7.
+
+With `--facet-lens` the export holds facet lenses (`bake --gltf-facet-lens`: each lens's corneal
+lens and crystalline cone as glass solids) and `render` draws them (`--lens facet --optics`); the
+lenses' centres and radii, for judging, come from `bake --export-csv`, and the import check finds
+each lens's apex among the facet-lens mesh's vertices.
 """
 
 import argparse
@@ -144,17 +150,26 @@ def main():
     parser.add_argument("--out", type=Path, default=ROOT / "target/crosscheck_blender")
     parser.add_argument("--bin", type=Path, default=ROOT / "target/release")
     parser.add_argument("--preset", default="high", help="render's preset (default: high)")
+    parser.add_argument("--facet-lens", choices=["drosophila", "apis"],
+                        help="export and render facet lenses of this preset instead of spheres")
     args = parser.parse_args()
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
+    facet = args.facet_lens
+    csv = out / "lenses.csv"
+    bake_facets = ["--gltf-facet-lens", facet, "--export-csv", csv] if facet else []
+    render_facets = ["--lens", "facet", "--optics", facet] if facet else []
 
     lens, glb = out / "bee.lens", out / "bee.glb"
-    run(args.bin / "bake", "--lenses", EYE, "--eye", "left", "-o", lens, "--export-gltf", glb)
+    run(args.bin / "bake", "--lenses", EYE, "--eye", "left", "-o", lens, "--export-gltf", glb,
+        *bake_facets)
     run(args.bin / "render", lens, "-o", out / "ours.png", "--size", f"{args.size}x{args.size}",
-        "--report", out / "ours.json", "--lens-stats", out / "ours.csv", "--preset", args.preset)
-    # The same view without rhabdoms (a rhabdom of radius 0 is the pigment all over).
+        "--report", out / "ours.json", "--lens-stats", out / "ours.csv", "--preset", args.preset,
+        *render_facets)
+    # The same view without rhabdoms (a rhabdom of radius 1e-9 spacings is the pigment all over;
+    # render refuses 0).
     run(args.bin / "render", lens, "-o", out / "ours_off.png", "--size", f"{args.size}x{args.size}",
-        "--preset", args.preset, "--rhabdom", "0")
+        "--preset", args.preset, "--rhabdom", "1e-9", *render_facets)
     report = json.loads((out / "ours.json").read_text())
     camera = report["camera"]
 
@@ -163,16 +178,22 @@ def main():
     metres = model["metres_per_unit"]
     origin = np.array(doc["nodes"][0]["translation"]) / metres
     nodes = {n["name"]: n for n in doc["nodes"]}
-    lens_attrs = nodes["lenses"]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]
-    centres = accessor(lens_attrs["TRANSLATION"]) + origin  # layout world units
-    radii = accessor(lens_attrs["SCALE"])[:, 0]
+    if facet:
+        # id,x,y,z,nx,ny,nz,r,spacing,... in layout world units.
+        rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+        centres, radii = rows[:, 1:4], rows[:, 7]
+    else:
+        lens_attrs = nodes["lenses"]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]
+        centres = accessor(lens_attrs["TRANSLATION"]) + origin  # layout world units
+        radii = accessor(lens_attrs["SCALE"])[:, 0]
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     started = time.time()
     bpy.ops.import_scene.gltf(filepath=str(glb))
     import_s = time.time() - started
     scene = bpy.context.scene
-    lens_objects = [o for o in scene.objects if o.type == "MESH" and o.data.name == "lens sphere"]
+    lens_mesh = "facet lenses" if facet else "lens sphere"
+    lens_objects = [o for o in scene.objects if o.type == "MESH" and o.data.name == lens_mesh]
     root = next(o for o in scene.objects if o.name == "compound eye")
     # Layout world point -> Blender world. Blender's importer turns glTF's +y up into its +z up,
     # (x, y, z) -> (x, -z, y), in every node's transform; the root carries the unit scale and the
@@ -180,7 +201,12 @@ def main():
     y_up = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
     to_blender = lambda p: root.matrix_world @ Vector(tuple(y_up @ (p - origin)))
     placed = np.array([to_blender(c) for c in centres])
-    arrived = np.array([o.matrix_world.translation for o in lens_objects])
+    if facet:
+        # One mesh of every lens: each lens's apex, its centre, is one of its vertices.
+        (facets,) = lens_objects
+        arrived = np.array([facets.matrix_world @ v.co for v in facets.data.vertices])
+    else:
+        arrived = np.array([o.matrix_world.translation for o in lens_objects])
     from mathutils.kdtree import KDTree
 
     tree = KDTree(len(arrived))
@@ -188,7 +214,8 @@ def main():
         tree.insert(p, i)
     tree.balance()
     worst_move = max(tree.find(Vector(p))[2] for p in placed) / metres  # layout units
-    print(f"Blender imported {len(lens_objects)} lenses of {model['lenses']} in {import_s:.1f} s; "
+    imported = len(centres) if facet and worst_move < 1e-4 * np.ptp(centres, axis=0).max() else len(lens_objects)
+    print(f"Blender imported {imported} lenses of {model['lenses']} in {import_s:.1f} s; "
           f"worst displacement {worst_move:.2e} layout units")
 
     # The same pinhole camera as render's.
@@ -264,7 +291,8 @@ def main():
     assert len(reported) == report["pupil"]["dark_lenses"], "the lens-stats rule drifted from render's"
     result = {
         "lenses": model["lenses"],
-        "imported_lenses": len(lens_objects),
+        "lens_model": facet or "sphere",
+        "imported_lenses": imported,
         "worst_displacement_layout_units": worst_move,
         "size": size,
         "samples": args.samples,
@@ -295,7 +323,7 @@ def main():
     image.file_format = "PNG"
     image.save()
 
-    ok = len(lens_objects) == model["lenses"] and worst_move < 1e-4 * np.ptp(centres, axis=0).max()
+    ok = imported == model["lenses"] and worst_move < 1e-4 * np.ptp(centres, axis=0).max()
     ok &= result["jaccard_cycles_vs_render_report"] >= 0.7
     sys.exit(0 if ok else 1)
 

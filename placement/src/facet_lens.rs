@@ -25,6 +25,13 @@
 //!
 //! The renderer scales each preset to each lens: every length over `D` times that lens's spacing.
 
+/// A facet reaching farther from its centre than its lens's outer radius of curvature (a long
+/// cell at an eye's rim) gets an outer surface of this many times its reach instead, the
+/// flattest sphere that covers it: otherwise its corners would have no lens surface at all.
+///
+/// Value: 1.05 (the surface at the corner then slopes 72° from the axis).
+pub const FACET_COVER: f64 = 1.05;
+
 /// One kind of corneal lens, in micrometres as published.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FacetLens {
@@ -157,6 +164,31 @@ impl FacetLens {
     pub fn rhabdom_fraction(&self) -> f64 {
         self.rhabdom / self.diameter
     }
+
+    /// This lens on one lens of a layout, whose spacing is `spacing` and whose facet's farthest
+    /// vertex lies `reach` from its centre: every length over the facet diameter times the
+    /// spacing, the outer radius at least [`FACET_COVER`] times `reach`. What the renderers trace
+    /// and the glTF export builds.
+    pub fn scaled(&self, spacing: f64, reach: f64) -> ScaledFacetLens {
+        let k = spacing / self.diameter;
+        ScaledFacetLens {
+            outer_radius: (self.r1 * k).max(FACET_COVER * reach),
+            inner_radius: self.r2 * k,
+            thickness: self.thickness * k,
+            rhabdom_depth: self.rhabdom_depth() * k,
+        }
+    }
+}
+
+/// A [`FacetLens`] scaled to one lens ([`FacetLens::scaled`]), in the layout's units. The outer
+/// surface's apex is the lens centre; the inner surface's apex lies `thickness` behind it on the
+/// axis, and the back focal plane `rhabdom_depth` behind it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScaledFacetLens {
+    pub outer_radius: f64,
+    pub inner_radius: f64,
+    pub thickness: f64,
+    pub rhabdom_depth: f64,
 }
 
 #[cfg(test)]

@@ -57,7 +57,7 @@ pub use bake::{
 pub use export::{
     compound_ray_eye, gltf_eye, EyeExportOptions, GltfError, GltfOptions, Instancing, Layers,
 };
-pub use facet_lens::FacetLens;
+pub use facet_lens::{FacetLens, ScaledFacetLens, FACET_COVER};
 pub use facets::{
     facet_frame, facets_of_raw, FacetRaw, Facets, FACET_REACH, MAX_FACET_VERTICES, OPEN_FACET_REACH,
 };

@@ -39,7 +39,7 @@ fn exported_eyes_pass_the_khronos_validator() {
     let d = |name: &str| dir.path().join(name);
     let hemisphere = assets().join("hemisphere.obj");
     let bee = assets().join("real/bees/AM_60185-real.eye");
-    let runs: [(&[&str], &str); 3] = [
+    let runs: [(&[&str], &str); 5] = [
         (
             &[hemisphere.to_str().unwrap(), "--count", "800"],
             "placed.glb",
@@ -58,6 +58,30 @@ fn exported_eyes_pass_the_khronos_validator() {
             &["--lenses", bee.to_str().unwrap(), "--eye", "left"],
             "bee.glb",
         ),
+        // Facet lenses: one mesh of lenses and one of cones, the rhabdoms instanced or not.
+        (
+            &[
+                hemisphere.to_str().unwrap(),
+                "--count",
+                "300",
+                "--gltf-facet-lens",
+                "drosophila",
+            ],
+            "facets.glb",
+        ),
+        (
+            &[
+                "--lenses",
+                bee.to_str().unwrap(),
+                "--eye",
+                "left",
+                "--gltf-facet-lens",
+                "apis",
+                "--gltf-instances",
+                "nodes",
+            ],
+            "bee_facets.glb",
+        ),
     ];
     for (args, glb) in runs {
         let layout = d(&glb.replace(".glb", ".lens"));
@@ -67,7 +91,14 @@ fn exported_eyes_pass_the_khronos_validator() {
         let out = bake(&all);
         assert!(out.status.success(), "{glb}: {}", stderr(&out));
     }
-    let files = ["placed.glb", "nodes.glb", "bee.glb"].map(d);
+    let files = [
+        "placed.glb",
+        "nodes.glb",
+        "bee.glb",
+        "facets.glb",
+        "bee_facets.glb",
+    ]
+    .map(d);
     let reports = validate(&files.iter().map(|p| p.as_path()).collect::<Vec<_>>());
     for report in &reports {
         assert_eq!(report["errors"], 0, "{report}");
@@ -87,8 +118,21 @@ fn exported_eyes_pass_the_khronos_validator() {
         }
         assert_eq!(report["infos"], 6, "{report}");
     }
-    assert_eq!(reports[1]["infos"], 0, "{}", reports[1]);
-    assert_eq!(reports[1]["hints"], 0, "{}", reports[1]);
+    // With facet lenses only the rhabdoms are instanced: the extension and their three accessors.
+    for info in reports[3]["info_messages"].as_array().unwrap() {
+        let info = info.as_str().unwrap();
+        assert!(
+            info == "UNSUPPORTED_EXTENSION /extensionsUsed/3"
+                || info.starts_with("UNUSED_OBJECT /accessors/"),
+            "{}",
+            reports[3]
+        );
+    }
+    assert_eq!(reports[3]["infos"], 4, "{}", reports[3]);
+    for plain in [&reports[1], &reports[4]] {
+        assert_eq!(plain["infos"], 0, "{plain}");
+        assert_eq!(plain["hints"], 0, "{plain}");
+    }
     let used = |i: usize| reports[i]["extensions"].to_string();
     assert!(
         used(0).contains("EXT_mesh_gpu_instancing"),

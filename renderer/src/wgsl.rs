@@ -55,12 +55,8 @@ pub const SECONDARY_REACH: f64 = 2.0;
 /// facet meets two others; none do at 0.02.
 pub const FACET_SEAM: f64 = 0.02;
 
-/// A facet reaching farther from its centre than its lens's outer radius of curvature (a long
-/// cell at an eye's rim) gets an outer surface of this many times its reach instead, the
-/// flattest sphere that covers it: otherwise its corners would have no lens surface at all.
-///
-/// Value: 1.05 (the surface at the corner then slopes 72° from the axis).
-pub const FACET_COVER: f64 = 1.05;
+/// The flattest outer surface a facet lens gets ([`placement::FACET_COVER`]), for the shaders.
+pub use placement::FACET_COVER;
 
 /// The info target's second channel packs a pixel's walk tests in its low bits (saturating at
 /// this mask)...

@@ -155,6 +155,11 @@ struct Args {
     /// `diffuse`, lit by the scene through the lenses.
     #[arg(long, value_enum, default_value = "emissive", requires = "export_gltf")]
     gltf_layers: LayersArg,
+    /// --export-gltf writes facet lenses instead of spheres: the corneal lens over each lens's
+    /// facet and its crystalline cone, as closed glass solids, from the named preset (render
+    /// --lens facet --optics draws the same): `drosophila` (Stavenga 2003) or `apis`.
+    #[arg(long, value_name = "PRESET", value_parser = ["drosophila", "apis"], requires = "export_gltf")]
+    gltf_facet_lens: Option<String>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -422,6 +427,10 @@ fn run(args: &Args) -> anyhow::Result<()> {
                     LayersArg::Emissive => placement::Layers::Emissive,
                     LayersArg::Diffuse => placement::Layers::Diffuse,
                 },
+                facet_lens: args
+                    .gltf_facet_lens
+                    .as_deref()
+                    .and_then(placement::FacetLens::from_name),
                 ..placement::GltfOptions::DEFAULT
             };
             let bytes = placement::gltf_eye(&baked.layout, &options)

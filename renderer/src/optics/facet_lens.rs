@@ -5,7 +5,7 @@
 use super::interface::{fresnel, reflect, refract};
 use super::pigment::LensFrame;
 use super::sphere::{sphere_exit, Passage};
-use crate::wgsl::{FACET_COVER, FACET_SEAM};
+use crate::wgsl::FACET_SEAM;
 use glam::{DVec2, DVec3};
 use placement::FacetLens;
 
@@ -26,12 +26,10 @@ pub struct FacetCaps {
 }
 
 impl FacetCaps {
-    /// `model` scaled to `lens`: every length over its facet diameter times the lens's spacing,
-    /// the outer radius at least `FACET_COVER` (`wgsl.rs`) times `reach` (its facet's farthest vertex).
+    /// `model` scaled to `lens` ([`FacetLens::scaled`]; `reach` is its facet's farthest vertex).
     pub fn of(lens: &LensFrame, model: &FacetLens, reach: f64) -> FacetCaps {
-        let k = lens.spacing / model.diameter;
-        let r1 = (model.r1 * k).max(FACET_COVER * reach);
-        let (r2, t) = (model.r2 * k, model.thickness * k);
+        let scaled = model.scaled(lens.spacing, reach);
+        let (r1, r2, t) = (scaled.outer_radius, scaled.inner_radius, scaled.thickness);
         FacetCaps {
             apex: lens.center,
             axis: lens.axis,
@@ -41,7 +39,7 @@ impl FacetCaps {
             inner_radius: r2,
             ior: model.ior,
             cone_ior: model.cone_ior,
-            depth: model.rhabdom_depth() * k,
+            depth: scaled.rhabdom_depth,
         }
     }
 

@@ -18,6 +18,10 @@
 //! - **Cornea envelope**: the eye mesh itself, the surface the lenses sit on, for reference
 //!   (modelling a corneal coat, snapping, measuring); its material is clear with index 1
 //!   (transmission 1, `ior` 1), so it neither refracts nor reflects and does not change the optics.
+//! - **Facet lenses** ([`GltfOptions::facet_lens`]) instead of spheres: each lens's corneal lens
+//!   over its facet polygon and its crystalline cone, closed solids in one mesh each, glass of the
+//!   lens's and the cone's index ([`facet_solids`]); the rhabdoms and the shell at the back focal
+//!   plane. The layout must hold facets (every layout `bake` writes does).
 //!
 //! Instances use `EXT_mesh_gpu_instancing` (marked required: a viewer without it would show one lens)
 //! or, with [`Instancing::Nodes`], one plain node per lens for tools that lack the extension.
@@ -26,12 +30,15 @@
 //! precision. The scene's `extras.compound_eye` records the model (lens count, index, depth,
 //! rhabdom fraction, unit) for scripts that check an import.
 
+mod facet_solids;
 mod glb;
 mod shapes;
 
 use crate::layout::LensLayout;
 use crate::optics::{Ommatidium, PIGMENT_COLOR, RHABDOM_COLOR};
 use crate::surface::TriangleRays;
+use crate::FacetLens;
+use facet_solids::{facet_solids, FacetSolids};
 use glam::{DQuat, DVec3, Vec3};
 use glb::{Glb, Use};
 use serde_json::{json, Value};
@@ -77,6 +84,14 @@ pub struct GltfOptions {
     pub sphere_subdivisions: u32,
     /// Sides of the rhabdom disk. Default value: `32`.
     pub disk_segments: u32,
+    /// Facet lenses instead of glass spheres: this model scaled to each lens, over the layout's
+    /// facets ([`FacetLens::scaled`]); its indices and rhabdom replace `optics`'s. Default value:
+    /// `None` (spheres).
+    pub facet_lens: Option<FacetLens>,
+    /// Rows each triangle of a facet's fan is cut in, on each surface of its lens: the flat
+    /// triangles cut inside the curved surfaces, and hold 97.5% of the model's glass at 4, 99.9%
+    /// at 16 (Drosophila on the hemisphere; the shortfall falls as 1 / rings²). Default value: `4`.
+    pub facet_rings: u32,
 }
 
 impl GltfOptions {
@@ -88,6 +103,8 @@ impl GltfOptions {
         layers: Layers::Emissive,
         sphere_subdivisions: 3,
         disk_segments: 32,
+        facet_lens: None,
+        facet_rings: 4,
     };
 }
 
@@ -104,6 +121,8 @@ pub enum GltfError {
     NoMesh,
     #[error("the layout has no lenses")]
     NoLenses,
+    #[error("the layout holds no facets, so there are no facet lenses to export (bake it again)")]
+    NoFacets,
     #[error("the export would take {bytes} bytes; a .glb holds at most 4 GiB (try fewer lenses)")]
     TooLarge { bytes: u64 },
 }
@@ -120,9 +139,10 @@ struct Placements {
 /// Rim points of a rhabdom disk sampled when lifting it clear of the shell.
 const LIFT_SAMPLES: usize = 16;
 
-/// How far a rhabdom disk of radius `rho` at `foot`, facing `axis`, must move along its axis for
-/// its centre and rim to lie 1% of a lens radius in front of the shell (`rays` over the shell): the
-/// shell is found under each sample point along the axis, from as high as the lens centre.
+/// How far a rhabdom disk of radius `rho` at `foot`, `depth` behind its lens's centre and facing
+/// `axis`, must move along its axis for its centre and rim to lie 1% of a lens radius in front of
+/// the shell (`rays` over the shell): the shell is found under each sample point along the axis,
+/// from as high as the lens centre.
 fn rhabdom_lift(
     rays: &TriangleRays,
     foot: DVec3,
@@ -132,7 +152,7 @@ fn rhabdom_lift(
     depth: f64,
 ) -> f64 {
     let (u, v) = axis.any_orthonormal_pair();
-    let above = depth * radius;
+    let above = depth;
     let clearance = 0.01 * radius;
     (0..=LIFT_SAMPLES)
         .filter_map(|k| {
@@ -149,7 +169,14 @@ fn rhabdom_lift(
         .fold(0.0, f64::max)
 }
 
-fn placements(layout: &LensLayout, depth: f64, rhabdom: f64, shell: &shapes::Shape) -> Placements {
+/// Where every lens's instances go; `depths` is each lens's pigment depth behind its centre (a
+/// length), `rhabdom` the rhabdom's radius over the spacing.
+fn placements(
+    layout: &LensLayout,
+    depths: &[f64],
+    rhabdom: f64,
+    shell: &shapes::Shape,
+) -> Placements {
     let shell_points: Vec<DVec3> = shell
         .positions
         .iter()
@@ -163,11 +190,11 @@ fn placements(layout: &LensLayout, depth: f64, rhabdom: f64, shell: &shapes::Sha
         rhabdom_rotation: Vec::with_capacity(layout.lenses.len()),
         rhabdom_scale: Vec::with_capacity(layout.lenses.len()),
     };
-    for lens in &layout.lenses {
+    for (lens, &depth) in layout.lenses.iter().zip(depths) {
         let centre = Vec3::from(lens.center).as_dvec3();
         let axis = Vec3::from(lens.axis).as_dvec3().normalize_or(DVec3::Z);
         let radius = lens.radius as f64;
-        let foot = centre - axis * depth * radius;
+        let foot = centre - axis * depth;
         let rhabdom_radius = rhabdom * lens.spacing as f64;
         let lift = rhabdom_lift(&rays, foot, axis, rhabdom_radius, radius, depth);
         out.lens_translation.push(lens.center);
@@ -199,7 +226,10 @@ fn push_mesh(glb: &mut Glb, shape: &shapes::Shape, material: usize, name: &str) 
     })
 }
 
-fn materials(options: &GltfOptions) -> Value {
+/// The materials: lens glass, pigment, rhabdom, the envelope, and with facet lenses the cone's
+/// glass. A volume's thickness is the solid's own (a unit sphere's diameter; the thickest facet
+/// lens and the deepest cone).
+fn materials(options: &GltfOptions, solids: Option<&FacetSolids>) -> Value {
     let opaque = |name: &str, rgb: [f32; 3]| {
         let (base, emissive) = match options.layers {
             Layers::Emissive => ([0.0; 3], rgb),
@@ -234,13 +264,84 @@ fn materials(options: &GltfOptions) -> Value {
             "extensions": extensions,
         })
     };
-    json!([
+    let lens = match (options.facet_lens, solids) {
+        (Some(model), Some(solids)) => clear("facet lens glass", model.ior, Some(solids.thickness)),
         // The unit sphere's thickness is its diameter, in its own (instance-scaled) space.
-        clear("lens glass", options.optics.ior, Some(2.0)),
+        _ => clear("lens glass", options.optics.ior, Some(2.0)),
+    };
+    let mut all = vec![
+        lens,
         opaque("pigment", options.pigment),
         opaque("rhabdom", options.rhabdom_color),
         clear("cornea envelope (reference)", 1.0, None),
-    ])
+    ];
+    if let (Some(model), Some(solids)) = (options.facet_lens, solids) {
+        all.push(clear(
+            "crystalline cone",
+            model.cone_ior,
+            Some(solids.cone_depth),
+        ));
+    }
+    Value::Array(all)
+}
+
+/// Each lens's pigment depth behind its centre (a length) and the rhabdom's radius over the
+/// spacing: the spheres' `depth` radii and rhabdom fraction, or the facet lens's back focal plane
+/// and rhabdom.
+fn pigment_depths(layout: &LensLayout, options: &GltfOptions) -> (Vec<f64>, f64) {
+    match options.facet_lens {
+        None => {
+            let depth = options.optics.depth_in_radii();
+            let depths = layout.lenses.iter().map(|l| depth * l.radius as f64);
+            (depths.collect(), options.optics.rhabdom)
+        }
+        Some(model) => {
+            let ranges = &layout.facets().ranges;
+            let depths = layout
+                .lenses
+                .iter()
+                .zip(ranges)
+                .map(|(l, r)| model.scaled(l.spacing as f64, r.reach as f64).rhabdom_depth);
+            (depths.collect(), model.rhabdom_fraction())
+        }
+    }
+}
+
+/// What the scene's `extras.compound_eye` records: the lens model, for scripts that check an
+/// import.
+fn extras(layout: &LensLayout, options: &GltfOptions, metres: f64) -> Value {
+    let mut extras = json!({
+        "lenses": layout.lenses.len(),
+        "units": layout.units.name(),
+        "metres_per_unit": metres,
+    });
+    match options.facet_lens {
+        None => {
+            extras["lens_model"] = json!("sphere");
+            extras["ior"] = json!(options.optics.ior);
+            extras["pigment_depth_radii"] = json!(options.optics.depth_in_radii());
+            extras["rhabdom_fraction"] = json!(options.optics.rhabdom);
+        }
+        Some(model) => {
+            // Micrometres as published, over a facet of `diameter`: each lens scales them by
+            // its spacing over it.
+            extras["lens_model"] = json!("facet");
+            extras["ior"] = json!(model.ior);
+            extras["rhabdom_fraction"] = json!(model.rhabdom_fraction());
+            extras["facet_lens"] = json!({
+                "name": model.name,
+                "diameter": model.diameter,
+                "r1": model.r1,
+                "r2": model.r2,
+                "thickness": model.thickness,
+                "ior": model.ior,
+                "cone_ior": model.cone_ior,
+                "rhabdom": model.rhabdom,
+                "rhabdom_depth": model.rhabdom_depth(),
+            });
+        }
+    }
+    extras
 }
 
 /// The eye as `.glb` bytes; see the module docs for what it holds.
@@ -251,9 +352,18 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
     if layout.mesh.indices.is_empty() {
         return Err(GltfError::NoMesh);
     }
-    let depth = options.optics.depth_in_radii();
-    let shell = shapes::pigment_shell(layout, depth);
-    let at = placements(layout, depth, options.optics.rhabdom, &shell);
+    let facets = &layout.facets().ranges;
+    if options.facet_lens.is_some()
+        && (facets.len() != layout.lenses.len() || facets.iter().all(|r| r.count < 3))
+    {
+        return Err(GltfError::NoFacets);
+    }
+    let solids = options
+        .facet_lens
+        .map(|model| facet_solids(layout, &model, options.facet_rings));
+    let (depths, rhabdom) = pigment_depths(layout, options);
+    let shell = shapes::pigment_shell(layout, &depths);
+    let at = placements(layout, &depths, rhabdom, &shell);
     let envelope = shapes::Shape {
         positions: layout.mesh.positions.clone(),
         normals: shell.normals.clone(),
@@ -263,13 +373,19 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
     let disk = shapes::disk(options.disk_segments.max(3));
 
     let mut glb = Glb::default();
-    let meshes = vec![
-        push_mesh(&mut glb, &sphere, 0, "lens sphere"),
+    let mut meshes = vec![
+        match &solids {
+            Some(solids) => push_mesh(&mut glb, &solids.lenses, 0, "facet lenses"),
+            None => push_mesh(&mut glb, &sphere, 0, "lens sphere"),
+        },
         push_mesh(&mut glb, &shell, 1, "pigment shell"),
         push_mesh(&mut glb, &disk, 2, "rhabdom disk"),
         push_mesh(&mut glb, &envelope, 3, "cornea envelope"),
     ];
-    let (lens_mesh, shell_mesh, disk_mesh, envelope_mesh) = (0, 1, 2, 3);
+    if let Some(solids) = &solids {
+        meshes.push(push_mesh(&mut glb, &solids.cones, 4, "crystalline cones"));
+    }
+    let (lens_mesh, shell_mesh, disk_mesh, envelope_mesh, cone_mesh) = (0, 1, 2, 3, 4);
 
     // Node 0 is the root; its children follow.
     let mut nodes = vec![Value::Null];
@@ -278,20 +394,29 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
         nodes.push(node);
         nodes.len() - 1
     };
+    // Facet lenses differ lens to lens: one mesh of all of them, and one of their cones.
+    let spheres = solids.is_none();
+    if !spheres {
+        for (name, mesh) in [("lenses", lens_mesh), ("cones", cone_mesh)] {
+            children.push(push(&mut nodes, json!({"name": name, "mesh": mesh})));
+        }
+    }
     match options.instancing {
         Instancing::Gpu => {
-            let translation = glb.floats(&at.lens_translation, Use::Instance, false);
-            let scale = glb.floats(&at.lens_scale, Use::Instance, false);
-            children.push(push(
-                &mut nodes,
-                json!({
-                    "name": "lenses",
-                    "mesh": lens_mesh,
-                    "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
-                        "TRANSLATION": translation, "SCALE": scale,
-                    }}},
-                }),
-            ));
+            if spheres {
+                let translation = glb.floats(&at.lens_translation, Use::Instance, false);
+                let scale = glb.floats(&at.lens_scale, Use::Instance, false);
+                children.push(push(
+                    &mut nodes,
+                    json!({
+                        "name": "lenses",
+                        "mesh": lens_mesh,
+                        "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
+                            "TRANSLATION": translation, "SCALE": scale,
+                        }}},
+                    }),
+                ));
+            }
             let translation = glb.floats(&at.rhabdom_translation, Use::Instance, false);
             let rotation = glb.floats(&at.rhabdom_rotation, Use::Instance, false);
             let scale = glb.floats(&at.rhabdom_scale, Use::Instance, false);
@@ -307,28 +432,37 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
             ));
         }
         Instancing::Nodes => {
-            let first = nodes.len() + 2;
             let n = layout.lenses.len();
-            children.push(push(
-                &mut nodes,
-                json!({
-                    "name": "lenses", "children": (first..first + n).collect::<Vec<_>>(),
-                }),
-            ));
-            children.push(push(
-                &mut nodes,
-                json!({
-                    "name": "rhabdoms", "children": (first + n..first + 2 * n).collect::<Vec<_>>(),
-                }),
-            ));
-            for i in 0..n {
-                push(
+            // The group nodes come first, then their children: the lenses' (spheres only), then
+            // the rhabdoms'.
+            let groups = if spheres { 2 } else { 1 };
+            let first = nodes.len() + groups;
+            let rhabdoms_from = if spheres { first + n } else { first };
+            if spheres {
+                children.push(push(
                     &mut nodes,
                     json!({
-                        "name": format!("lens {i}"), "mesh": lens_mesh,
-                        "translation": at.lens_translation[i], "scale": at.lens_scale[i],
+                        "name": "lenses", "children": (first..first + n).collect::<Vec<_>>(),
                     }),
-                );
+                ));
+            }
+            children.push(push(
+                &mut nodes,
+                json!({
+                    "name": "rhabdoms",
+                    "children": (rhabdoms_from..rhabdoms_from + n).collect::<Vec<_>>(),
+                }),
+            ));
+            if spheres {
+                for i in 0..n {
+                    push(
+                        &mut nodes,
+                        json!({
+                            "name": format!("lens {i}"), "mesh": lens_mesh,
+                            "translation": at.lens_translation[i], "scale": at.lens_scale[i],
+                        }),
+                    );
+                }
             }
             for i in 0..n {
                 push(
@@ -342,14 +476,12 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
             }
         }
     }
-    children.push(push(
-        &mut nodes,
-        json!({"name": "pigment shell", "mesh": shell_mesh}),
-    ));
-    children.push(push(
-        &mut nodes,
-        json!({"name": "cornea envelope", "mesh": envelope_mesh}),
-    ));
+    for (name, mesh) in [
+        ("pigment shell", shell_mesh),
+        ("cornea envelope", envelope_mesh),
+    ] {
+        children.push(push(&mut nodes, json!({"name": name, "mesh": mesh})));
+    }
     let metres = layout.units.metres().unwrap_or(1.0);
     nodes[0] = json!({
         "name": "compound eye",
@@ -375,18 +507,11 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
         "scenes": [{
             "name": "compound eye",
             "nodes": [0],
-            "extras": {"compound_eye": {
-                "lenses": layout.lenses.len(),
-                "ior": options.optics.ior,
-                "pigment_depth_radii": depth,
-                "rhabdom_fraction": options.optics.rhabdom,
-                "units": layout.units.name(),
-                "metres_per_unit": metres,
-            }},
+            "extras": {"compound_eye": extras(layout, options, metres)},
         }],
         "nodes": nodes,
         "meshes": meshes,
-        "materials": materials(options),
+        "materials": materials(options, solids.as_ref()),
     });
     if !required.is_empty() {
         document["extensionsRequired"] = json!(required);

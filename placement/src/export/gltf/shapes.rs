@@ -101,12 +101,14 @@ pub fn disk(segments: u32) -> Shape {
     }
 }
 
-/// The lens radius the shell follows at `p`: the largest of the facing lenses within
-/// [`SHELL_REACH`] spacings (the nearest lens's where none is that near). The largest, so that the
-/// shell never rises above a rhabdom: half the nearest neighbour varies about 10% lens to lens,
-/// and a shell at the mean radius would cut the rhabdoms of the larger lenses (0.15 radii deep).
-fn local_radius(
+/// The pigment depth the shell follows at `p`: the largest of `depths` (each lens's, a length)
+/// of the facing lenses within [`SHELL_REACH`] spacings (the nearest lens's where none is that
+/// near). The largest, so that the shell never rises above a rhabdom: with spheres the depth
+/// scales with the radius, half the nearest neighbour, which varies about 10% lens to lens, and a
+/// shell at the mean would cut the rhabdoms of the larger lenses (0.15 radii deep).
+fn local_depth(
     layout: &LensLayout,
+    depths: &[f64],
     grid: &PointGrid,
     centres: &[DVec3],
     p: DVec3,
@@ -117,14 +119,14 @@ fn local_radius(
         return 0.0;
     };
     let lens = &layout.lenses[nearest as usize];
-    let mut radius = lens.radius as f64;
+    let mut depth = depths[nearest as usize];
     grid.for_each_within(centres, p, SHELL_REACH * lens.spacing as f64, |i, _| {
         let lens = &layout.lenses[i as usize];
         if Vec3::from(lens.axis).as_dvec3().dot(n) > 0.0 {
-            radius = radius.max(lens.radius as f64);
+            depth = depth.max(depths[i as usize]);
         }
     });
-    radius
+    depth
 }
 
 /// How far from a shell vertex the lenses it follows lie, in lens spacings: past a rhabdom's
@@ -152,21 +154,18 @@ pub fn search_reach(layout: &LensLayout) -> f64 {
     (hi - lo).length() + 4.0 * radius + f64::MIN_POSITIVE
 }
 
-/// The pigment shell: the layout's eye mesh moved inward along its normals to the pigment layer,
-/// each vertex by `depth` radii of the lenses near it that face its way ([`local_radius`]). Relative to the layout's
-/// origin, like the mesh. Lenses are centred on the eye mesh and their pigment planes lie `depth`
-/// radii behind their centres, so the shell passes through every rhabdom's foot where axis and
-/// normal agree.
-pub fn pigment_shell(layout: &LensLayout, depth: f64) -> Shape {
-    let centres: Vec<DVec3> = layout
+/// Every lens's centre and unit axis (in f64, relative to the layout's origin), and the largest
+/// lens spacing: what a grid over the lenses is built from.
+pub fn lens_points(layout: &LensLayout) -> (Vec<DVec3>, Vec<DVec3>, f64) {
+    let centres = layout
         .lenses
         .iter()
         .map(|l| Vec3::from(l.center).as_dvec3())
         .collect();
-    let axes: Vec<DVec3> = layout
+    let axes = layout
         .lenses
         .iter()
-        .map(|l| Vec3::from(l.axis).as_dvec3())
+        .map(|l| Vec3::from(l.axis).as_dvec3().normalize_or(DVec3::Z))
         .collect();
     let spacing = layout
         .lenses
@@ -174,6 +173,16 @@ pub fn pigment_shell(layout: &LensLayout, depth: f64) -> Shape {
         .map(|l| l.spacing as f64)
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
+    (centres, axes, spacing)
+}
+
+/// The pigment shell: the layout's eye mesh moved inward along its normals to the pigment layer,
+/// each vertex by the pigment depth of the lenses near it that face its way (`depths`, a length a
+/// lens: [`local_depth`]). Relative to the layout's origin, like the mesh. Lenses are centred on
+/// the eye mesh and their pigment planes lie their depth behind their centres, so the shell passes
+/// through every rhabdom's foot where axis and normal agree.
+pub fn pigment_shell(layout: &LensLayout, depths: &[f64]) -> Shape {
+    let (centres, axes, spacing) = lens_points(layout);
     let grid = PointGrid::new(&centres, spacing).with_normals(axes);
     let mesh = &layout.mesh;
     let reach = search_reach(layout);
@@ -182,8 +191,8 @@ pub fn pigment_shell(layout: &LensLayout, depth: f64) -> Shape {
     for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
         let p = Vec3::from(*p).as_dvec3();
         let n = Vec3::from(*n).as_dvec3().normalize_or(DVec3::Z);
-        let radius = local_radius(layout, &grid, &centres, p, n, reach);
-        positions.push((p - n * depth * radius).as_vec3().to_array());
+        let depth = local_depth(layout, depths, &grid, &centres, p, n, reach);
+        positions.push((p - n * depth).as_vec3().to_array());
         normals.push(n.as_vec3().normalize().to_array());
     }
     Shape {
