@@ -8,7 +8,12 @@
 //!   lens) the solid has no thickness, as in the model.
 //! - **The cone**: glass of the cone's index from just under the lens's inner surface to
 //!   [`CONE_BELOW`] spacings past the back focal plane, so that the rhabdom disk and the pigment
-//!   shell at that plane lie inside it. Its walls follow the eye's axes as they converge inward
+//!   shell at that plane lie inside it. Its top is glass; its walls and floor are the screening
+//!   pigment (a mesh of their own, in the pigment's material), as the renderers model the cone:
+//!   light in it ends on its own lens's rhabdom plane, the rhabdom or the pigment, never in a
+//!   neighbour's cone. (Walls of glass against air reflected the light that grazed them totally,
+//!   a light guide the model does not have: in Cycles the bee's eye seen head-on came out
+//!   mottled away from the pupil.) Its walls follow the eye's axes as they converge inward
 //!   (a field blended from the lenses' own axes, nearly the same at the copies of a vertex that
 //!   neighbouring facets share), and its polygon is pulled in by [`CONE_INSET`] spacings: each
 //!   facet lies in its own lens's tangent plane, so neighbouring facets cross a little in space,
@@ -51,10 +56,15 @@ pub const CONE_INSET: f64 = 0.03;
 /// vertex and its neighbours' copies of it see the same few lenses.
 const AXIS_FIELD_REACH: f64 = 1.5;
 
-/// Every lens's corneal lens and every cone, each as one mesh (relative to the layout's origin).
+/// Every lens's corneal lens, every cone's glass top, and every cone's pigment walls and floor,
+/// each as one mesh (relative to the layout's origin; a cone's two close it).
 pub struct FacetSolids {
     pub lenses: Shape,
     pub cones: Shape,
+    pub cone_walls: Shape,
+    /// The lenses built: those with a facet (a lens without one, at a rim the bake could not
+    /// close, has no facet lens in the renderers either).
+    pub count: usize,
     /// The thickest lens on its axis and the deepest cone, for the materials' volumes.
     pub thickness: f64,
     pub cone_depth: f64,
@@ -225,8 +235,9 @@ pub fn facet_solids(layout: &LensLayout, model: &FacetLens, rings: u32) -> Facet
             .filter(|a| a.dot(own) > 0.0)
             .unwrap_or(own)
     };
-    let (mut lenses, mut cones) = (Builder::default(), Builder::default());
-    let (mut thickness, mut cone_depth) = (0.0f64, 0.0f64);
+    let (mut lenses, mut cones, mut walls_of_cones) =
+        (Builder::default(), Builder::default(), Builder::default());
+    let (mut thickness, mut cone_depth, mut count) = (0.0f64, 0.0f64, 0);
     let facets = layout.facets();
     for (i, lens) in layout.lenses.iter().enumerate() {
         let polygon = facets.polygon(i);
@@ -284,19 +295,23 @@ pub fn facet_solids(layout: &LensLayout, model: &FacetLens, rings: u32) -> Facet
             p - d * (depth / d.dot(axis))
         };
         let bottom: Vec<DVec3> = top.iter().map(|&p| down_to_floor(p)).collect();
-        walls(&mut cones, &top, &bottom);
+        let pigment = &mut walls_of_cones;
+        walls(pigment, &top, &bottom);
         let centre = down_to_floor(at(DVec2::ZERO, -t - gap));
-        let c = cones.vertex(centre, -axis);
-        let ring: Vec<u32> = bottom.iter().map(|&p| cones.vertex(p, -axis)).collect();
+        let c = pigment.vertex(centre, -axis);
+        let ring: Vec<u32> = bottom.iter().map(|&p| pigment.vertex(p, -axis)).collect();
         for m in 0..ring.len() {
-            cones.triangle(c, ring[(m + 1) % ring.len()], ring[m]);
+            pigment.triangle(c, ring[(m + 1) % ring.len()], ring[m]);
         }
         cone_depth = cone_depth.max(floor - t);
+        count += 1;
     }
     FacetSolids {
         lenses: lenses.finish(),
         cones: cones.finish(),
+        cone_walls: walls_of_cones.finish(),
         thickness,
         cone_depth,
+        count,
     }
 }

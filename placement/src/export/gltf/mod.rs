@@ -212,18 +212,22 @@ fn placements(
     out
 }
 
-fn push_mesh(glb: &mut Glb, shape: &shapes::Shape, material: usize, name: &str) -> Value {
-    let position = glb.floats(&shape.positions, Use::Vertex, true);
-    let normal = glb.floats(&shape.normals, Use::Vertex, false);
-    let indices = glb.indices(&shape.triangles);
-    json!({
-        "name": name,
-        "primitives": [{
-            "attributes": {"POSITION": position, "NORMAL": normal},
-            "indices": indices,
-            "material": material,
-        }],
-    })
+/// A mesh of one primitive a shape, each in its material.
+fn push_mesh(glb: &mut Glb, parts: &[(&shapes::Shape, usize)], name: &str) -> Value {
+    let primitives: Vec<Value> = parts
+        .iter()
+        .map(|&(shape, material)| {
+            let position = glb.floats(&shape.positions, Use::Vertex, true);
+            let normal = glb.floats(&shape.normals, Use::Vertex, false);
+            let indices = glb.indices(&shape.triangles);
+            json!({
+                "attributes": {"POSITION": position, "NORMAL": normal},
+                "indices": indices,
+                "material": material,
+            })
+        })
+        .collect();
+    json!({"name": name, "primitives": primitives})
 }
 
 /// The materials: lens glass, pigment, rhabdom, the envelope, and with facet lenses the cone's
@@ -309,7 +313,12 @@ fn pigment_depths(layout: &LensLayout, options: &GltfOptions) -> (Vec<f64>, f64)
 
 /// What the scene's `extras.compound_eye` records: the lens model, for scripts that check an
 /// import.
-fn extras(layout: &LensLayout, options: &GltfOptions, metres: f64) -> Value {
+fn extras(
+    layout: &LensLayout,
+    options: &GltfOptions,
+    solids: Option<&FacetSolids>,
+    metres: f64,
+) -> Value {
     let mut extras = json!({
         "lenses": layout.lenses.len(),
         "units": layout.units.name(),
@@ -338,6 +347,8 @@ fn extras(layout: &LensLayout, options: &GltfOptions, metres: f64) -> Value {
                 "cone_ior": model.cone_ior,
                 "rhabdom": model.rhabdom,
                 "rhabdom_depth": model.rhabdom_depth(),
+                // The lenses with a facet, which the export built.
+                "lenses": solids.map_or(0, |s| s.count),
             });
         }
     }
@@ -375,15 +386,17 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
     let mut glb = Glb::default();
     let mut meshes = vec![
         match &solids {
-            Some(solids) => push_mesh(&mut glb, &solids.lenses, 0, "facet lenses"),
-            None => push_mesh(&mut glb, &sphere, 0, "lens sphere"),
+            Some(solids) => push_mesh(&mut glb, &[(&solids.lenses, 0)], "facet lenses"),
+            None => push_mesh(&mut glb, &[(&sphere, 0)], "lens sphere"),
         },
-        push_mesh(&mut glb, &shell, 1, "pigment shell"),
-        push_mesh(&mut glb, &disk, 2, "rhabdom disk"),
-        push_mesh(&mut glb, &envelope, 3, "cornea envelope"),
+        push_mesh(&mut glb, &[(&shell, 1)], "pigment shell"),
+        push_mesh(&mut glb, &[(&disk, 2)], "rhabdom disk"),
+        push_mesh(&mut glb, &[(&envelope, 3)], "cornea envelope"),
     ];
     if let Some(solids) = &solids {
-        meshes.push(push_mesh(&mut glb, &solids.cones, 4, "crystalline cones"));
+        // The cones' glass tops, and their walls and floors in the screening pigment.
+        let parts = [(&solids.cones, 4), (&solids.cone_walls, 1)];
+        meshes.push(push_mesh(&mut glb, &parts, "crystalline cones"));
     }
     let (lens_mesh, shell_mesh, disk_mesh, envelope_mesh, cone_mesh) = (0, 1, 2, 3, 4);
 
@@ -507,7 +520,7 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
         "scenes": [{
             "name": "compound eye",
             "nodes": [0],
-            "extras": {"compound_eye": extras(layout, options, metres)},
+            "extras": {"compound_eye": extras(layout, options, solids.as_ref(), metres)},
         }],
         "nodes": nodes,
         "meshes": meshes,

@@ -214,6 +214,18 @@ fn empty_layouts_are_refused() {
     );
 }
 
+/// Two meshes as one (a cone's glass top and its pigment walls and floor).
+fn joined(a: &shapes::Shape, b: &shapes::Shape) -> shapes::Shape {
+    let offset = a.positions.len() as u32;
+    shapes::Shape {
+        positions: [a.positions.clone(), b.positions.clone()].concat(),
+        normals: [a.normals.clone(), b.normals.clone()].concat(),
+        triangles: (a.triangles.iter().copied())
+            .chain(b.triangles.iter().map(|t| t.map(|i| i + offset)))
+            .collect(),
+    }
+}
+
 /// The volume a closed triangle mesh encloses, by the divergence theorem about `origin`: the same
 /// about any origin only when the mesh is closed, and positive when it faces outward.
 fn enclosed_volume(shape: &shapes::Shape, origin: DVec3) -> f64 {
@@ -309,8 +321,9 @@ fn cones_are_closed_and_reach_past_the_back_focal_plane() {
     let layout = layout(200);
     let model = FacetLens::DROSOPHILA;
     let solids = facet_solids(&layout, &model, 4);
-    let at_origin = enclosed_volume(&solids.cones, DVec3::ZERO);
-    let elsewhere = enclosed_volume(&solids.cones, DVec3::new(3.0, -2.0, 5.0));
+    let cones = joined(&solids.cones, &solids.cone_walls);
+    let at_origin = enclosed_volume(&cones, DVec3::ZERO);
+    let elsewhere = enclosed_volume(&cones, DVec3::new(3.0, -2.0, 5.0));
     assert!(at_origin > 0.0, "cones face inward: {at_origin}");
     assert!(
         ((at_origin - elsewhere) / at_origin).abs() < 1e-4,
@@ -323,7 +336,8 @@ fn cones_are_closed_and_reach_past_the_back_focal_plane() {
         let mut alone = layout.clone();
         alone.lenses = vec![layout.lenses[i]];
         alone.facets.ranges = vec![layout.facets().ranges[i]];
-        let cone = facet_solids(&alone, &model, 4).cones;
+        let solids = facet_solids(&alone, &model, 4);
+        let cone = joined(&solids.cones, &solids.cone_walls);
         let lens = &layout.lenses[i];
         let (centre, axis) = (
             Vec3::from(lens.center).as_dvec3(),
@@ -367,6 +381,10 @@ fn facet_lens_exports_hold_lens_and_cone_glass_and_rhabdoms_at_the_focal_plane()
         let extras = &doc["scenes"][0]["extras"]["compound_eye"];
         assert_eq!(extras["lens_model"], "facet");
         assert_eq!(extras["facet_lens"]["name"], "drosophila");
+        let with_facets = (layout.facets().ranges.iter())
+            .filter(|r| r.count >= 3)
+            .count();
+        assert_eq!(extras["facet_lens"]["lenses"], with_facets);
         let material = |name: &str| {
             doc["materials"]
                 .as_array()
@@ -500,7 +518,8 @@ fn neighbouring_cones_do_not_overlap_and_lenses_barely() {
     // 9,298, slivers at the shared edges.
     let layout = layout(800);
     let solids = facet_solids(&layout, &FacetLens::DROSOPHILA, 4);
-    let (inside, overlapping) = overlaps(&layout, &solids.cones, (0.8, 2.3));
+    let cones = joined(&solids.cones, &solids.cone_walls);
+    let (inside, overlapping) = overlaps(&layout, &cones, (0.8, 2.3));
     eprintln!("cones: {inside} points in one, {overlapping} in two or more");
     assert!(
         inside > 10_000 && overlapping * 1000 <= inside,
