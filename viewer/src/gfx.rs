@@ -141,14 +141,26 @@ impl Gfx {
         self.config.width = width;
         self.config.height = height;
         if width > 0 && height > 0 {
-            self.surface.configure(&self.gpu.device, &self.config);
+            self.configure();
         }
         self.window.request_redraw();
     }
 
     pub fn set_vsync(&mut self, vsync: bool) {
         self.config.present_mode = present_mode(vsync);
-        self.surface.configure(&self.gpu.device, &self.config);
+        self.configure();
+    }
+
+    /// Configures the surface, unless its adapter no longer presents to it: once the display's
+    /// connection is gone (the window killed, the X server shut down) configuring it is a
+    /// validation error, which printed a warning of several lines before the display's own
+    /// one-line end.
+    fn configure(&self) {
+        let presents = (self.gpu.adapter.as_ref())
+            .is_none_or(|a| !self.surface.get_capabilities(a).formats.is_empty());
+        if presents {
+            self.surface.configure(&self.gpu.device, &self.config);
+        }
     }
 
     /// Draws the `eye` (where the window shows the renderer's own textures), then egui's `output`
@@ -184,7 +196,7 @@ impl Gfx {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                self.surface.configure(device, &self.config);
+                self.configure();
                 self.window.request_redraw();
                 return Ok(());
             }
