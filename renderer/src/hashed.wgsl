@@ -293,9 +293,14 @@ fn lens_near(p: vec3<f32>) -> u32 {
     return best;
 }
 
+// The plane of `lens` a ray lands on: from its front, or with `floor` from either side.
+fn landing_t(origin: vec3<f32>, dir: vec3<f32>, lens: Lens, floor: bool) -> f32 {
+    return select(plane_t(origin, dir, lens), layer_t(origin, dir, lens), floor);
+}
+
 fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32, floor: bool) -> Landing {
     var lens_id = id;
-    var t = select(plane_t(origin, dir, lenses[id]), layer_t(origin, dir, lenses[id]), floor);
+    var t = landing_t(origin, dir, lenses[id], floor);
     for (var hop = 0u; hop < LANDING_HOPS; hop = hop + 1u) {
         let lens = lenses[lens_id];
         if (t == INFINITY || !NEIGHBOUR_RHABDOMS) {
@@ -308,21 +313,21 @@ fn landing(origin: vec3<f32>, dir: vec3<f32>, id: u32, floor: bool) -> Landing {
         }
         // Lift the landing point back to the lens layer, where the hash lists the lenses around it.
         let near = lens_near(q + lift);
-        // A camera ray on the floor met the layer where the facet pass drew its disk (beyond the
-        // eye's last lenses, which the exact tracer's layer reaches too: leaving the eye there,
-        // the default eye seen from (3, 0, 0.5) measured 0.0171 against 0.0134, `high` at 256²,
-        // and from behind a line of sky lay along its rim).
-        if (near == NO_LENS && floor) {
-            break;
-        }
         if (near == NO_LENS) {
+            // A camera ray on the floor met the layer where the facet pass drew its disk (beyond
+            // the eye's last lenses, which the exact tracer's layer reaches too: leaving the eye
+            // there, the default eye seen from (3, 0, 0.5) measured 0.0171 against 0.0134,
+            // `high` at 256², and from behind a line of sky lay along its rim).
+            if (floor) {
+                break;
+            }
             return Landing(t, lens_id, true);
         }
         if (near == lens_id) {
             break;
         }
         lens_id = near;
-        t = select(plane_t(origin, dir, lenses[near]), layer_t(origin, dir, lenses[near]), floor);
+        t = landing_t(origin, dir, lenses[near], floor);
     }
     return Landing(t, lens_id, false);
 }

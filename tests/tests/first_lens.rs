@@ -75,19 +75,25 @@ fn assert_first_lenses_match(layout: &LensLayout, name: &str, camera: &Camera) {
     );
 }
 
-#[test]
-fn the_facet_pass_finds_each_pixels_first_lens_on_an_open_eye() {
+/// The hemisphere with 1,500 lenses seen from each direction of `views`, at its distance (the
+/// framing distance where `None`).
+fn assert_hemisphere_views(views: &[(DVec3, Option<f64>)]) {
     let layout = common::bake(&procedural::hemisphere(1.0, 24, 48), 1500);
     let framed = Camera::framing(&layout, 30.0);
-    let distance = framed.from.distance(framed.at);
-    for toward in [
-        DVec3::Z,
-        DVec3::new(0.6, 0.0, 0.8),
-        DVec3::new(-0.2, 0.9, 0.4),
-    ] {
+    for &(toward, distance) in views {
+        let distance = distance.unwrap_or(framed.from.distance(framed.at));
         let camera = Camera::toward(framed.at, toward, distance, 30.0);
         assert_first_lenses_match(&layout, "hemisphere", &camera);
     }
+}
+
+#[test]
+fn the_facet_pass_finds_each_pixels_first_lens_on_an_open_eye() {
+    assert_hemisphere_views(&[
+        (DVec3::Z, None),
+        (DVec3::new(0.6, 0.0, 0.8), None),
+        (DVec3::new(-0.2, 0.9, 0.4), None),
+    ]);
 }
 
 #[test]
@@ -95,15 +101,10 @@ fn the_facet_pass_finds_each_pixels_first_lens_close_up() {
     // Closer than the eye's bounding sphere's diameter, the depth range's near plane lies at a
     // small fraction of the distance: with depth not reversed, it resolved a tenth of the eye's
     // radius here, and the pass chose between spheres and pigment disks at random.
-    let layout = common::bake(&procedural::hemisphere(1.0, 24, 48), 1500);
-    let framed = Camera::framing(&layout, 30.0);
-    for (toward, distance) in [
-        (DVec3::new(1.0, 0.0, 0.17), 3.0),
-        (DVec3::new(0.6, 0.0, 0.8), 2.2),
-    ] {
-        let camera = Camera::toward(framed.at, toward, distance, 30.0);
-        assert_first_lenses_match(&layout, "hemisphere", &camera);
-    }
+    assert_hemisphere_views(&[
+        (DVec3::new(1.0, 0.0, 0.17), Some(3.0)),
+        (DVec3::new(0.6, 0.0, 0.8), Some(2.2)),
+    ]);
 }
 
 #[test]
@@ -111,13 +112,10 @@ fn the_facet_pass_stops_at_the_back_of_an_open_eyes_pigment_layer() {
     // From behind and below the rim the camera sees the layer's back, and past it the lenses only
     // where they stand out beyond the layer's edge (the layer was seen from its front only, and
     // the lenses behind it showed through: 7,046 of the first view's 8,323 pixels wrong).
-    let layout = common::bake(&procedural::hemisphere(1.0, 24, 48), 1500);
-    let framed = Camera::framing(&layout, 30.0);
-    let distance = framed.from.distance(framed.at);
-    for toward in [DVec3::new(0.1, 0.3, -1.0), DVec3::new(-0.2, 0.9, -0.3)] {
-        let camera = Camera::toward(framed.at, toward.normalize(), distance, 30.0);
-        assert_first_lenses_match(&layout, "hemisphere", &camera);
-    }
+    assert_hemisphere_views(&[
+        (DVec3::new(0.1, 0.3, -1.0), None),
+        (DVec3::new(-0.2, 0.9, -0.3), None),
+    ]);
 }
 
 #[test]

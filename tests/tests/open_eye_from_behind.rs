@@ -38,7 +38,7 @@ fn an_open_eye_seen_from_behind_shows_its_pigment_layer_and_matches_the_exact_tr
             ("below the rim", DVec3::new(-0.2, 0.9, -0.3)),
             ("behind", DVec3::new(0.1, 0.3, -1.0)),
         ] {
-            let camera = Camera::toward(framed.at, toward.normalize(), distance, 30.0);
+            let camera = Camera::toward(framed.at, toward, distance, 30.0);
             let quality = Preset::Exact.quality();
             let exact = cpu.render(layout.origin(), &camera, &quality, SIZE, SIZE);
             for (preset, budget) in [Preset::Fast, Preset::Balanced, Preset::High]

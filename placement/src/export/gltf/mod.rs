@@ -309,33 +309,29 @@ pub fn gltf_eye(layout: &LensLayout, options: &GltfOptions) -> Result<Vec<u8>, G
     }
     match options.instancing {
         Instancing::Gpu => {
-            if spheres {
-                let translation = glb.floats(&at.lens_translation, Use::Instance, false);
-                let scale = glb.floats(&at.lens_scale, Use::Instance, false);
-                children.push(push(
-                    &mut nodes,
-                    json!({
-                        "name": "lenses",
-                        "mesh": lens_mesh,
-                        "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
-                            "TRANSLATION": translation, "SCALE": scale,
-                        }}},
-                    }),
-                ));
-            }
-            let translation = glb.floats(&at.rhabdom_translation, Use::Instance, false);
-            let rotation = glb.floats(&at.rhabdom_rotation, Use::Instance, false);
-            let scale = glb.floats(&at.rhabdom_scale, Use::Instance, false);
-            children.push(push(
-                &mut nodes,
+            // A node drawing `mesh` once per instance, at the accessors' transforms.
+            let instanced = |name: &str, mesh: usize, attributes: Value| {
                 json!({
-                    "name": "rhabdoms",
-                    "mesh": disk_mesh,
-                    "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {
-                        "TRANSLATION": translation, "ROTATION": rotation, "SCALE": scale,
-                    }}},
-                }),
-            ));
+                    "name": name,
+                    "mesh": mesh,
+                    "extensions": {"EXT_mesh_gpu_instancing": {"attributes": attributes}},
+                })
+            };
+            if spheres {
+                let attributes = json!({
+                    "TRANSLATION": glb.floats(&at.lens_translation, Use::Instance, false),
+                    "SCALE": glb.floats(&at.lens_scale, Use::Instance, false),
+                });
+                let node = instanced("lenses", lens_mesh, attributes);
+                children.push(push(&mut nodes, node));
+            }
+            let attributes = json!({
+                "TRANSLATION": glb.floats(&at.rhabdom_translation, Use::Instance, false),
+                "ROTATION": glb.floats(&at.rhabdom_rotation, Use::Instance, false),
+                "SCALE": glb.floats(&at.rhabdom_scale, Use::Instance, false),
+            });
+            let node = instanced("rhabdoms", disk_mesh, attributes);
+            children.push(push(&mut nodes, node));
         }
         Instancing::Nodes => {
             let n = layout.lenses.len();
